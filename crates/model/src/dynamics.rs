@@ -1,0 +1,279 @@
+//! Swing-phase equations of motion (MODEL.md section 2) for any planar chain in absolute angles:
+//!
+//! `M(q) q'' + C(q) (q')^2 = (1 - k) .* w .* sin q + Q_f(q')`, with
+//! `M_ij = cb_ij cos(q_i - q_j)`, `C_ij = cb_ij sin(q_i - q_j)`, per-link anti-gravity factors `k`
+//! (muscle activity) and viscous joint dampers `Q_f`. Also the exact Jacobian of the right-hand
+//! side, for the variational equations that give the shooting method its exact Jacobian.
+
+use crate::chain::Chain;
+use crate::error::{check_range, ModelError};
+use crate::integrate::{OdeState, OdeSystem};
+use nalgebra::{SMatrix, SVector};
+
+/// A viscous damper between two links: torque `-coefficient * (v_to - v_from)` on link `to`
+/// and its reaction on link `from` (`None`: a frame that does not rotate, e.g. the upright trunk).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Damper {
+    /// The link the joint's reaction acts on, or `None` for a non-rotating frame.
+    pub from: Option<usize>,
+    /// The link whose rate relative to `from` is damped.
+    pub to: usize,
+    /// Viscous coefficient, N m s/rad (>= 0).
+    pub coefficient: f64,
+}
+
+/// The swing phase of a chain: its mass and gravity coefficients, anti-gravity factors and
+/// dampers. Built once; evaluating it allocates nothing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Swing<const N: usize> {
+    /// Mass-matrix coefficients `cb`, kg m^2.
+    pub cb: SMatrix<f64, N, N>,
+    /// Gravity coefficients `w` (N m) of `V = sum w_i cos q_i`, true gravity.
+    pub w: SVector<f64, N>,
+    /// Anti-gravity factors `k` per link, each in [0, 1): the muscles carry `k_i` of link i's
+    /// gravity torque.
+    pub k: SVector<f64, N>,
+    /// Joint dampers.
+    pub dampers: Vec<Damper>,
+    /// Rate bound (rad/s) above which a trajectory is declared blown up.
+    pub rate_limit: f64,
+}
+
+/// The state integrated along a swing: angles, rates, the friction integral and, when wanted,
+/// the sensitivities of angles and rates to the initial rates (variational equations).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SwingState<const N: usize> {
+    /// Absolute link angles from the downward vertical, rad (positive forward).
+    pub q: SVector<f64, N>,
+    /// Angular rates, rad/s.
+    pub v: SVector<f64, N>,
+    /// Energy dissipated by the dampers since the start, J.
+    pub friction: f64,
+    /// `d q / d v(0)`, s.
+    pub dq: SMatrix<f64, N, N>,
+    /// `d v / d v(0)`, dimensionless.
+    pub dv: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> SwingState<N> {
+    /// The state at angles `q` and rates `v`, with zero friction and identity sensitivities.
+    pub fn start(q: SVector<f64, N>, v: SVector<f64, N>) -> Self {
+        SwingState { q, v, friction: 0.0, dq: SMatrix::zeros(), dv: SMatrix::identity() }
+    }
+}
+
+impl<const N: usize> OdeState for SwingState<N> {
+    fn axpy(&mut self, a: f64, x: &Self) {
+        self.q += a * x.q;
+        self.v += a * x.v;
+        self.friction += a * x.friction;
+        self.dq += a * x.dq;
+        self.dv += a * x.dv;
+    }
+    fn zero() -> Self {
+        SwingState {
+            q: SVector::zeros(),
+            v: SVector::zeros(),
+            friction: 0.0,
+            dq: SMatrix::zeros(),
+            dv: SMatrix::zeros(),
+        }
+    }
+}
+
+impl<const N: usize> Swing<N> {
+    /// The swing of `chain` under gravity `gravity` (m/s^2), anti-gravity factors `k` (each in
+    /// [0, 1)) and `dampers` (coefficients >= 0). Fields are checked and named in errors.
+    pub fn new(
+        chain: &Chain<N>,
+        gravity: f64,
+        k: SVector<f64, N>,
+        dampers: Vec<Damper>,
+    ) -> Result<Self, ModelError> {
+        check_range("gravity_m_s2", gravity, 0.0, 100.0)?;
+        for &ki in k.iter() {
+            if !(ki.is_finite() && (0.0..1.0).contains(&ki)) {
+                return Err(ModelError::InvalidInput {
+                    field: "anti_gravity",
+                    value: ki,
+                    reason: "each anti-gravity factor must lie in [0, 1)".into(),
+                });
+            }
+        }
+        for d in &dampers {
+            check_range("friction", d.coefficient, 0.0, 1e3)?;
+        }
+        Ok(Swing {
+            cb: chain.mass_coefficients(),
+            w: chain.gravity_coefficients(gravity),
+            k,
+            dampers,
+            rate_limit: 1e3,
+        })
+    }
+
+    /// `M(q)`, kg m^2.
+    pub fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        SMatrix::from_fn(|i, j| self.cb[(i, j)] * (q[i] - q[j]).cos())
+    }
+
+    /// Generalised friction forces `Q_f(v)`, N m.
+    pub fn friction_forces(&self, v: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut f = SVector::zeros();
+        for d in &self.dampers {
+            let torque = d.coefficient * (v[d.to] - d.from.map_or(0.0, |a| v[a]));
+            f[d.to] -= torque;
+            if let Some(a) = d.from {
+                f[a] += torque;
+            }
+        }
+        f
+    }
+
+    /// Power dissipated by the dampers, `sum c (v_to - v_from)^2 >= 0`, W.
+    pub fn dissipated_power(&self, v: &SVector<f64, N>) -> f64 {
+        self.dampers
+            .iter()
+            .map(|d| d.coefficient * (v[d.to] - d.from.map_or(0.0, |a| v[a])).powi(2))
+            .sum()
+    }
+
+    /// Kinetic energy `1/2 v^T M v`, J.
+    pub fn kinetic_energy(&self, q: &SVector<f64, N>, v: &SVector<f64, N>) -> f64 {
+        0.5 * v.dot(&(self.mass_matrix(q) * v))
+    }
+
+    /// Energy under the effective gravity, `E_k = T + sum (1 - k_i) w_i cos q_i` (J); it falls by
+    /// exactly the friction loss over a swing.
+    pub fn effective_energy(&self, q: &SVector<f64, N>, v: &SVector<f64, N>) -> f64 {
+        self.kinetic_energy(q, v)
+            + (0..N).map(|i| (1.0 - self.k[i]) * self.w[i] * q[i].cos()).sum::<f64>()
+    }
+
+    /// Mechanical energy under true gravity, `E = T + sum w_i cos q_i` (J), potential zero at
+    /// the pivot's height.
+    pub fn mechanical_energy(&self, q: &SVector<f64, N>, v: &SVector<f64, N>) -> f64 {
+        self.kinetic_energy(q, v) + (0..N).map(|i| self.w[i] * q[i].cos()).sum::<f64>()
+    }
+
+    /// Angular accelerations `q''` (rad/s^2), or `None` if the mass matrix is singular.
+    pub fn accelerations(&self, q: &SVector<f64, N>, v: &SVector<f64, N>) -> Option<SVector<f64, N>> {
+        let chol = self.mass_matrix(q).cholesky()?;
+        Some(chol.solve(&self.forces(q, v)))
+    }
+
+    /// Right-hand side of `M q'' = forces`: gravity, friction and the centripetal terms, N m.
+    fn forces(&self, q: &SVector<f64, N>, v: &SVector<f64, N>) -> SVector<f64, N> {
+        let f = self.friction_forces(v);
+        SVector::from_fn(|i, _| {
+            let centripetal: f64 =
+                (0..N).map(|j| self.cb[(i, j)] * (q[i] - q[j]).sin() * v[j] * v[j]).sum();
+            (1.0 - self.k[i]) * self.w[i] * q[i].sin() + f[i] - centripetal
+        })
+    }
+
+    /// Exact Jacobians `(d q''/d q, d q''/d v)` at `(q, v)` with accelerations `a`, given the
+    /// Cholesky factor of `M(q)`.
+    fn acceleration_jacobians(
+        &self,
+        chol: &nalgebra::Cholesky<f64, nalgebra::Const<N>>,
+        q: &SVector<f64, N>,
+        v: &SVector<f64, N>,
+        a: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
+        // d/dq of (forces - M a) with a held fixed, then premultiplied by M^-1.
+        let mut gq = SMatrix::<f64, N, N>::zeros();
+        let mut gv = SMatrix::<f64, N, N>::zeros();
+        for i in 0..N {
+            gq[(i, i)] = (1.0 - self.k[i]) * self.w[i] * q[i].cos();
+            for j in 0..N {
+                if j == i {
+                    continue;
+                }
+                let (s, c) = (q[i] - q[j]).sin_cos();
+                let cb = self.cb[(i, j)];
+                // centripetal term -cb s v_j^2 and inertial term -cb c a_j
+                let d_dqi = -cb * c * v[j] * v[j] + cb * s * a[j];
+                gq[(i, i)] += d_dqi;
+                gq[(i, j)] -= d_dqi;
+                gv[(i, j)] = -2.0 * cb * s * v[j];
+            }
+        }
+        for d in &self.dampers {
+            gv[(d.to, d.to)] -= d.coefficient;
+            if let Some(f) = d.from {
+                gv[(d.to, f)] += d.coefficient;
+                gv[(f, d.to)] += d.coefficient;
+                gv[(f, f)] -= d.coefficient;
+            }
+        }
+        (chol.solve(&gq), chol.solve(&gv))
+    }
+
+    /// Time derivative of the swing state; with `variational` the sensitivity blocks too.
+    /// A singular mass matrix yields a non-finite derivative, which the integrator reports.
+    pub fn derivative(&self, x: &SwingState<N>, variational: bool) -> SwingState<N> {
+        let Some(chol) = self.mass_matrix(&x.q).cholesky() else {
+            let mut bad = SwingState::zero();
+            bad.friction = f64::NAN;
+            return bad;
+        };
+        let a = chol.solve(&self.forces(&x.q, &x.v));
+        let mut dx = SwingState {
+            q: x.v,
+            v: a,
+            friction: self.dissipated_power(&x.v),
+            dq: SMatrix::zeros(),
+            dv: SMatrix::zeros(),
+        };
+        if variational {
+            let (aq, av) = self.acceleration_jacobians(&chol, &x.q, &x.v, &a);
+            dx.dq = x.dv;
+            dx.dv = aq * x.dq + av * x.dv;
+        }
+        dx
+    }
+}
+
+/// The swing flow as an ODE system: the state and, if `variational`, its sensitivities.
+#[derive(Clone, Copy, Debug)]
+pub struct Flow<'a, const N: usize> {
+    /// The dynamics.
+    pub swing: &'a Swing<N>,
+    /// Integrate the variational equations alongside the state.
+    pub variational: bool,
+}
+
+impl<const N: usize> OdeSystem for Flow<'_, N> {
+    type State = SwingState<N>;
+
+    fn derivative(&self, _t: f64, x: &SwingState<N>) -> SwingState<N> {
+        self.swing.derivative(x, self.variational)
+    }
+
+    fn error_norm(&self, err: &SwingState<N>, y0: &SwingState<N>, y1: &SwingState<N>, tol: f64) -> f64 {
+        // RMS over angles and rates, mixed absolute/relative scale: the tolerance is on the angles.
+        let mut sum = 0.0;
+        for i in 0..N {
+            let sq = tol * (1.0 + y0.q[i].abs().max(y1.q[i].abs()));
+            let sv = tol * (1.0 + y0.v[i].abs().max(y1.v[i].abs()));
+            sum += (err.q[i] / sq).powi(2) + (err.v[i] / sv).powi(2);
+        }
+        (sum / (2 * N) as f64).sqrt()
+    }
+
+    fn check(&self, x: &SwingState<N>) -> Result<(), String> {
+        let finite = x.q.iter().chain(x.v.iter()).all(|z| z.is_finite()) && x.friction.is_finite();
+        if !finite {
+            return Err("the state became non-finite".into());
+        }
+        let peak = x.v.amax();
+        if peak > self.swing.rate_limit {
+            return Err(format!(
+                "an angular rate reached {peak:.3e} rad/s, above the bound {:.0} rad/s",
+                self.swing.rate_limit
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,258 @@
+//! The thesis's three-link walker: stance leg, swing thigh and swing shank (foot lumped in),
+//! upper body as a point mass at the hip (MODEL.md section 1). Geometry, the swing dynamics of
+//! this chain, the toe-off and heel-strike configurations and the stance foot's ground reaction.
+
+use crate::body::Body;
+use crate::chain::{link_direction, link_direction_rate, position, Chain, Link};
+use crate::dynamics::{Damper, Swing};
+use crate::error::{check_range, ModelError};
+use nalgebra::{Vector2, Vector3};
+
+/// Index of the stance leg's angle `theta` in `q`.
+pub const STANCE: usize = 0;
+/// Index of the swing thigh's angle `phi` in `q`.
+pub const THIGH: usize = 1;
+/// Index of the swing shank's angle `sigma` in `q`.
+pub const SHANK: usize = 2;
+
+/// Muscle and friction parameters of the swing (run-file names in brackets).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SwingParameters {
+    /// `[k_stance, k_thigh, k_shank]`, each in [0, 1) (`anti_gravity`).
+    pub anti_gravity: [f64; 3],
+    /// Hip damping `b`, N m s/rad, on the thigh's rate (`hip_friction`).
+    pub hip_friction: f64,
+    /// Knee damping `c`, N m s/rad, on `sigma' - phi'` (`knee_friction`).
+    pub knee_friction: f64,
+    /// Gravity, m/s^2 (`gravity_m_s2`).
+    pub gravity: f64,
+}
+
+impl SwingParameters {
+    /// Mochon & McMahon's free ballistic swing: no muscle, no friction, g = 9.81 m/s^2.
+    pub fn free() -> Self {
+        SwingParameters { anti_gravity: [0.0; 3], hip_friction: 0.0, knee_friction: 0.0, gravity: 9.81 }
+    }
+
+    /// The thesis's improved model of its Figure 14: k_thigh 0.2, k_shank 0.7, b 0.02, c 0.015.
+    pub fn thesis_improved() -> Self {
+        SwingParameters { anti_gravity: [0.0, 0.2, 0.7], hip_friction: 0.02, knee_friction: 0.015, gravity: 9.81 }
+    }
+}
+
+/// The walker: body, parameters, its chain and swing dynamics.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Walker {
+    /// Segment data.
+    pub body: Body,
+    /// Muscle and friction parameters.
+    pub parameters: SwingParameters,
+    /// The three-link chain (stance leg pivoting on the ankle, thigh, shank; upper body at hip).
+    pub chain: Chain<3>,
+    /// The swing dynamics of that chain.
+    pub swing: Swing<3>,
+}
+
+/// Positions (m) of the walker's landmarks, stance ankle at the origin, x forward, y up.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Landmarks {
+    /// Hip.
+    pub hip: Vector2<f64>,
+    /// Swing knee.
+    pub knee: Vector2<f64>,
+    /// Swing sole (the ankle point of the lumped shank).
+    pub sole: Vector2<f64>,
+    /// Swing toe.
+    pub toe: Vector2<f64>,
+}
+
+impl Walker {
+    /// Builds the walker after validating the body and the parameters.
+    pub fn new(body: Body, parameters: SwingParameters) -> Result<Self, ModelError> {
+        body.validate()?;
+        check_range("hip_friction", parameters.hip_friction, 0.0, 100.0)?;
+        check_range("knee_friction", parameters.knee_friction, 0.0, 100.0)?;
+        let l = body.leg_length();
+        let links = vec![
+            Link {
+                parent: None,
+                upward: true,
+                length: l,
+                mass: body.stance_leg_mass,
+                com: l - body.stance_leg_com_from_hip,
+                inertia: body.stance_leg_inertia,
+            },
+            Link {
+                parent: Some(STANCE),
+                upward: false,
+                length: body.thigh_length,
+                mass: body.thigh_mass,
+                com: body.thigh_com_from_hip,
+                inertia: body.thigh_inertia,
+            },
+            Link {
+                parent: Some(THIGH),
+                upward: false,
+                length: body.shank_length,
+                mass: body.shank_mass,
+                com: body.shank_com_from_knee,
+                inertia: body.shank_inertia,
+            },
+        ];
+        let chain = Chain::<3>::new(links, &[(STANCE, l, body.upper_body_mass)]);
+        let dampers = vec![
+            Damper { from: None, to: THIGH, coefficient: parameters.hip_friction },
+            Damper { from: Some(THIGH), to: SHANK, coefficient: parameters.knee_friction },
+        ];
+        let swing = Swing::new(&chain, parameters.gravity, Vector3::from(parameters.anti_gravity), dampers)?;
+        Ok(Walker { body, parameters, chain, swing })
+    }
+
+    /// Position coefficients of the hip.
+    pub fn hip_point(&self) -> Vector3<f64> {
+        self.chain.point(STANCE, self.body.leg_length())
+    }
+
+    /// Position coefficients of the swing sole.
+    pub fn sole_point(&self) -> Vector3<f64> {
+        self.chain.point(SHANK, self.body.shank_length)
+    }
+
+    /// The landmarks at angles `q` (rad).
+    pub fn landmarks(&self, q: &Vector3<f64>) -> Landmarks {
+        let hip = position(&self.hip_point(), q);
+        let knee = hip + self.body.thigh_length * link_direction(q[THIGH]);
+        let sole = knee + self.body.shank_length * link_direction(q[SHANK]);
+        let toe = sole + self.body.foot_length * link_direction_rate(q[SHANK]);
+        Landmarks { hip, knee, sole, toe }
+    }
+
+    /// Vertical velocities (m/s) of the swing sole and toe at angles `q` and rates `v`.
+    pub fn foot_vertical_velocities(&self, q: &Vector3<f64>, v: &Vector3<f64>) -> (f64, f64) {
+        let b = &self.body;
+        let hip_vy = -b.leg_length() * q[STANCE].sin() * v[STANCE];
+        let sole_vy = hip_vy + b.thigh_length * q[THIGH].sin() * v[THIGH] + b.shank_length * q[SHANK].sin() * v[SHANK];
+        (sole_vy, sole_vy + b.foot_length * q[SHANK].cos() * v[SHANK])
+    }
+
+    /// Heel-strike angles for step length `step_m`: `theta = -asin(S / 2L)`, `phi = sigma = -theta`
+    /// (straight swing leg, sole on the ground one step ahead).
+    pub fn heel_strike_angles(&self, step_m: f64) -> Result<Vector3<f64>, ModelError> {
+        let l = self.body.leg_length();
+        check_range("step_length_m", step_m, 1e-6, 1.98 * l)?;
+        let theta = -(step_m / (2.0 * l)).asin();
+        Ok(Vector3::new(theta, -theta, -theta))
+    }
+
+    /// Toe-off angles for stance angle `theta_rad` and step length `step_m`: the thigh and shank
+    /// angles that put the trailing toe on the ground at `x = d - S` with the knee flexed
+    /// (`phi >= sigma`). Fails, naming `toe_off`, if the toe cannot reach that point.
+    pub fn toe_off_angles(&self, theta_rad: f64, step_m: f64) -> Result<Vector3<f64>, ModelError> {
+        let b = &self.body;
+        let l = b.leg_length();
+        let hip = Vector2::new(-l * theta_rad.sin(), l * theta_rad.cos());
+        let toe = Vector2::new(b.foot_length - step_m, 0.0);
+        let d = toe - hip;
+        let r = d.norm();
+        let rho = b.shank_length.hypot(b.foot_length);
+        let alpha = b.foot_length.atan2(b.shank_length);
+        let cos_beta = (b.thigh_length.powi(2) + r * r - rho * rho) / (2.0 * b.thigh_length * r);
+        if !(-1.0..=1.0).contains(&cos_beta) {
+            return Err(ModelError::InvalidInput {
+                field: "toe_off",
+                value: r,
+                reason: format!(
+                    "the toe cannot reach the ground {step_m:.3} m behind the stance foot: hip-to-toe distance {r:.3} m outside [{:.3}, {:.3}] m",
+                    (b.thigh_length - rho).abs(),
+                    b.thigh_length + rho
+                ),
+            });
+        }
+        let psi = d.x.atan2(-d.y);
+        let phi = psi + cos_beta.acos();
+        let knee = hip + b.thigh_length * link_direction(phi);
+        let kt = toe - knee;
+        let sigma = kt.x.atan2(-kt.y) - alpha;
+        Ok(Vector3::new(theta_rad, phi, sigma))
+    }
+
+    /// Ground reaction (N) on the stance foot at angles `q`, rates `v` and accelerations `a`:
+    /// the rate of change of the total momentum plus the weight. Its `y` must stay >= 0.
+    pub fn ground_reaction(&self, q: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> Vector2<f64> {
+        let moments = self.chain.mass_moments(&Vector3::zeros());
+        let mut r = Vector2::new(0.0, self.chain.total_mass() * self.parameters.gravity);
+        for j in 0..3 {
+            r += moments[j] * (link_direction_rate(q[j]) * a[j] - link_direction(q[j]) * v[j] * v[j]);
+        }
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walker() -> Walker {
+        Walker::new(Body::from_height_mass(1.75, 70.0).unwrap(), SwingParameters::thesis_improved()).unwrap()
+    }
+
+    #[test]
+    fn chain_reproduces_the_thesis_coefficients() {
+        let w = walker();
+        let b = &w.body;
+        let (l, ml, mu, mt, ms) = (b.leg_length(), b.stance_leg_mass, b.upper_body_mass, b.thigh_mass, b.shank_mass);
+        let (zl, zt, zs, lt) = (b.stance_leg_com_from_hip, b.thigh_com_from_hip, b.shank_com_from_knee, b.thigh_length);
+        let total = ml + mu + mt + ms;
+        let cb = w.chain.mass_coefficients();
+        let expect = [
+            (0, 0, b.stance_leg_inertia + ml * (l - zl).powi(2) + (mu + mt + ms) * l * l),
+            (0, 1, -l * (mt * zt + ms * lt)),
+            (0, 2, -l * ms * zs),
+            (1, 1, b.thigh_inertia + mt * zt * zt + ms * lt * lt),
+            (1, 2, lt * ms * zs),
+            (2, 2, b.shank_inertia + ms * zs * zs),
+        ];
+        for (i, j, v) in expect {
+            assert!((cb[(i, j)] - v).abs() < 1e-12 && (cb[(j, i)] - v).abs() < 1e-12, "cb[{i}{j}]");
+        }
+        let g = 9.81;
+        let wv = w.chain.gravity_coefficients(g);
+        let we = [g * (total * l - ml * zl), -g * (mt * zt + ms * lt), -g * ms * zs];
+        for i in 0..3 {
+            assert!((wv[i] - we[i]).abs() < 1e-10, "w[{i}]");
+        }
+    }
+
+    #[test]
+    fn toe_off_puts_toe_on_ground_with_flexed_knee() {
+        let w = walker();
+        let q = w.toe_off_angles(0.2, 0.7).unwrap();
+        let lm = w.landmarks(&q);
+        assert!((lm.toe.x - (w.body.foot_length - 0.7)).abs() < 1e-12 && lm.toe.y.abs() < 1e-12);
+        assert!(q[THIGH] > q[SHANK]);
+        let hs = w.heel_strike_angles(0.7).unwrap();
+        let lm = w.landmarks(&hs);
+        assert!((lm.sole.x - 0.7).abs() < 1e-12 && lm.sole.y.abs() < 1e-12);
+        assert!(w.toe_off_angles(0.2, 5.0).unwrap_err().to_string().contains("toe_off"));
+    }
+
+    #[test]
+    fn foot_velocities_match_finite_differences() {
+        let w = walker();
+        let q = Vector3::new(0.1, -0.2, -0.9);
+        let v = Vector3::new(-1.0, 3.0, -2.0);
+        let h = 1e-6;
+        let fd = (w.landmarks(&(q + h * v)), w.landmarks(&(q - h * v)));
+        let (sv, tv) = w.foot_vertical_velocities(&q, &v);
+        assert!((sv - (fd.0.sole.y - fd.1.sole.y) / (2.0 * h)).abs() < 1e-7);
+        assert!((tv - (fd.0.toe.y - fd.1.toe.y) / (2.0 * h)).abs() < 1e-7);
+    }
+
+    #[test]
+    fn ground_reaction_is_the_weight_at_rest() {
+        let w = walker();
+        let z = Vector3::zeros();
+        let r = w.ground_reaction(&z, &z, &z);
+        assert!((r.y - 70.0 * 9.81).abs() < 1e-9 && r.x.abs() < 1e-12);
+    }
+}
