@@ -81,6 +81,22 @@ impl<const N: usize> OdeState for SwingState<N> {
     }
 }
 
+/// `sin(q_i - q_j)` and `cos(q_i - q_j)` for all pairs, from one `sin_cos` per angle.
+struct Differences<const N: usize> {
+    sin: SMatrix<f64, N, N>,
+    cos: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Differences<N> {
+    fn of(q: &SVector<f64, N>) -> Self {
+        let sc: [(f64, f64); N] = std::array::from_fn(|i| q[i].sin_cos());
+        Differences {
+            sin: SMatrix::from_fn(|i, j| sc[i].0 * sc[j].1 - sc[i].1 * sc[j].0),
+            cos: SMatrix::from_fn(|i, j| sc[i].1 * sc[j].1 + sc[i].0 * sc[j].0),
+        }
+    }
+}
+
 impl<const N: usize> Swing<N> {
     /// The swing of `chain` under gravity `gravity` (m/s^2), anti-gravity factors `k` (each in
     /// [0, 1)) and `dampers` (coefficients >= 0). Fields are checked and named in errors.
@@ -114,7 +130,7 @@ impl<const N: usize> Swing<N> {
 
     /// `M(q)`, kg m^2.
     pub fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        SMatrix::from_fn(|i, j| self.cb[(i, j)] * (q[i] - q[j]).cos())
+        self.cb.component_mul(&Differences::of(q).cos)
     }
 
     /// Generalised friction forces `Q_f(v)`, N m.
@@ -158,18 +174,16 @@ impl<const N: usize> Swing<N> {
 
     /// Angular accelerations `q''` (rad/s^2), or `None` if the mass matrix is singular.
     pub fn accelerations(&self, q: &SVector<f64, N>, v: &SVector<f64, N>) -> Option<SVector<f64, N>> {
-        let chol = self.mass_matrix(q).cholesky()?;
-        Some(chol.solve(&self.forces(q, v)))
+        let d = Differences::of(q);
+        let chol = self.cb.component_mul(&d.cos).cholesky()?;
+        Some(chol.solve(&self.forces(&d, q, v)))
     }
 
     /// Right-hand side of `M q'' = forces`: gravity, friction and the centripetal terms, N m.
-    fn forces(&self, q: &SVector<f64, N>, v: &SVector<f64, N>) -> SVector<f64, N> {
+    fn forces(&self, d: &Differences<N>, q: &SVector<f64, N>, v: &SVector<f64, N>) -> SVector<f64, N> {
+        let centripetal = self.cb.component_mul(&d.sin) * v.component_mul(v);
         let f = self.friction_forces(v);
-        SVector::from_fn(|i, _| {
-            let centripetal: f64 =
-                (0..N).map(|j| self.cb[(i, j)] * (q[i] - q[j]).sin() * v[j] * v[j]).sum();
-            (1.0 - self.k[i]) * self.w[i] * q[i].sin() + f[i] - centripetal
-        })
+        SVector::from_fn(|i, _| (1.0 - self.k[i]) * self.w[i] * q[i].sin() + f[i] - centripetal[i])
     }
 
     /// Exact Jacobians `(d q''/d q, d q''/d v)` at `(q, v)` with accelerations `a`, given the
@@ -177,6 +191,7 @@ impl<const N: usize> Swing<N> {
     fn acceleration_jacobians(
         &self,
         chol: &nalgebra::Cholesky<f64, nalgebra::Const<N>>,
+        d: &Differences<N>,
         q: &SVector<f64, N>,
         v: &SVector<f64, N>,
         a: &SVector<f64, N>,
@@ -190,7 +205,7 @@ impl<const N: usize> Swing<N> {
                 if j == i {
                     continue;
                 }
-                let (s, c) = (q[i] - q[j]).sin_cos();
+                let (s, c) = (d.sin[(i, j)], d.cos[(i, j)]);
                 let cb = self.cb[(i, j)];
                 // centripetal term -cb s v_j^2 and inertial term -cb c a_j
                 let d_dqi = -cb * c * v[j] * v[j] + cb * s * a[j];
@@ -213,12 +228,13 @@ impl<const N: usize> Swing<N> {
     /// Time derivative of the swing state; with `variational` the sensitivity blocks too.
     /// A singular mass matrix yields a non-finite derivative, which the integrator reports.
     pub fn derivative(&self, x: &SwingState<N>, variational: bool) -> SwingState<N> {
-        let Some(chol) = self.mass_matrix(&x.q).cholesky() else {
+        let d = Differences::of(&x.q);
+        let Some(chol) = self.cb.component_mul(&d.cos).cholesky() else {
             let mut bad = SwingState::zero();
             bad.friction = f64::NAN;
             return bad;
         };
-        let a = chol.solve(&self.forces(&x.q, &x.v));
+        let a = chol.solve(&self.forces(&d, &x.q, &x.v));
         let mut dx = SwingState {
             q: x.v,
             v: a,
@@ -227,7 +243,7 @@ impl<const N: usize> Swing<N> {
             dv: SMatrix::zeros(),
         };
         if variational {
-            let (aq, av) = self.acceleration_jacobians(&chol, &x.q, &x.v, &a);
+            let (aq, av) = self.acceleration_jacobians(&chol, &d, &x.q, &x.v, &a);
             dx.dq = x.dv;
             dx.dv = aq * x.dq + av * x.dv;
         }

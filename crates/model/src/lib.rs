@@ -5,3 +5,7 @@ pub mod dynamics;
 pub mod error;
 pub mod integrate;
 pub mod walker;
+pub mod shooting;
+pub mod energy;
+pub mod impact;
+pub mod step;

@@ -1,0 +1,328 @@
+//! The swing as a two-point boundary value problem (MODEL.md section 4): find the initial rates
+//! `v(0)` that carry the chain from `q(0)` to `q(T)` in time `T`. Damped Newton on
+//! `r(v0) = q(T; v0) - q_target` with the exact Jacobian `dq(T)/dv0` from the variational
+//! equations, and creeping (continuation in `T`) when Newton fails from the guess.
+
+use crate::dynamics::{Flow, Swing, SwingState};
+use crate::error::ModelError;
+use crate::integrate::{hermite5, integrate, IntegratorSettings, Knot, Method};
+use nalgebra::SVector;
+
+/// Shooting settings. Defaults: residual tolerance 1e-10 rad, 30 Newton iterations, step
+/// damping halved down to 1/1024, the default integrator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShootingSettings {
+    /// Convergence when `max_i |q_i(T) - target_i|` falls below this, rad.
+    pub tolerance: f64,
+    /// Newton iteration budget.
+    pub max_iterations: usize,
+    /// Smallest step fraction the line search may take before Newton is declared stalled.
+    pub min_damping: f64,
+    /// The integrator used for every shot.
+    pub integrator: IntegratorSettings,
+}
+
+impl Default for ShootingSettings {
+    fn default() -> Self {
+        ShootingSettings {
+            tolerance: 1e-10,
+            max_iterations: 30,
+            min_damping: 1.0 / 1024.0,
+            integrator: IntegratorSettings::default(),
+        }
+    }
+}
+
+/// Creeping settings. Defaults: start at 0.25 s (the thesis's Table 2), steps of 0.05 s, halved
+/// on failure down to 0.5 ms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CreepSettings {
+    /// The short swing time solved first, s (the target if that is shorter).
+    pub start_s: f64,
+    /// First continuation step in swing time, s.
+    pub step_s: f64,
+    /// Smallest step before creeping is declared stalled, s.
+    pub min_step_s: f64,
+}
+
+impl Default for CreepSettings {
+    fn default() -> Self {
+        CreepSettings { start_s: 0.25, step_s: 0.05, min_step_s: 5e-4 }
+    }
+}
+
+/// The boundary conditions of one swing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Boundary<const N: usize> {
+    /// Angles at the start (toe-off), rad.
+    pub start: SVector<f64, N>,
+    /// Angles to reach at the end (heel strike), rad.
+    pub target: SVector<f64, N>,
+    /// Swing time `T`, s.
+    pub duration: f64,
+}
+
+impl<const N: usize> Boundary<N> {
+    /// The constant-rate guess `(target - start) / T`, rad/s.
+    pub fn straight_guess(&self) -> SVector<f64, N> {
+        (self.target - self.start) / self.duration
+    }
+}
+
+/// One shot of the Newton iteration (a row of thesis Table 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Iterate<const N: usize> {
+    /// Initial rates tried, rad/s.
+    pub initial_rates: SVector<f64, N>,
+    /// Angles reached at `T`, rad.
+    pub final_angles: SVector<f64, N>,
+    /// `max |q(T) - target|`, rad.
+    pub residual: f64,
+    /// Fraction of the Newton step that produced this shot (1 for the first shot).
+    pub damping: f64,
+}
+
+/// A converged swing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shot<const N: usize> {
+    /// The boundary problem solved.
+    pub boundary: Boundary<N>,
+    /// Initial rates found, rad/s.
+    pub initial_rates: SVector<f64, N>,
+    /// State at `T` (angles, rates, friction integral, sensitivities).
+    pub end: SwingState<N>,
+    /// Every accepted shot, first guess first.
+    pub log: Vec<Iterate<N>>,
+    /// Right-hand-side evaluations over all shots, including rejected line-search trials.
+    pub rhs_evaluations: usize,
+}
+
+impl<const N: usize> Shot<N> {
+    /// Newton iterations taken (shots after the first).
+    pub fn newton_iterations(&self) -> usize {
+        self.log.len() - 1
+    }
+}
+
+/// One continuation step of creeping (a row of thesis Table 2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CreepStep<const N: usize> {
+    /// Swing time solved, s.
+    pub duration: f64,
+    /// Initial rates found, rad/s.
+    pub initial_rates: SVector<f64, N>,
+    /// Newton iterations it took.
+    pub newton_iterations: usize,
+}
+
+/// Integrates one shot with its sensitivities. While the residual `residual` is above 1e-3 rad
+/// the adaptive tolerance is loosened to 1e-6 rad: an inexact Newton step is as good as an exact
+/// one far from the solution, and several times cheaper. Returns the end state, the evaluations
+/// and the tolerance used (0 for a fixed-step method).
+fn fire<const N: usize>(
+    swing: &Swing<N>,
+    b: &Boundary<N>,
+    v0: &SVector<f64, N>,
+    integrator: &IntegratorSettings,
+    residual: f64,
+) -> Result<(SwingState<N>, usize, f64), ModelError> {
+    let mut settings = *integrator;
+    let mut used = 0.0;
+    if let Method::Adaptive { tolerance } = integrator.method {
+        used = if residual > 1e-3 { tolerance.max(1e-6) } else { tolerance };
+        settings.method = Method::Adaptive { tolerance: used };
+    }
+    let flow = Flow { swing, variational: true };
+    let r = integrate(&flow, &settings, 0.0, SwingState::start(b.start, *v0), b.duration, None)?;
+    Ok((r.x, r.rhs_evaluations, used))
+}
+
+/// Damped Newton shooting from `guess` (rad/s). Line-search trials that blow up count as a
+/// failed trial and shrink the step; a failure of the first shot, a singular Jacobian or a
+/// stalled line search is an error value.
+pub fn shoot<const N: usize>(
+    swing: &Swing<N>,
+    boundary: &Boundary<N>,
+    guess: &SVector<f64, N>,
+    settings: &ShootingSettings,
+) -> Result<Shot<N>, ModelError> {
+    if !(boundary.duration.is_finite() && boundary.duration > 0.0) {
+        return Err(ModelError::InvalidInput {
+            field: "swing_time_s",
+            value: boundary.duration,
+            reason: "the swing time must be positive and finite".into(),
+        });
+    }
+    let full = match settings.integrator.method {
+        Method::Adaptive { tolerance } => tolerance,
+        Method::Rk4 { .. } => 0.0,
+    };
+    let (mut end, mut evals, mut used) = fire(swing, boundary, guess, &settings.integrator, f64::INFINITY)?;
+    let mut v0 = *guess;
+    let residual = |e: &SwingState<N>| (e.q - boundary.target).amax();
+    let mut log = vec![Iterate { initial_rates: v0, final_angles: end.q, residual: residual(&end), damping: 1.0 }];
+    loop {
+        let r = residual(&end);
+        if r < settings.tolerance && used == full {
+            return Ok(Shot { boundary: *boundary, initial_rates: v0, end, log, rhs_evaluations: evals });
+        }
+        let failed = |reason: String| ModelError::ShootingFailed { iterations: log.len() - 1, residual_rad: r, reason };
+        if log.len() > settings.max_iterations {
+            return Err(failed("iteration budget exhausted".into()));
+        }
+        let Some(step) = end.dq.try_inverse().map(|inv| inv * (boundary.target - end.q)) else {
+            return Err(failed("the shooting Jacobian dq(T)/dv(0) is singular".into()));
+        };
+        let mut lambda = 1.0;
+        loop {
+            let trial = v0 + lambda * step;
+            match fire(swing, boundary, &trial, &settings.integrator, r) {
+                Ok((e, n, tol)) => {
+                    evals += n;
+                    let rt = residual(&e);
+                    // A loose previous shot measured r only to about 100 times its tolerance.
+                    let noise = if used > full { 100.0 * used } else { 0.0 };
+                    if rt.is_finite() && (rt < (1.0 - 1e-4 * lambda) * r + noise || r < settings.tolerance) {
+                        v0 = trial;
+                        end = e;
+                        used = tol;
+                        log.push(Iterate { initial_rates: v0, final_angles: e.q, residual: rt, damping: lambda });
+                        break;
+                    }
+                }
+                Err(ModelError::BlowUp { .. }) | Err(ModelError::IntegratorFailed { .. }) => {}
+                Err(e) => return Err(e),
+            }
+            lambda *= 0.5;
+            if lambda < settings.min_damping {
+                return Err(failed("the line search stalled: no step reduces the residual".into()));
+            }
+        }
+    }
+}
+
+/// Creeping (thesis section 3.4): solve at a short swing time from `guess`, then continue the
+/// solution in `T` up to `boundary.duration`, predicting each step's guess by extrapolating the
+/// last two solutions and halving the step on failure. Returns the final shot and the steps.
+pub fn creep<const N: usize>(
+    swing: &Swing<N>,
+    boundary: &Boundary<N>,
+    guess: &SVector<f64, N>,
+    settings: &ShootingSettings,
+    creep: &CreepSettings,
+) -> Result<(Shot<N>, Vec<CreepStep<N>>), ModelError> {
+    let target = boundary.duration;
+    let mut t = creep.start_s.min(target);
+    let first = shoot(swing, &Boundary { duration: t, ..*boundary }, guess, settings).map_err(|e| {
+        ModelError::CreepingFailed { reached_s: 0.0, target_s: target, reason: format!("at the start T = {t:.4} s: {e}") }
+    })?;
+    let mut evals = first.rhs_evaluations;
+    let mut steps = vec![CreepStep { duration: t, initial_rates: first.initial_rates, newton_iterations: first.newton_iterations() }];
+    let mut shot = first;
+    let mut previous: Option<(f64, SVector<f64, N>)> = None;
+    let mut h = creep.step_s;
+    while t < target {
+        let next = (t + h).min(target);
+        let predicted = match previous {
+            Some((tp, vp)) => shot.initial_rates + (shot.initial_rates - vp) * ((next - t) / (t - tp)),
+            None => shot.initial_rates,
+        };
+        match shoot(swing, &Boundary { duration: next, ..*boundary }, &predicted, settings) {
+            Ok(s) => {
+                evals += s.rhs_evaluations;
+                previous = Some((t, shot.initial_rates));
+                t = next;
+                steps.push(CreepStep { duration: t, initial_rates: s.initial_rates, newton_iterations: s.newton_iterations() });
+                shot = s;
+            }
+            Err(e) => {
+                h *= 0.5;
+                if h < creep.min_step_s {
+                    return Err(ModelError::CreepingFailed { reached_s: t, target_s: target, reason: e.to_string() });
+                }
+            }
+        }
+    }
+    shot.rhs_evaluations = evals;
+    Ok((shot, steps))
+}
+
+/// Plain Newton from `guess`, and creeping from the same guess if that fails. The creeping steps
+/// are empty when Newton alone converged.
+pub fn solve<const N: usize>(
+    swing: &Swing<N>,
+    boundary: &Boundary<N>,
+    guess: &SVector<f64, N>,
+    settings: &ShootingSettings,
+    creep_settings: &CreepSettings,
+) -> Result<(Shot<N>, Vec<CreepStep<N>>), ModelError> {
+    match shoot(swing, boundary, guess, settings) {
+        Ok(s) => Ok((s, Vec::new())),
+        Err(direct) => creep(swing, boundary, guess, settings, creep_settings).map_err(|c| match c {
+            ModelError::CreepingFailed { reached_s, target_s, reason } => ModelError::CreepingFailed {
+                reached_s,
+                target_s,
+                reason: format!("{reason}; plain Newton: {direct}"),
+            },
+            other => other,
+        }),
+    }
+}
+
+/// A swing sampled densely: every integrator step with angles, rates and accelerations, and
+/// quintic Hermite interpolation between them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory<const N: usize> {
+    knots: Vec<Knot<SwingState<N>>>,
+    rhs_evaluations: usize,
+}
+
+impl<const N: usize> Trajectory<N> {
+    /// Integrates the swing from `start` (rad) with rates `v0` (rad/s) for `duration` s,
+    /// recording every step (no sensitivities).
+    pub fn simulate(
+        swing: &Swing<N>,
+        start: &SVector<f64, N>,
+        v0: &SVector<f64, N>,
+        duration: f64,
+        integrator: &IntegratorSettings,
+    ) -> Result<Self, ModelError> {
+        let mut knots = Vec::new();
+        let flow = Flow { swing, variational: false };
+        let r = integrate(&flow, integrator, 0.0, SwingState::start(*start, *v0), duration, Some(&mut knots))?;
+        Ok(Trajectory { knots, rhs_evaluations: r.rhs_evaluations })
+    }
+
+    /// The swing time, s.
+    pub fn duration(&self) -> f64 {
+        self.knots.last().map_or(0.0, |k| k.t)
+    }
+
+    /// Right-hand-side evaluations the replay took.
+    pub fn rhs_evaluations(&self) -> usize {
+        self.rhs_evaluations
+    }
+
+    /// The integrator's step end points: `(t, state, derivative)`.
+    pub fn knots(&self) -> &[Knot<SwingState<N>>] {
+        &self.knots
+    }
+
+    /// Angles (rad), rates (rad/s) and friction integral (J) at time `t` in `[0, T]` (clamped to
+    /// the interval), interpolated to the integrator's order.
+    pub fn at(&self, t: f64) -> (SVector<f64, N>, SVector<f64, N>, f64) {
+        let t = t.clamp(0.0, self.duration());
+        let i = self.knots.partition_point(|k| k.t <= t).clamp(1, self.knots.len() - 1);
+        let (a, b) = (&self.knots[i - 1], &self.knots[i]);
+        let mut q = SVector::zeros();
+        let mut v = SVector::zeros();
+        for j in 0..N {
+            let (qj, vj) = hermite5(a.t, b.t, [a.x.q[j], b.x.q[j]], [a.x.v[j], b.x.v[j]], [a.dx.v[j], b.dx.v[j]], t);
+            q[j] = qj;
+            v[j] = vj;
+        }
+        let s = (t - a.t) / (b.t - a.t);
+        let friction = a.x.friction + s * (b.x.friction - a.x.friction);
+        (q, v, friction)
+    }
+}

@@ -1,0 +1,57 @@
+//! One complete step of the walker: the swing solved by shooting, then the knee lock and the
+//! heel strike, with the energy ledger.
+
+use crate::energy::Ledger;
+use crate::error::ModelError;
+use crate::impact::{HeelStrike, ImpactEvent};
+use crate::shooting::{solve, Boundary, CreepSettings, CreepStep, Shot, ShootingSettings, Trajectory};
+use crate::walker::Walker;
+use nalgebra::Vector3;
+
+/// A solved step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Step {
+    /// The converged swing (initial rates, Newton log, end state).
+    pub shot: Shot<3>,
+    /// Creeping steps, empty if plain Newton converged.
+    pub creep: Vec<CreepStep<3>>,
+    /// The swing sampled densely.
+    pub trajectory: Trajectory<3>,
+    /// The knee-lock impact at the end of the swing.
+    pub knee_lock: ImpactEvent,
+    /// The heel-strike impact that follows it.
+    pub heel_strike: ImpactEvent,
+    /// The energies of the step.
+    pub ledger: Ledger,
+    /// Right-hand-side evaluations, shooting and the dense replay together.
+    pub rhs_evaluations: usize,
+}
+
+/// Solves the swing of `boundary` from `guess` (rad/s; creeping if Newton fails), replays it
+/// densely, and applies the knee lock and the heel strike of `model`.
+pub fn solve_step(
+    walker: &Walker,
+    boundary: &Boundary<3>,
+    model: HeelStrike,
+    guess: &Vector3<f64>,
+    shooting: &ShootingSettings,
+    creep: &CreepSettings,
+) -> Result<Step, ModelError> {
+    let (shot, creep_steps) = solve(&walker.swing, boundary, guess, shooting, creep)?;
+    let trajectory =
+        Trajectory::simulate(&walker.swing, &boundary.start, &shot.initial_rates, boundary.duration, &shooting.integrator)?;
+    let replay_evals = trajectory.rhs_evaluations();
+    let (q1, v1) = (shot.end.q, shot.end.v);
+    let knee_lock = walker.knee_lock(&q1, &v1)?;
+    let heel_strike = walker.heel_strike(model, &q1, &knee_lock.after)?;
+    let ledger = Ledger::of_step(
+        walker,
+        (&boundary.start, &shot.initial_rates),
+        (&q1, &v1),
+        shot.end.friction,
+        &knee_lock,
+        &heel_strike,
+    );
+    let rhs_evaluations = shot.rhs_evaluations + replay_evals;
+    Ok(Step { shot, creep: creep_steps, trajectory, knee_lock, heel_strike, ledger, rhs_evaluations })
+}
