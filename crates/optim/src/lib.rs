@@ -1,1 +1,4 @@
 //! placeholder
+pub mod error;
+pub mod qp;
+pub mod sqp;

@@ -1,0 +1,158 @@
+//! The QP subproblem of the SQP method, solved by clarabel:
+//! `min 1/2 d^T H d + g^T d + mu sum(t)` subject to `c + A d + t >= 0`, `t >= 0`,
+//! `lower <= d <= upper` (the elastic, always-feasible form of Fletcher's Sl1QP).
+
+use crate::error::OptimError;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use nalgebra::{DMatrix, DVector};
+
+/// The data of one QP subproblem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Subproblem<'a> {
+    /// Positive definite model Hessian `H` (n x n).
+    pub hessian: &'a DMatrix<f64>,
+    /// Objective gradient `g` (n).
+    pub gradient: &'a DVector<f64>,
+    /// Constraint values `c` (m), feasible when >= 0.
+    pub constraints: &'a DVector<f64>,
+    /// Constraint Jacobian `A` (m x n).
+    pub jacobian: &'a DMatrix<f64>,
+    /// Penalty `mu` on the elastic slacks.
+    pub penalty: f64,
+    /// Lower bounds on the step (n).
+    pub lower: &'a DVector<f64>,
+    /// Upper bounds on the step (n).
+    pub upper: &'a DVector<f64>,
+}
+
+/// The solution of a subproblem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QpSolution {
+    /// The step `d`.
+    pub step: DVector<f64>,
+    /// Elastic slacks `t` (> 0 where the linearised constraint cannot be met).
+    pub slack: DVector<f64>,
+    /// Multipliers `lambda >= 0` of the linearised constraints.
+    pub multipliers: DVector<f64>,
+    /// Multipliers of the upper and lower step bounds, `>= 0`.
+    pub bound_multipliers: (DVector<f64>, DVector<f64>),
+}
+
+/// Solves the subproblem with clarabel (quiet).
+pub fn solve(p: &Subproblem) -> Result<QpSolution, OptimError> {
+    let n = p.gradient.len();
+    let m = p.constraints.len();
+    let nv = n + m;
+    // P: the upper triangle of blockdiag(H, 0).
+    let mut pi = Vec::new();
+    let mut pj = Vec::new();
+    let mut pv = Vec::new();
+    for j in 0..n {
+        for i in 0..=j {
+            let h = 0.5 * (p.hessian[(i, j)] + p.hessian[(j, i)]);
+            if h != 0.0 {
+                pi.push(i);
+                pj.push(j);
+                pv.push(h);
+            }
+        }
+    }
+    let pmat = CscMatrix::new_from_triplets(nv, nv, pi, pj, pv);
+    let mut q = vec![0.0; nv];
+    q[..n].copy_from_slice(p.gradient.as_slice());
+    q[n..].iter_mut().for_each(|x| *x = p.penalty);
+    // Rows, each as `row . z <= b`: -(A d + t) <= c; -t <= 0; d <= upper; -d <= -lower.
+    let rows = m + m + n + n;
+    let (mut ai, mut aj, mut av) = (Vec::new(), Vec::new(), Vec::new());
+    let mut b = vec![0.0; rows];
+    for r in 0..m {
+        for j in 0..n {
+            if p.jacobian[(r, j)] != 0.0 {
+                ai.push(r);
+                aj.push(j);
+                av.push(-p.jacobian[(r, j)]);
+            }
+        }
+        ai.push(r);
+        aj.push(n + r);
+        av.push(-1.0);
+        b[r] = p.constraints[r];
+        ai.push(m + r);
+        aj.push(n + r);
+        av.push(-1.0);
+    }
+    for j in 0..n {
+        ai.push(2 * m + j);
+        aj.push(j);
+        av.push(1.0);
+        b[2 * m + j] = p.upper[j];
+        ai.push(2 * m + n + j);
+        aj.push(j);
+        av.push(-1.0);
+        b[2 * m + n + j] = -p.lower[j];
+    }
+    let amat = CscMatrix::new_from_triplets(rows, nv, ai, aj, av);
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(200)
+        .build()
+        .map_err(|e| OptimError::Qp(format!("settings: {e:?}")))?;
+    let cones = [NonnegativeConeT(rows)];
+    let mut solver = DefaultSolver::new(&pmat, &q, &amat, &b, &cones, settings)
+        .map_err(|e| OptimError::Qp(format!("setup: {e:?}")))?;
+    solver.solve();
+    let sol = &solver.solution;
+    match sol.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+        other => return Err(OptimError::Qp(format!("clarabel status {other:?}"))),
+    }
+    if sol.x.iter().chain(sol.z.iter()).any(|v| !v.is_finite()) {
+        return Err(OptimError::Qp("non-finite solution".into()));
+    }
+    Ok(QpSolution {
+        step: DVector::from_column_slice(&sol.x[..n]),
+        slack: DVector::from_iterator(m, sol.x[n..].iter().map(|t| t.max(0.0))),
+        multipliers: DVector::from_column_slice(&sol.z[..m]),
+        bound_multipliers: (
+            DVector::from_column_slice(&sol.z[2 * m..2 * m + n]),
+            DVector::from_column_slice(&sol.z[2 * m + n..]),
+        ),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn convex_qp_matches_its_closed_form() {
+        // min 1/2 (d1^2 + d2^2) - d1 - d2 subject to d1 + d2 <= 1, i.e. c + A d >= 0 with
+        // c = 1, A = [-1, -1]: the optimum is (0.5, 0.5) with multiplier 0.5.
+        let h = DMatrix::identity(2, 2);
+        let g = DVector::from_vec(vec![-1.0, -1.0]);
+        let c = DVector::from_vec(vec![1.0]);
+        let a = DMatrix::from_row_slice(1, 2, &[-1.0, -1.0]);
+        let lo = DVector::from_element(2, -10.0);
+        let hi = DVector::from_element(2, 10.0);
+        let s = solve(&Subproblem { hessian: &h, gradient: &g, constraints: &c, jacobian: &a, penalty: 100.0, lower: &lo, upper: &hi }).unwrap();
+        assert!((s.step[0] - 0.5).abs() < 1e-7 && (s.step[1] - 0.5).abs() < 1e-7, "{}", s.step);
+        assert!((s.multipliers[0] - 0.5).abs() < 1e-6 && s.slack[0] < 1e-7);
+        // Stationarity: H d + g - A^T lambda = 0.
+        let r = &h * &s.step + &g - a.transpose() * &s.multipliers;
+        assert!(r.amax() < 1e-6);
+    }
+
+    #[test]
+    fn inconsistent_linearisation_uses_the_slack() {
+        // c + A d >= 0 with c = -5, A = [1] but |d| <= 1: the slack takes up 4.
+        let h = DMatrix::identity(1, 1);
+        let g = DVector::zeros(1);
+        let c = DVector::from_vec(vec![-5.0]);
+        let a = DMatrix::from_row_slice(1, 1, &[1.0]);
+        let lo = DVector::from_element(1, -1.0);
+        let hi = DVector::from_element(1, 1.0);
+        let s = solve(&Subproblem { hessian: &h, gradient: &g, constraints: &c, jacobian: &a, penalty: 10.0, lower: &lo, upper: &hi }).unwrap();
+        assert!((s.step[0] - 1.0).abs() < 1e-6 && (s.slack[0] - 4.0).abs() < 1e-5);
+    }
+}

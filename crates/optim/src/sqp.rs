@@ -1,0 +1,578 @@
+//! A small sequential quadratic programming method for `min f(x)` subject to `c(x) >= 0` and
+//! bounds, kept apart from any gait: it sees only the [`ConstrainedProblem`] trait.
+//!
+//! Fletcher's Sl1QP: each step solves an elastic QP (clarabel, see [`crate::qp`]) inside a box
+//! trust region, is judged on the l1 merit `f + mu sum max(0, -c_i)`, and updates a damped BFGS
+//! model of the Lagrangian's Hessian. Gradients are central finite differences (one-sided at a
+//! bound). A failed evaluation is an infeasible trial point: the step is rejected and the trust
+//! region shrinks. The iteration is driven by argmin's `Executor`, and [`multistart`] runs it from
+//! several screened starting points.
+
+use crate::error::OptimError;
+use crate::qp;
+use argmin::core::{Error as ArgminError, Executor, IterState, Problem, Solver, State, TerminationReason, KV};
+use nalgebra::{DMatrix, DVector};
+
+/// An optimisation problem: objective and inequality constraints `c(x) >= 0` within bounds.
+pub trait ConstrainedProblem {
+    /// Lower and upper bounds of the design variables (their length is the dimension).
+    fn bounds(&self) -> (DVector<f64>, DVector<f64>);
+    /// A name for each constraint, in the order of [`Point::constraints`].
+    fn constraint_names(&self) -> Vec<String>;
+    /// The objective and constraints at `x`; an error marks `x` as an infeasible point.
+    fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError>;
+}
+
+impl<T: ConstrainedProblem + ?Sized> ConstrainedProblem for &T {
+    fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
+        (**self).bounds()
+    }
+    fn constraint_names(&self) -> Vec<String> {
+        (**self).constraint_names()
+    }
+    fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
+        (**self).evaluate(x)
+    }
+}
+
+/// Objective and constraint values at one design point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point {
+    /// `f(x)`.
+    pub objective: f64,
+    /// `c(x)`, feasible where every entry is >= 0.
+    pub constraints: DVector<f64>,
+}
+
+impl Point {
+    /// `sum max(0, -c_i)`.
+    pub fn violation(&self) -> f64 {
+        self.constraints.iter().map(|c| (-c).max(0.0)).sum()
+    }
+}
+
+/// SQP settings with their defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SqpSettings {
+    /// Iteration budget (default 60).
+    pub max_iterations: u64,
+    /// Initial trust-region half-width, in design units (default 0.05).
+    pub initial_radius: f64,
+    /// The trust region may not shrink below this (default 1e-9).
+    pub min_radius: f64,
+    /// Converged when the KKT residual falls below this (default 1e-6).
+    pub kkt_tolerance: f64,
+    /// Converged when the step falls below this in every coordinate (default 1e-9).
+    pub step_tolerance: f64,
+    /// A point is feasible when its total violation is below this (default 1e-7).
+    pub feasibility_tolerance: f64,
+    /// Central-difference step, relative to `max(1, |x_i|)` (default 1e-5).
+    pub difference_step: f64,
+    /// Initial l1 penalty (default 10; raised as the multipliers demand).
+    pub initial_penalty: f64,
+    /// A constraint within this of zero, or with a positive multiplier, is active (default 1e-5).
+    pub active_tolerance: f64,
+}
+
+impl Default for SqpSettings {
+    fn default() -> Self {
+        SqpSettings {
+            max_iterations: 60,
+            initial_radius: 0.05,
+            min_radius: 1e-9,
+            kkt_tolerance: 1e-6,
+            step_tolerance: 1e-9,
+            feasibility_tolerance: 1e-7,
+            difference_step: 1e-5,
+            initial_penalty: 10.0,
+            active_tolerance: 1e-5,
+        }
+    }
+}
+
+/// How an optimisation ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Status {
+    /// A KKT point (or a step below tolerance) at a feasible point.
+    Optimal,
+    /// No feasible point was found; the reason says what was tried.
+    Infeasible(String),
+    /// The iteration budget ran out at a feasible point.
+    MaxIterations,
+    /// The method could not continue (trust region collapse, QP failure).
+    Failed(String),
+}
+
+impl Status {
+    /// `optimal`, `infeasible: ...`, `max-iterations` or `failed: ...`.
+    pub fn label(&self) -> String {
+        match self {
+            Status::Optimal => "optimal".into(),
+            Status::Infeasible(r) => format!("infeasible: {r}"),
+            Status::MaxIterations => "max-iterations".into(),
+            Status::Failed(r) => format!("failed: {r}"),
+        }
+    }
+}
+
+/// The result of an SQP run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solution {
+    /// Final design point.
+    pub x: DVector<f64>,
+    /// Objective and constraints there.
+    pub point: Point,
+    /// Multipliers of the constraints (>= 0).
+    pub multipliers: DVector<f64>,
+    /// `max(|grad L|_inf over free variables, violation, |lambda_i c_i|)`.
+    pub kkt_residual: f64,
+    /// Names of the active constraints, and `lower:i` / `upper:i` for active bounds.
+    pub active: Vec<String>,
+    /// How it ended.
+    pub status: Status,
+    /// Problem evaluations, finite differences included.
+    pub evaluations: usize,
+    /// SQP iterations.
+    pub iterations: u64,
+}
+
+/// The SQP method as an argmin solver. Construct with [`Sqp::new`], run through argmin's
+/// `Executor` with the start as the initial parameter, read [`Sqp::solution`] afterwards.
+#[derive(Clone, Debug)]
+pub struct Sqp {
+    settings: SqpSettings,
+    names: Vec<String>,
+    lower: DVector<f64>,
+    upper: DVector<f64>,
+    x: DVector<f64>,
+    point: Option<Point>,
+    gradient: DVector<f64>,
+    jacobian: DMatrix<f64>,
+    hessian: DMatrix<f64>,
+    multipliers: DVector<f64>,
+    radius: f64,
+    penalty: f64,
+    kkt: f64,
+    evaluations: usize,
+    exit: Option<Status>,
+}
+
+type SqpState = IterState<DVector<f64>, (), (), (), (), f64>;
+
+impl Sqp {
+    /// A solver with `settings`.
+    pub fn new(settings: SqpSettings) -> Self {
+        Sqp {
+            settings,
+            names: Vec::new(),
+            lower: DVector::zeros(0),
+            upper: DVector::zeros(0),
+            x: DVector::zeros(0),
+            point: None,
+            gradient: DVector::zeros(0),
+            jacobian: DMatrix::zeros(0, 0),
+            hessian: DMatrix::zeros(0, 0),
+            multipliers: DVector::zeros(0),
+            radius: settings.initial_radius,
+            penalty: settings.initial_penalty,
+            kkt: f64::INFINITY,
+            evaluations: 0,
+            exit: None,
+        }
+    }
+
+    fn merit(&self, p: &Point) -> f64 {
+        p.objective + self.penalty * p.violation()
+    }
+
+    fn evaluate<O: ConstrainedProblem>(&mut self, problem: &mut Problem<O>, x: &DVector<f64>) -> Result<Point, OptimError> {
+        self.evaluations += 1;
+        let r = problem
+            .problem("evaluation_count", |p| Ok(p.evaluate(x)))
+            .unwrap_or_else(|e| Err(OptimError::Qp(e.to_string())))?;
+        if !r.objective.is_finite() {
+            return Err(OptimError::NonFinite { what: "objective".into() });
+        }
+        if let Some(i) = r.constraints.iter().position(|c| !c.is_finite()) {
+            return Err(OptimError::NonFinite { what: self.names.get(i).cloned().unwrap_or_default() });
+        }
+        Ok(r)
+    }
+
+    /// Central differences of objective and constraints at `self.x` (one-sided at a bound or
+    /// where the other side fails).
+    fn differentiate<O: ConstrainedProblem>(&mut self, problem: &mut Problem<O>) -> Result<(), OptimError> {
+        let n = self.x.len();
+        let base = self.point.clone().expect("differentiate after a successful evaluation");
+        let m = base.constraints.len();
+        self.gradient = DVector::zeros(n);
+        self.jacobian = DMatrix::zeros(m, n);
+        for j in 0..n {
+            let h = self.settings.difference_step * self.x[j].abs().max(1.0);
+            let mut xp = self.x.clone();
+            let mut xm = self.x.clone();
+            xp[j] = (self.x[j] + h).min(self.upper[j]);
+            xm[j] = (self.x[j] - h).max(self.lower[j]);
+            let fp = self.evaluate(problem, &xp).ok();
+            let fm = self.evaluate(problem, &xm).ok();
+            let (a, b, xa, xb) = match (fp, fm) {
+                (Some(p), Some(q)) => (p, q, xp[j], xm[j]),
+                (Some(p), None) => (p, base.clone(), xp[j], self.x[j]),
+                (None, Some(q)) => (base.clone(), q, self.x[j], xm[j]),
+                (None, None) => return Err(OptimError::Qp(format!("no finite difference possible in variable {j}"))),
+            };
+            let dx = xa - xb;
+            if dx <= 0.0 {
+                return Err(OptimError::Qp(format!("variable {j} has an empty bound interval")));
+            }
+            self.gradient[j] = (a.objective - b.objective) / dx;
+            self.jacobian.set_column(j, &((&a.constraints - &b.constraints) / dx));
+        }
+        Ok(())
+    }
+
+    fn lagrangian_gradient(&self, gradient: &DVector<f64>, jacobian: &DMatrix<f64>) -> DVector<f64> {
+        gradient - jacobian.transpose() * &self.multipliers
+    }
+
+    /// The solution reached (call after the executor has run).
+    pub fn solution(&self) -> Option<Solution> {
+        let point = self.point.clone()?;
+        let tol = self.settings.active_tolerance;
+        let mut active: Vec<String> = (0..point.constraints.len())
+            .filter(|&i| point.constraints[i].abs() <= tol || self.multipliers[i] > tol)
+            .map(|i| self.names[i].clone())
+            .collect();
+        for j in 0..self.x.len() {
+            let span = (self.upper[j] - self.lower[j]).max(1.0);
+            if self.x[j] - self.lower[j] <= 1e-9 * span {
+                active.push(format!("lower:{j}"));
+            }
+            if self.upper[j] - self.x[j] <= 1e-9 * span {
+                active.push(format!("upper:{j}"));
+            }
+        }
+        let feasible = point.violation() <= self.settings.feasibility_tolerance;
+        let status = match &self.exit {
+            Some(Status::Optimal) if !feasible => Status::Infeasible(format!(
+                "the search converged to a stationary point of the violation ({:.3e})",
+                point.violation()
+            )),
+            Some(s) => s.clone(),
+            None if feasible => Status::MaxIterations,
+            None => Status::Infeasible(format!("iteration budget ended with violation {:.3e}", point.violation())),
+        };
+        Some(Solution {
+            x: self.x.clone(),
+            point,
+            multipliers: self.multipliers.clone(),
+            kkt_residual: self.kkt,
+            active,
+            status,
+            evaluations: self.evaluations,
+            iterations: 0,
+        })
+    }
+
+    fn stop(&mut self, state: SqpState, status: Status) -> Result<(SqpState, Option<KV>), ArgminError> {
+        let reason = match &status {
+            Status::Optimal => TerminationReason::SolverConverged,
+            other => TerminationReason::SolverExit(other.label()),
+        };
+        self.exit = Some(status);
+        Ok((state.terminate_with(reason), None))
+    }
+}
+
+impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
+    fn name(&self) -> &str {
+        "Sl1QP"
+    }
+
+    fn init(&mut self, problem: &mut Problem<O>, state: SqpState) -> Result<(SqpState, Option<KV>), ArgminError> {
+        let x0 = state.get_param().cloned().ok_or_else(|| argmin::core::ArgminError::NotInitialized {
+            text: "the SQP needs a starting point".into(),
+        })?;
+        let (lo, hi) = problem.problem("bounds_count", |p| Ok(p.bounds()))?;
+        self.names = problem.problem("names_count", |p| Ok(p.constraint_names()))?;
+        self.x = DVector::from_iterator(x0.len(), (0..x0.len()).map(|i| x0[i].clamp(lo[i], hi[i])));
+        self.lower = lo;
+        self.upper = hi;
+        let n = self.x.len();
+        let point = self.evaluate(problem, &self.x.clone())?;
+        self.multipliers = DVector::zeros(point.constraints.len());
+        self.point = Some(point);
+        self.differentiate(problem)?;
+        // Start the Hessian model at a scale the gradient suggests.
+        let scale = (self.gradient.amax() / self.settings.initial_radius.max(1e-12)).clamp(1e-3, 1e6);
+        self.hessian = DMatrix::identity(n, n) * scale;
+        let merit = self.merit(self.point.as_ref().expect("set above"));
+        Ok((state.param(self.x.clone()).cost(merit), None))
+    }
+
+    fn next_iter(&mut self, problem: &mut Problem<O>, state: SqpState) -> Result<(SqpState, Option<KV>), ArgminError> {
+        let n = self.x.len();
+        let point = self.point.clone().expect("initialised");
+        let lower = DVector::from_fn(n, |i, _| (self.lower[i] - self.x[i]).max(-self.radius));
+        let upper = DVector::from_fn(n, |i, _| (self.upper[i] - self.x[i]).min(self.radius));
+        let mut sol = None;
+        for _ in 0..4 {
+            let sub = qp::Subproblem {
+                hessian: &self.hessian,
+                gradient: &self.gradient,
+                constraints: &point.constraints,
+                jacobian: &self.jacobian,
+                penalty: self.penalty,
+                lower: &lower,
+                upper: &upper,
+            };
+            let s = match qp::solve(&sub) {
+                Ok(s) => s,
+                Err(e) => return self.stop(state, Status::Failed(e.to_string())),
+            };
+            // A slack in use while the step is not held by the trust region: the penalty is too
+            // small to make the linearised constraints worth meeting.
+            let held = s.step.iter().zip(lower.iter().zip(upper.iter())).any(|(d, (l, u))| (d - l).abs() < 1e-9 || (u - d).abs() < 1e-9);
+            let raise = s.slack.amax() > 1e-9 && !held && self.penalty < 1e9;
+            sol = Some(s);
+            if !raise {
+                break;
+            }
+            self.penalty *= 10.0;
+        }
+        let s = sol.expect("at least one QP solved");
+        self.multipliers = s.multipliers.clone();
+        self.penalty = self.penalty.max(1.5 * s.multipliers.amax());
+        // KKT residual: Lagrangian gradient with true-bound multipliers, violation, complementarity.
+        let mut lg = self.lagrangian_gradient(&self.gradient, &self.jacobian);
+        for j in 0..n {
+            if self.upper[j] - self.x[j] <= self.radius {
+                lg[j] += s.bound_multipliers.0[j];
+            }
+            if self.x[j] - self.lower[j] <= self.radius {
+                lg[j] -= s.bound_multipliers.1[j];
+            }
+        }
+        let complementarity = (0..point.constraints.len())
+            .map(|i| (s.multipliers[i] * point.constraints[i]).abs())
+            .fold(0.0, f64::max);
+        self.kkt = lg.amax().max(point.violation()).max(complementarity);
+        let feasible = point.violation() <= self.settings.feasibility_tolerance;
+        if feasible && self.kkt <= self.settings.kkt_tolerance {
+            return self.stop(state, Status::Optimal);
+        }
+        let d = &s.step;
+        let linear = &point.constraints + &self.jacobian * d;
+        let linear_violation: f64 = linear.iter().map(|c| (-c).max(0.0)).sum();
+        let predicted = -(self.gradient.dot(d) + 0.5 * d.dot(&(&self.hessian * d)))
+            + self.penalty * (point.violation() - linear_violation);
+        if d.amax() <= self.settings.step_tolerance || predicted <= 1e-14 * (1.0 + point.objective.abs()) {
+            return self.stop(state, Status::Optimal);
+        }
+        let trial_x = &self.x + d;
+        let merit_now = self.merit(&point);
+        match self.evaluate(problem, &trial_x) {
+            Ok(trial) => {
+                let ratio = (merit_now - self.merit(&trial)) / predicted;
+                if ratio >= 0.1 {
+                    let old_gradient = self.lagrangian_gradient(&self.gradient, &self.jacobian);
+                    let old = (self.x.clone(), self.point.clone());
+                    self.x = trial_x;
+                    self.point = Some(trial);
+                    if self.differentiate(problem).is_err() {
+                        // Keep the new point but no curvature information from it.
+                        self.x = old.0;
+                        self.point = old.1;
+                        self.radius = 0.25 * d.amax();
+                    } else {
+                        let y0 = self.lagrangian_gradient(&self.gradient, &self.jacobian) - old_gradient;
+                        self.bfgs_update(d, &y0);
+                        if ratio > 0.75 && d.amax() > 0.9 * self.radius {
+                            self.radius *= 2.0;
+                        }
+                    }
+                } else {
+                    self.radius = 0.25 * d.amax();
+                }
+            }
+            Err(_) => self.radius = 0.25 * d.amax(),
+        }
+        if self.radius < self.settings.min_radius {
+            return self.stop(state, Status::Failed("the trust region collapsed".into()));
+        }
+        let merit = self.merit(self.point.as_ref().expect("set"));
+        Ok((state.param(self.x.clone()).cost(merit), None))
+    }
+}
+
+impl Sqp {
+    /// Powell-damped BFGS update of the Lagrangian Hessian model with step `s` and gradient change `y`.
+    fn bfgs_update(&mut self, s: &DVector<f64>, y: &DVector<f64>) {
+        let bs = &self.hessian * s;
+        let sbs = s.dot(&bs);
+        if sbs <= 1e-300 {
+            return;
+        }
+        let sy = s.dot(y);
+        let theta = if sy >= 0.2 * sbs { 1.0 } else { 0.8 * sbs / (sbs - sy) };
+        let r = theta * y + (1.0 - theta) * &bs;
+        let sr = s.dot(&r);
+        if sr <= 1e-300 {
+            return;
+        }
+        self.hessian += &r * r.transpose() / sr - &bs * bs.transpose() / sbs;
+    }
+}
+
+/// Runs the SQP from `start` through argmin's executor.
+pub fn run<O: ConstrainedProblem>(problem: O, start: DVector<f64>, settings: &SqpSettings) -> Result<Solution, OptimError> {
+    let result = Executor::new(problem, Sqp::new(*settings))
+        .configure(|s| s.param(start).max_iters(settings.max_iterations))
+        .timer(false)
+        .run()
+        .map_err(|e| OptimError::Qp(format!("the SQP could not start: {e}")))?;
+    let iterations = result.state().get_iter();
+    let mut sol = result.solver().solution().ok_or_else(|| OptimError::Qp("no point was evaluated".into()))?;
+    sol.iterations = iterations;
+    Ok(sol)
+}
+
+/// Multistart: evaluates every candidate, keeps the `keep` best by l1 merit (penalty `penalty`)
+/// and runs the SQP from each in order; returns the best feasible solution (lowest objective),
+/// else the least infeasible one. Candidates that fail to evaluate are skipped. The evaluation
+/// count covers the screening too.
+pub fn multistart<O: ConstrainedProblem>(
+    problem: &O,
+    candidates: &[DVector<f64>],
+    keep: usize,
+    penalty: f64,
+    settings: &SqpSettings,
+) -> Result<Solution, OptimError> {
+    let mut screened: Vec<(f64, usize)> = Vec::new();
+    let mut last_error = None;
+    for (i, c) in candidates.iter().enumerate() {
+        match problem.evaluate(c) {
+            Ok(p) if p.objective.is_finite() => screened.push((p.objective + penalty * p.violation(), i)),
+            Ok(_) => {}
+            Err(e) => last_error = Some(e),
+        }
+    }
+    screened.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut best: Option<Solution> = None;
+    let mut evaluations = candidates.len();
+    for &(_, i) in screened.iter().take(keep.max(1)) {
+        match run(problem, candidates[i].clone(), settings) {
+            Ok(sol) => {
+                evaluations += sol.evaluations;
+                if best.as_ref().is_none_or(|b| better(&sol, b, settings.feasibility_tolerance)) {
+                    best = Some(sol);
+                }
+            }
+            Err(e) => last_error = Some(e),
+        }
+    }
+    match best {
+        Some(mut b) => {
+            b.evaluations = evaluations;
+            Ok(b)
+        }
+        None => Err(last_error.unwrap_or_else(|| OptimError::Qp("no candidate could be evaluated".into()))),
+    }
+}
+
+fn better(a: &Solution, b: &Solution, tol: f64) -> bool {
+    let (fa, fb) = (a.point.violation() <= tol, b.point.violation() <= tol);
+    match (fa, fb) {
+        (true, false) => true,
+        (false, true) => false,
+        (true, true) => a.point.objective < b.point.objective,
+        (false, false) => a.point.violation() < b.point.violation(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Quadratic;
+    impl ConstrainedProblem for Quadratic {
+        fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
+            (DVector::from_element(2, -5.0), DVector::from_element(2, 5.0))
+        }
+        fn constraint_names(&self) -> Vec<String> {
+            vec!["sum".into()]
+        }
+        // min (x-2)^2 + (y-1)^2 s.t. x + y <= 1: optimum (1, 0), multiplier 2.
+        fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
+            Ok(Point {
+                objective: (x[0] - 2.0).powi(2) + (x[1] - 1.0).powi(2),
+                constraints: DVector::from_vec(vec![1.0 - x[0] - x[1]]),
+            })
+        }
+    }
+
+    #[test]
+    fn convex_problem_reaches_its_kkt_point() {
+        let s = run(&Quadratic, DVector::from_vec(vec![-3.0, 4.0]), &SqpSettings::default()).unwrap();
+        assert_eq!(s.status, Status::Optimal, "{s:?}");
+        assert!((s.x[0] - 1.0).abs() < 1e-5 && s.x[1].abs() < 1e-5, "{}", s.x);
+        assert!((s.multipliers[0] - 2.0).abs() < 1e-3 && s.kkt_residual < 1e-5);
+        assert_eq!(s.active, vec!["sum".to_string()]);
+    }
+
+    /// Rosenbrock inside the disc x^2 + y^2 <= 1.5: optimum near (0.9072, 0.8228) on the circle.
+    struct Rosenbrock;
+    impl ConstrainedProblem for Rosenbrock {
+        fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
+            (DVector::from_element(2, -2.0), DVector::from_element(2, 2.0))
+        }
+        fn constraint_names(&self) -> Vec<String> {
+            vec!["disc".into()]
+        }
+        fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
+            Ok(Point {
+                objective: (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2),
+                constraints: DVector::from_vec(vec![1.5 - x[0] * x[0] - x[1] * x[1]]),
+            })
+        }
+    }
+
+    #[test]
+    fn constrained_rosenbrock() {
+        let s = run(&Rosenbrock, DVector::from_vec(vec![-1.2, 1.0]), &SqpSettings { max_iterations: 200, ..Default::default() }).unwrap();
+        assert_eq!(s.status, Status::Optimal, "{s:?}");
+        // On the circle, the tangential derivative of f vanishes: check it independently.
+        let (x, y) = (s.x[0], s.x[1]);
+        assert!((x * x + y * y - 1.5).abs() < 1e-6);
+        let gx = -2.0 * (1.0 - x) - 400.0 * x * (y - x * x);
+        let gy = 200.0 * (y - x * x);
+        assert!((gx * (-y) + gy * x).abs() < 1e-4, "tangential gradient {}", gx * (-y) + gy * x);
+        assert!((x - 0.9072).abs() < 1e-3 && (y - 0.8228).abs() < 1e-3, "{x} {y}");
+    }
+
+    /// min -x - y on the box [0, 1]^2 with a failure region: the optimum sits on both bounds.
+    struct OnBound;
+    impl ConstrainedProblem for OnBound {
+        fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
+            (DVector::zeros(2), DVector::from_element(2, 1.0))
+        }
+        fn constraint_names(&self) -> Vec<String> {
+            vec!["y_below_x_plus_half".into()]
+        }
+        fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
+            if x[0] < 0.1 && x[1] > 0.9 {
+                return Err(OptimError::Qp("a hole in the domain".into()));
+            }
+            Ok(Point { objective: -2.0 * x[0] - x[1], constraints: DVector::from_vec(vec![x[0] + 0.5 - x[1]]) })
+        }
+    }
+
+    #[test]
+    fn optimum_on_a_bound_names_it() {
+        let s = multistart(&OnBound, &[DVector::from_vec(vec![0.2, 0.1]), DVector::from_vec(vec![0.05, 0.95])], 2, 10.0, &SqpSettings::default()).unwrap();
+        assert_eq!(s.status, Status::Optimal, "{s:?}");
+        assert!((s.x[0] - 1.0).abs() < 1e-7 && (s.x[1] - 1.0).abs() < 1e-7, "{}", s.x);
+        assert!(s.active.contains(&"upper:0".to_string()) && s.active.contains(&"upper:1".to_string()), "{:?}", s.active);
+        assert!(s.kkt_residual < 1e-5);
+    }
+}
