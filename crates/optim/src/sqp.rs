@@ -60,8 +60,13 @@ pub struct SqpSettings {
     pub initial_radius: f64,
     /// The trust region may not shrink below this (default 1e-9).
     pub min_radius: f64,
-    /// Converged when the KKT residual falls below this (default 1e-6).
+    /// Converged when the KKT residual, relative to `1 + |grad f|_inf`, falls below this
+    /// (default 1e-6).
     pub kkt_tolerance: f64,
+    /// When the steps stall (trust region collapse), a feasible point still counts as optimal if
+    /// its relative KKT residual is below this: the noise floor of the finite differences
+    /// (default 1e-4).
+    pub acceptable_kkt: f64,
     /// Converged when the step falls below this in every coordinate (default 1e-9).
     pub step_tolerance: f64,
     /// A point is feasible when its total violation is below this (default 1e-7).
@@ -81,6 +86,7 @@ impl Default for SqpSettings {
             initial_radius: 0.05,
             min_radius: 1e-9,
             kkt_tolerance: 1e-6,
+            acceptable_kkt: 1e-4,
             step_tolerance: 1e-9,
             feasibility_tolerance: 1e-7,
             difference_step: 1e-5,
@@ -124,7 +130,7 @@ pub struct Solution {
     pub point: Point,
     /// Multipliers of the constraints (>= 0).
     pub multipliers: DVector<f64>,
-    /// `max(|grad L|_inf over free variables, violation, |lambda_i c_i|)`.
+    /// `max(|grad L|_inf / s, violation, max |lambda_i c_i| / s)` with `s = 1 + |grad f|_inf`.
     pub kkt_residual: f64,
     /// Names of the active constraints, and `lower:i` / `upper:i` for active bounds.
     pub active: Vec<String>,
@@ -187,9 +193,7 @@ impl Sqp {
 
     fn evaluate<O: ConstrainedProblem>(&mut self, problem: &mut Problem<O>, x: &DVector<f64>) -> Result<Point, OptimError> {
         self.evaluations += 1;
-        let r = problem
-            .problem("evaluation_count", |p| Ok(p.evaluate(x)))
-            .unwrap_or_else(|e| Err(OptimError::Qp(e.to_string())))?;
+        let r = problem.problem("evaluation_count", |p| Ok(p.evaluate(x))).unwrap_or_else(|e| Err(OptimError::Qp(e.to_string())))?;
         if !r.objective.is_finite() {
             return Err(OptimError::NonFinite { what: "objective".into() });
         }
@@ -342,7 +346,10 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         }
         let s = sol.expect("at least one QP solved");
         self.multipliers = s.multipliers.clone();
-        self.penalty = self.penalty.max(1.5 * s.multipliers.amax());
+        // Only multipliers of constraints the step can meet measure the price of feasibility;
+        // an elastic constraint's multiplier is the penalty itself.
+        let price = (0..s.slack.len()).filter(|&i| s.slack[i] <= 1e-9).map(|i| s.multipliers[i]).fold(0.0, f64::max);
+        self.penalty = self.penalty.max(1.5 * price).min(1e9);
         // KKT residual: Lagrangian gradient with true-bound multipliers, violation, complementarity.
         let mut lg = self.lagrangian_gradient(&self.gradient, &self.jacobian);
         for j in 0..n {
@@ -356,7 +363,9 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         let complementarity = (0..point.constraints.len())
             .map(|i| (s.multipliers[i] * point.constraints[i]).abs())
             .fold(0.0, f64::max);
-        self.kkt = lg.amax().max(point.violation()).max(complementarity);
+        // Relative to the gradient's scale, so that the test means the same in any units.
+        let scale = 1.0 + self.gradient.amax();
+        self.kkt = (lg.amax() / scale).max(point.violation()).max(complementarity / scale);
         let feasible = point.violation() <= self.settings.feasibility_tolerance;
         if feasible && self.kkt <= self.settings.kkt_tolerance {
             return self.stop(state, Status::Optimal);
@@ -366,11 +375,15 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         let linear_violation: f64 = linear.iter().map(|c| (-c).max(0.0)).sum();
         let predicted = -(self.gradient.dot(d) + 0.5 * d.dot(&(&self.hessian * d)))
             + self.penalty * (point.violation() - linear_violation);
-        if d.amax() <= self.settings.step_tolerance || predicted <= 1e-14 * (1.0 + point.objective.abs()) {
-            return self.stop(state, Status::Optimal);
+        let stalled = d.amax() <= self.settings.step_tolerance || predicted <= 1e-14 * (1.0 + point.objective.abs());
+        if stalled || (!feasible && point.violation() - linear_violation <= 1e-12 * point.violation() && d.amax() < 0.5 * self.radius) {
+            return self.stop(state, self.stalled_status(feasible, &point));
         }
         let trial_x = &self.x + d;
         let merit_now = self.merit(&point);
+        if std::env::var("GAIT_DEBUG_SQP").is_ok() {
+            eprintln!("x {:?} f {} c {:?} g {:?} d {:?} radius {} kkt {} pen {}", self.x.as_slice(), point.objective, point.constraints.as_slice(), self.gradient.as_slice(), d.as_slice(), self.radius, self.kkt, self.penalty);
+        }
         match self.evaluate(problem, &trial_x) {
             Ok(trial) => {
                 let ratio = (merit_now - self.merit(&trial)) / predicted;
@@ -398,7 +411,9 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
             Err(_) => self.radius = 0.25 * d.amax(),
         }
         if self.radius < self.settings.min_radius {
-            return self.stop(state, Status::Failed("the trust region collapsed".into()));
+            let point = self.point.clone().expect("set");
+            let status = self.stalled_status(point.violation() <= self.settings.feasibility_tolerance, &point);
+            return self.stop(state, status);
         }
         let merit = self.merit(self.point.as_ref().expect("set"));
         Ok((state.param(self.x.clone()).cost(merit), None))
@@ -406,6 +421,30 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
 }
 
 impl Sqp {
+    /// The verdict when no further progress is possible: optimal at a feasible point whose KKT
+    /// residual is within `acceptable_kkt` (the finite differences' noise floor), infeasible at
+    /// an infeasible one, failed otherwise.
+    fn stalled_status(&self, feasible: bool, point: &Point) -> Status {
+        if !feasible {
+            Status::Infeasible(format!(
+                "no step reduces the constraint violation {:.3e} (most violated: {})",
+                point.violation(),
+                self.most_violated(point)
+            ))
+        } else if self.kkt <= self.settings.acceptable_kkt {
+            Status::Optimal
+        } else {
+            Status::Failed(format!("stalled at a feasible point with KKT residual {:.2e}", self.kkt))
+        }
+    }
+
+    fn most_violated(&self, point: &Point) -> String {
+        (0..point.constraints.len())
+            .min_by(|&a, &b| point.constraints[a].total_cmp(&point.constraints[b]))
+            .map(|i| format!("{} = {:.4}", self.names[i], point.constraints[i]))
+            .unwrap_or_default()
+    }
+
     /// Powell-damped BFGS update of the Lagrangian Hessian model with step `s` and gradient change `y`.
     fn bfgs_update(&mut self, s: &DVector<f64>, y: &DVector<f64>) {
         let bs = &self.hessian * s;

@@ -1,0 +1,345 @@
+//! A gait at a given speed (MODEL.md section 6): design variables to boundary conditions and
+//! swing time, the step's evaluation, and its constraints along the dense swing trajectory.
+
+use crate::cost::CostTerm;
+use crate::error::OptimError;
+use crate::sqp::{ConstrainedProblem, Point};
+use gait_model::impact::HeelStrike;
+use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, ShootingSettings};
+use gait_model::step::{solve_step, Step};
+use gait_model::walker::{Walker, SHANK, THIGH};
+use nalgebra::{DVector, Vector3};
+use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
+
+/// How the swing time follows from the step (run-file `timing.closure`). Every closure assumes
+/// the hip advances at the walking speed.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "closure", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Timing {
+    /// Mochon & McMahon (1980, eq. 8): the hip travels `0.9 d` in double support, which fixes
+    /// the stance angle at toe-off; `T = S / v - T_ds`. Only the step length is free.
+    MochonMcmahon,
+    /// Stance angle at toe-off free; `T_ds = D_ds / v`, `T = (S/2 + L sin theta_i) / v`.
+    HipTravel,
+    /// Stance angle free; `T = f S / v`.
+    FixedFraction {
+        /// `f`, the swing's share of the step period (0.8 unless stated).
+        #[serde(default = "default_fraction")]
+        swing_fraction: f64,
+    },
+}
+
+fn default_fraction() -> f64 {
+    0.8
+}
+
+impl Timing {
+    /// The run-file name of the closure.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Timing::MochonMcmahon => "mochon-mcmahon",
+            Timing::HipTravel => "hip-travel",
+            Timing::FixedFraction { .. } => "fixed-fraction",
+        }
+    }
+}
+
+/// The gait a design point describes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gait {
+    /// Step length `S`, m.
+    pub step_length: f64,
+    /// Swing time `T`, s.
+    pub swing_time: f64,
+    /// Double-support time, s.
+    pub double_support_time: f64,
+    /// Hip travel in double support `D_ds = S/2 - L sin theta_i`, m.
+    pub double_support_travel: f64,
+    /// Toe-off and heel-strike angles and the swing time.
+    pub boundary: Boundary<3>,
+}
+
+/// One constraint's tightest margin along the swing.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Margin {
+    /// The constraint's name.
+    pub name: &'static str,
+    /// Its value (>= 0 when satisfied), in `units`.
+    pub value: f64,
+    /// Where along the swing it is tightest, s from toe-off (`null` for a scalar constraint).
+    pub time_s: Option<f64>,
+    /// Units of `value`.
+    pub units: &'static str,
+}
+
+/// A design point evaluated: the gait, its step, the cost and the constraint margins.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// The gait.
+    pub gait: Gait,
+    /// The solved step (swing, impacts, ledger).
+    pub step: Step,
+    /// Cost terms selected, J per step.
+    pub terms: Vec<(CostTerm, f64)>,
+    /// Their sum divided by the step length, J/m.
+    pub cost_per_m: f64,
+    /// Every constraint's tightest margin: the path constraints, then `double_support`.
+    pub margins: Vec<Margin>,
+    /// Lowest foot height in mid-swing, m, and when (s).
+    pub min_foot_height: (f64, f64),
+    /// The constraints the SQP sees: each path constraint at every sample, then `double_support`.
+    pub path: DVector<f64>,
+}
+
+/// The problem of the best gait at one speed.
+#[derive(Debug)]
+pub struct GaitProblem {
+    /// The walker.
+    pub walker: Walker,
+    /// Walking speed, m/s.
+    pub speed: f64,
+    /// Timing closure.
+    pub timing: Timing,
+    /// Heel-strike model.
+    pub heel_strike: HeelStrike,
+    /// Cost terms summed.
+    pub cost: Vec<CostTerm>,
+    /// Shooting settings for every swing.
+    pub shooting: ShootingSettings,
+    /// Creeping settings when Newton fails from the guess.
+    pub creep: CreepSettings,
+    /// Samples of the swing for each path constraint (refined at the tightest one), default 32.
+    pub samples: usize,
+    warm: RefCell<Option<Vector3<f64>>>,
+}
+
+impl GaitProblem {
+    /// The problem at `speed` (m/s, positive and finite) with the given models and cost.
+    pub fn new(
+        walker: Walker,
+        speed: f64,
+        timing: Timing,
+        heel_strike: HeelStrike,
+        cost: Vec<CostTerm>,
+        shooting: ShootingSettings,
+    ) -> Result<Self, OptimError> {
+        if !(speed.is_finite() && speed > 0.0 && speed < 10.0) {
+            return Err(OptimError::InvalidInput { field: "speed_m_s", value: speed, reason: "must lie in (0, 10) m/s".into() });
+        }
+        if let Timing::FixedFraction { swing_fraction } = timing {
+            if !(swing_fraction.is_finite() && swing_fraction > 0.0 && swing_fraction <= 1.0) {
+                return Err(OptimError::InvalidInput {
+                    field: "timing.swing_fraction",
+                    value: swing_fraction,
+                    reason: "must lie in (0, 1]".into(),
+                });
+            }
+        }
+        if cost.is_empty() {
+            return Err(OptimError::InvalidInput { field: "cost", value: 0.0, reason: "name at least one cost term".into() });
+        }
+        Ok(GaitProblem {
+            walker,
+            speed,
+            timing,
+            heel_strike,
+            cost,
+            shooting,
+            creep: CreepSettings::default(),
+            samples: 32,
+            warm: RefCell::new(None),
+        })
+    }
+
+    /// Number of design variables: 1 (step length) for `mochon-mcmahon`, else 2 (step length,
+    /// stance angle at toe-off in rad).
+    pub fn dimension(&self) -> usize {
+        match self.timing {
+            Timing::MochonMcmahon => 1,
+            _ => 2,
+        }
+    }
+
+    /// Seeds the next swing's Newton guess (rad/s), e.g. from a neighbouring speed's optimum.
+    pub fn warm_start(&self, rates: Vector3<f64>) {
+        *self.warm.borrow_mut() = Some(rates);
+    }
+
+    /// The gait of design point `x`.
+    pub fn gait(&self, x: &DVector<f64>) -> Result<Gait, OptimError> {
+        let l = self.walker.body.leg_length();
+        let d = self.walker.body.foot_length;
+        let v = self.speed;
+        let step = x[0];
+        let (theta, travel) = match self.timing {
+            Timing::MochonMcmahon => {
+                let travel = 0.9 * d;
+                let s = (step / 2.0 - travel) / l;
+                if !(-1.0..=1.0).contains(&s) {
+                    return Err(OptimError::InvalidInput { field: "step_length_m", value: step, reason: "no stance angle gives the Mochon-McMahon double support".into() });
+                }
+                (s.asin(), travel)
+            }
+            _ => (x[1], step / 2.0 - l * x[1].sin()),
+        };
+        let swing_time = match self.timing {
+            Timing::MochonMcmahon => step / v - travel / v,
+            Timing::HipTravel => (step / 2.0 + l * theta.sin()) / v,
+            Timing::FixedFraction { swing_fraction } => swing_fraction * step / v,
+        };
+        let double_support_time = match self.timing {
+            Timing::FixedFraction { .. } => step / v - swing_time,
+            _ => travel / v,
+        };
+        if !(swing_time.is_finite() && swing_time > 0.02) {
+            return Err(OptimError::InvalidInput { field: "swing_time_s", value: swing_time, reason: "the gait's swing time must exceed 0.02 s".into() });
+        }
+        let start = self.walker.toe_off_angles(theta, step)?;
+        let target = self.walker.heel_strike_angles(step)?;
+        Ok(Gait {
+            step_length: step,
+            swing_time,
+            double_support_time,
+            double_support_travel: travel,
+            boundary: Boundary { start, target, duration: swing_time },
+        })
+    }
+
+    /// Solves the step of design point `x` and measures its cost and constraints.
+    pub fn evaluate_gait(&self, x: &DVector<f64>) -> Result<Evaluation, OptimError> {
+        let gait = self.gait(x)?;
+        let b = gait.boundary;
+        // Newton from the warm start if there is one, else from the straight guess with creeping.
+        let warm = *self.warm.borrow();
+        let guess = match warm.map(|w| shoot(&self.walker.swing, &b, &w, &self.shooting)) {
+            Some(Ok(shot)) => shot.initial_rates,
+            _ => solve(&self.walker.swing, &b, &b.straight_guess(), &self.shooting, &self.creep)?.0.initial_rates,
+        };
+        let step = solve_step(&self.walker, &b, self.heel_strike, &guess, &self.shooting, &self.creep)?;
+        *self.warm.borrow_mut() = Some(step.shot.initial_rates);
+        let terms: Vec<(CostTerm, f64)> = self.cost.iter().map(|&t| (t, t.per_step(&step.ledger))).collect();
+        let cost_per_m = terms.iter().map(|t| t.1).sum::<f64>() / gait.step_length;
+        let (margins, min_foot_height, path) = self.margins(&gait, &step);
+        Ok(Evaluation { gait, step, terms, cost_per_m, margins, min_foot_height, path })
+    }
+
+    /// The constraint margins along the swing, and the path constraints sampled for the SQP.
+    fn margins(&self, gait: &Gait, step: &Step) -> (Vec<Margin>, (f64, f64), DVector<f64>) {
+        let w = &self.walker;
+        let t_end = gait.swing_time;
+        let traj = &step.trajectory;
+        let weight = w.chain.total_mass() * w.parameters.gravity;
+        // Each margin is scaled so that it stays finite at the swing's ends, where the toe
+        // (t = 0) and the sole (t = T) touch the ground and the knee locks (t = T).
+        let clearance = |t: f64| {
+            let (q, _, _) = traj.at(t);
+            let lm = w.landmarks(&q);
+            lm.sole.y.min(lm.toe.y) * t_end * t_end / (4.0 * t * (t_end - t))
+        };
+        let knee = |t: f64| {
+            let (q, _, _) = traj.at(t);
+            (q[THIGH] - q[SHANK]) * t_end / (t_end - t)
+        };
+        let reaction = |t: f64| {
+            let (q, v, _) = traj.at(t);
+            let a = w.swing.accelerations(&q, &v).unwrap_or_else(|| Vector3::repeat(f64::NAN));
+            w.ground_reaction(&q, &v, &a).y / weight
+        };
+        let height = |t: f64| {
+            let (q, _, _) = traj.at(t);
+            let lm = w.landmarks(&q);
+            lm.sole.y.min(lm.toe.y)
+        };
+        let n = self.samples.max(8);
+        let times: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) * t_end / n as f64).collect();
+        let mut path = DVector::zeros(PATH_CONSTRAINTS.len() * n + 1);
+        let mut margins = Vec::new();
+        let functions: [&dyn Fn(f64) -> f64; 3] = [&clearance, &knee, &reaction];
+        for (c, f) in functions.iter().enumerate() {
+            let values: Vec<f64> = times.iter().map(|&t| f(t)).collect();
+            path.rows_mut(c * n, n).copy_from_slice(&values);
+            let (value, time) = refine_minimum(*f, &values, t_end);
+            margins.push(Margin { name: PATH_CONSTRAINTS[c], value, time_s: Some(time), units: PATH_UNITS[c] });
+        }
+        path[PATH_CONSTRAINTS.len() * n] = gait.double_support_travel;
+        margins.push(Margin { name: "double_support", value: gait.double_support_travel, time_s: None, units: "m" });
+        let heights: Vec<f64> = times.iter().map(|&t| height(t)).collect();
+        let lowest = lowest_interior_minimum(&heights, t_end);
+        (margins, lowest, path)
+    }
+}
+
+/// Path constraints, each sampled at the cell centres of the swing for the SQP.
+pub const PATH_CONSTRAINTS: [&str; 3] = ["foot_clearance", "knee_extension", "stance_reaction"];
+const PATH_UNITS: [&str; 3] = ["m", "rad", "body weights"];
+
+/// The minimum of `f` on `(0, t_end)` given its values at the `n` cell centres: golden section
+/// in the cells around the lowest sample. Returns `(value, time)`.
+fn refine_minimum(f: &dyn Fn(f64) -> f64, values: &[f64], t_end: f64) -> (f64, f64) {
+    let n = values.len();
+    let h = t_end / n as f64;
+    let k = (0..n).min_by(|&i, &j| values[i].total_cmp(&values[j])).unwrap_or(0);
+    let (best, at) = (values[k], (k as f64 + 0.5) * h);
+    let (mut a, mut b) = ((at - h).max(1e-3 * h), (at + h).min(t_end - 1e-3 * h));
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..30 {
+        if f1 < f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - g * (b - a);
+            f1 = f(x1);
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + g * (b - a);
+            f2 = f(x2);
+        }
+    }
+    let (v, t) = if f1 < f2 { (f1, x1) } else { (f2, x2) };
+    if v < best {
+        (v, t)
+    } else {
+        (best, at)
+    }
+}
+
+/// The lowest interior local minimum of sampled `values` on `(0, t_end)` (the foot's mid-swing
+/// clearance), or the lowest sample if there is none.
+fn lowest_interior_minimum(values: &[f64], t_end: f64) -> (f64, f64) {
+    let n = values.len();
+    let h = t_end / n as f64;
+    let interior = (1..n.saturating_sub(1)).filter(|&k| values[k] <= values[k - 1] && values[k] <= values[k + 1]);
+    let k = interior
+        .min_by(|&i, &j| values[i].total_cmp(&values[j]))
+        .or_else(|| (0..n).min_by(|&i, &j| values[i].total_cmp(&values[j])))
+        .unwrap_or(0);
+    (values[k], (k as f64 + 0.5) * h)
+}
+
+impl ConstrainedProblem for GaitProblem {
+    fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
+        let l = self.walker.body.leg_length();
+        match self.timing {
+            Timing::MochonMcmahon => (DVector::from_element(1, 0.15 * l), DVector::from_element(1, 1.6 * l)),
+            _ => (DVector::from_vec(vec![0.15 * l, -0.3]), DVector::from_vec(vec![1.6 * l, 0.8])),
+        }
+    }
+
+    /// `name@k` for sample k of each path constraint, then `double_support`.
+    fn constraint_names(&self) -> Vec<String> {
+        let n = self.samples.max(8);
+        let mut names: Vec<String> = PATH_CONSTRAINTS.iter().flat_map(|c| (0..n).map(move |k| format!("{c}@{k}"))).collect();
+        names.push("double_support".into());
+        names
+    }
+
+    fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
+        let e = self.evaluate_gait(x)?;
+        Ok(Point { objective: e.cost_per_m, constraints: e.path })
+    }
+}

@@ -1,0 +1,207 @@
+//! The energy-optimal gait at one speed: screen a grid of gaits, polish the best with the SQP,
+//! and report everything a researcher needs to judge the answer.
+
+use crate::cost::CostTerm;
+use crate::gait::{Evaluation, GaitProblem, Margin};
+use crate::sqp::{multistart, SqpSettings, Status};
+use nalgebra::DVector;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Settings of one optimisation. Defaults: a 5 x 4 screening grid (step length x share of the
+/// double-support range), the 2 best polished, default SQP settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OptimizeSettings {
+    /// Screening step lengths, as fractions of the leg length.
+    pub step_fractions: Vec<f64>,
+    /// Screening stance angles at toe-off, as fractions of `asin(S / 2L)` (1: no double support).
+    pub stance_fractions: Vec<f64>,
+    /// Screened points polished by the SQP.
+    pub keep: usize,
+    /// The SQP's settings.
+    pub sqp: SqpSettings,
+}
+
+impl Default for OptimizeSettings {
+    fn default() -> Self {
+        OptimizeSettings {
+            step_fractions: vec![0.45, 0.6, 0.75, 0.9, 1.05],
+            stance_fractions: vec![0.3, 0.6, 0.8, 0.95],
+            keep: 2,
+            sqp: SqpSettings::default(),
+        }
+    }
+}
+
+/// The optimum at one speed in the form `gait optimize --json` prints. Gait fields are `None`
+/// when no feasible gait was found; `status` then says why.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Optimum {
+    /// m/s.
+    pub speed_m_s: f64,
+    /// `optimal`, `max-iterations`, `infeasible: ...` or `failed: ...`.
+    pub status: String,
+    /// m.
+    pub step_length_m: Option<f64>,
+    /// `60 v / S`, steps/min.
+    pub cadence_steps_min: Option<f64>,
+    /// s.
+    pub swing_time_s: Option<f64>,
+    /// s.
+    pub double_support_s: Option<f64>,
+    /// Selected terms summed per metre, J/m.
+    #[allow(non_snake_case)]
+    #[allow(non_snake_case)]
+    pub cost_J_per_m: Option<f64>,
+    /// `cost_J_per_m / (MT g)`, dimensionless.
+    pub cost_of_transport: Option<f64>,
+    /// Every term (selected or not), J per step.
+    pub terms: BTreeMap<&'static str, f64>,
+    /// Every term per metre, J/m.
+    #[allow(non_snake_case)]
+    #[allow(non_snake_case)]
+    pub terms_J_per_m: BTreeMap<&'static str, f64>,
+    /// The terms the cost sums.
+    pub cost_terms: Vec<&'static str>,
+    /// `[theta, phi, sigma]` at toe-off, deg.
+    pub toe_off_deg: Option<[f64; 3]>,
+    /// `[theta, phi, sigma]` at heel strike, deg.
+    pub heel_strike_deg: Option<[f64; 3]>,
+    /// Initial swing rates, deg/s.
+    pub initial_rates_deg_s: Option<[f64; 3]>,
+    /// Constraints at their bound, and `step_length_min/max`, `stance_angle_min/max` bounds.
+    pub active_constraints: Vec<String>,
+    /// Every constraint's tightest margin.
+    pub margins: Vec<Margin>,
+    /// KKT residual of the final point.
+    pub kkt_residual: Option<f64>,
+    /// Step evaluations (swing solves) spent, screening and finite differences included.
+    pub evaluations: usize,
+    /// SQP iterations of the polished run that won.
+    pub sqp_iterations: u64,
+    /// Lowest foot height in mid-swing, m.
+    pub min_foot_height_m: Option<f64>,
+    /// Vertical velocity of the released foot after heel strike, m/s (>= 0 for `transfer`).
+    pub released_foot_vertical_velocity_m_s: Option<f64>,
+    /// The step's energy ledger.
+    pub ledger: Option<gait_model::energy::Ledger>,
+}
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// The active constraints by name: sampled path constraints once each, bounds by what they bound.
+fn active_names(active: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for a in active {
+        let name = match a.as_str() {
+            "lower:0" => "step_length_min",
+            "upper:0" => "step_length_max",
+            "lower:1" => "stance_angle_min",
+            "upper:1" => "stance_angle_max",
+            other => other.split('@').next().unwrap_or(other),
+        };
+        if !out.iter().any(|o| o == name) {
+            out.push(name.to_string());
+        }
+    }
+    out
+}
+
+/// Screening candidates of `problem` (step length, and stance angle unless the closure fixes it).
+pub fn candidates(problem: &GaitProblem, settings: &OptimizeSettings) -> Vec<DVector<f64>> {
+    let l = problem.walker.body.leg_length();
+    let mut out = Vec::new();
+    for &sf in &settings.step_fractions {
+        let s = sf * l;
+        if problem.dimension() == 1 {
+            out.push(DVector::from_element(1, s));
+            continue;
+        }
+        for &af in &settings.stance_fractions {
+            out.push(DVector::from_vec(vec![s, af * (s / (2.0 * l)).min(1.0).asin()]));
+        }
+    }
+    out
+}
+
+/// Finds the optimal gait of `problem`, screening [`candidates`] plus `extra_starts` (e.g. a
+/// neighbouring speed's optimum). Never fails for a gait that does not exist: that is a status.
+pub fn optimize(problem: &GaitProblem, settings: &OptimizeSettings, extra_starts: &[DVector<f64>]) -> Optimum {
+    let mut starts: Vec<DVector<f64>> = extra_starts.to_vec();
+    starts.extend(candidates(problem, settings));
+    let keep = settings.keep + extra_starts.len();
+    let penalty = 1e3;
+    match multistart(problem, &starts, keep, penalty, &settings.sqp) {
+        Ok(sol) => {
+            let feasible = matches!(sol.status, Status::Optimal | Status::MaxIterations);
+            // Re-evaluate the winner to report its step (a cheap, warm-started solve).
+            match problem.evaluate_gait(&sol.x) {
+                Ok(e) if feasible => {
+                    let mut o = report(problem, Some(&e), sol.status.label(), sol.evaluations + 1);
+                    o.active_constraints = active_names(&sol.active);
+                    o.kkt_residual = Some(sol.kkt_residual);
+                    o.sqp_iterations = sol.iterations;
+                    o
+                }
+                Ok(e) => {
+                    let mut o = report(problem, None, sol.status.label(), sol.evaluations + 1);
+                    o.margins = e.margins;
+                    o
+                }
+                Err(err) => report(problem, None, format!("failed: the optimum could not be re-evaluated: {err}"), sol.evaluations + 1),
+            }
+        }
+        Err(e) => report(problem, None, format!("infeasible: no gait could be evaluated ({e})"), starts.len()),
+    }
+}
+
+/// The report of an evaluation (`None`: no feasible gait).
+pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, evaluations: usize) -> Optimum {
+    let mut o = Optimum {
+        speed_m_s: problem.speed,
+        status,
+        step_length_m: None,
+        cadence_steps_min: None,
+        swing_time_s: None,
+        double_support_s: None,
+        cost_J_per_m: None,
+        cost_of_transport: None,
+        terms: BTreeMap::new(),
+        terms_J_per_m: BTreeMap::new(),
+        cost_terms: problem.cost.iter().map(|t| t.name()).collect(),
+        toe_off_deg: None,
+        heel_strike_deg: None,
+        initial_rates_deg_s: None,
+        active_constraints: Vec::new(),
+        margins: Vec::new(),
+        kkt_residual: None,
+        evaluations,
+        sqp_iterations: 0,
+        min_foot_height_m: None,
+        released_foot_vertical_velocity_m_s: None,
+        ledger: None,
+    };
+    let Some(e) = e else { return o };
+    let s = e.gait.step_length;
+    let weight = problem.walker.chain.total_mass() * problem.walker.parameters.gravity;
+    let arr = |v: nalgebra::Vector3<f64>| [v[0] * DEG, v[1] * DEG, v[2] * DEG];
+    o.step_length_m = Some(s);
+    o.cadence_steps_min = Some(60.0 * problem.speed / s);
+    o.swing_time_s = Some(e.gait.swing_time);
+    o.double_support_s = Some(e.gait.double_support_time);
+    o.cost_J_per_m = Some(e.cost_per_m);
+    o.cost_of_transport = Some(e.cost_per_m / weight);
+    for t in CostTerm::ALL {
+        let v = t.per_step(&e.step.ledger);
+        o.terms.insert(t.name(), v);
+        o.terms_J_per_m.insert(t.name(), v / s);
+    }
+    o.toe_off_deg = Some(arr(e.gait.boundary.start));
+    o.heel_strike_deg = Some(arr(e.gait.boundary.target));
+    o.initial_rates_deg_s = Some(arr(e.step.shot.initial_rates));
+    o.margins = e.margins.clone();
+    o.min_foot_height_m = Some(e.min_foot_height.0);
+    o.released_foot_vertical_velocity_m_s = Some(e.step.heel_strike.released_foot_vertical_velocity);
+    o.ledger = Some(e.step.ledger);
+    o
+}
