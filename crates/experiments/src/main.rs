@@ -1,1 +1,70 @@
-fn main() {}
+//! The `gait` command line.
+
+use clap::{Parser, Subcommand};
+use gait_experiments::error::GaitError;
+use gait_experiments::{optimize, runfile, shoot};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "gait", version, about = "Energy-optimal walking gaits of the ballistic swing model")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Solve one swing (toe_off_deg, heel_strike_deg, swing_time_s) by shooting.
+    Shoot {
+        /// The run file (JSON).
+        run: String,
+        /// Print one JSON object instead of tables.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Find the energy-optimal gait at one speed.
+    Optimize {
+        /// The run file (JSON).
+        run: String,
+        /// Walking speed, m/s (default: the run file's speed_m_s).
+        #[arg(long)]
+        speed: Option<f64>,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn json<T: serde::Serialize>(value: &T) -> Result<String, GaitError> {
+    serde_json::to_string_pretty(value).map_err(|e| GaitError::field("output", e.to_string()))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Shoot { run, json: as_json } => runfile::load(&run).and_then(|l| shoot::run(&l)).and_then(|r| {
+            if as_json {
+                json(&r)
+            } else {
+                Ok(shoot::render(&r))
+            }
+        }),
+        Command::Optimize { run, speed, json: as_json } => runfile::load(&run).and_then(|l| optimize::run(&l, speed)).and_then(|r| {
+            if as_json {
+                json(&r)
+            } else {
+                Ok(optimize::render(&r.optimum))
+            }
+        }),
+    };
+    match result {
+        Ok(text) => {
+            println!("{}", text.trim_end());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -222,7 +222,8 @@ pub fn creep<const N: usize>(
     let mut previous: Option<(f64, SVector<f64, N>)> = None;
     let mut h = creep.step_s;
     while t < target {
-        let next = (t + h).min(target);
+        // Snap to the target when within rounding of it, so that it is solved exactly once.
+        let next = if t + h >= target * (1.0 - 1e-12) { target } else { t + h };
         let predicted = match previous {
             Some((tp, vp)) => shot.initial_rates + (shot.initial_rates - vp) * ((next - t) / (t - tp)),
             None => shot.initial_rates,

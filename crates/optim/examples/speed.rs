@@ -13,7 +13,7 @@ fn main() {
             let p = GaitProblem::new(w, v, timing, HeelStrike::Transfer, CostTerm::THESIS.to_vec(), ShootingSettings::default()).unwrap();
             let t = std::time::Instant::now();
             let o = optimize(&p, &OptimizeSettings::default(), &[]);
-            println!("{:?} {:?}: {} S={:?} T={:?} cost={:?} active={:?} kkt={:?} evals={} it={} {:?}", timing.name(), params.anti_gravity, o.status, o.step_length_m, o.swing_time_s, o.cost_J_per_m, o.active_constraints, o.kkt_residual, o.evaluations, o.sqp_iterations, t.elapsed());
+            println!("{:?} {:?}: {} S={:?} T={:?} cost={:?} active={:?} kkt={:?} evals={} it={} {:?}", timing.name(), params.anti_gravity, o.status, o.step_length_m, o.swing_time_s, o.cost_per_m, o.active_constraints, o.kkt_residual, o.evaluations, o.sqp_iterations, t.elapsed());
             println!("   margins {:?}", o.margins.iter().map(|m| (m.name, m.value, m.time_s)).collect::<Vec<_>>());
             if timing == Timing::MochonMcmahon {
                 for s in [0.4, 0.6, 0.8] {

@@ -51,16 +51,16 @@ pub struct Optimum {
     pub double_support_s: Option<f64>,
     /// Selected terms summed per metre, J/m.
     #[allow(non_snake_case)]
-    #[allow(non_snake_case)]
-    pub cost_J_per_m: Option<f64>,
-    /// `cost_J_per_m / (MT g)`, dimensionless.
+    #[serde(rename = "cost_J_per_m")]
+    pub cost_per_m: Option<f64>,
+    /// `cost_per_m / (MT g)`, dimensionless.
     pub cost_of_transport: Option<f64>,
     /// Every term (selected or not), J per step.
     pub terms: BTreeMap<&'static str, f64>,
     /// Every term per metre, J/m.
     #[allow(non_snake_case)]
-    #[allow(non_snake_case)]
-    pub terms_J_per_m: BTreeMap<&'static str, f64>,
+    #[serde(rename = "terms_J_per_m")]
+    pub terms_per_m: BTreeMap<&'static str, f64>,
     /// The terms the cost sums.
     pub cost_terms: Vec<&'static str>,
     /// `[theta, phi, sigma]` at toe-off, deg.
@@ -164,10 +164,10 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, eva
         cadence_steps_min: None,
         swing_time_s: None,
         double_support_s: None,
-        cost_J_per_m: None,
+        cost_per_m: None,
         cost_of_transport: None,
         terms: BTreeMap::new(),
-        terms_J_per_m: BTreeMap::new(),
+        terms_per_m: BTreeMap::new(),
         cost_terms: problem.cost.iter().map(|t| t.name()).collect(),
         toe_off_deg: None,
         heel_strike_deg: None,
@@ -189,12 +189,12 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, eva
     o.cadence_steps_min = Some(60.0 * problem.speed / s);
     o.swing_time_s = Some(e.gait.swing_time);
     o.double_support_s = Some(e.gait.double_support_time);
-    o.cost_J_per_m = Some(e.cost_per_m);
+    o.cost_per_m = Some(e.cost_per_m);
     o.cost_of_transport = Some(e.cost_per_m / weight);
     for t in CostTerm::ALL {
         let v = t.per_step(&e.step.ledger);
         o.terms.insert(t.name(), v);
-        o.terms_J_per_m.insert(t.name(), v / s);
+        o.terms_per_m.insert(t.name(), v / s);
     }
     o.toe_off_deg = Some(arr(e.gait.boundary.start));
     o.heel_strike_deg = Some(arr(e.gait.boundary.target));

@@ -1,0 +1,67 @@
+//! What produced an output file: the tool and its version, the command, the run file as read
+//! and the model it resolved to. Every JSON output carries one.
+
+use crate::runfile::{Loaded, RunFile};
+use gait_model::body::Body;
+use serde::Serialize;
+use serde_json::Value;
+
+/// The tool's name and version (from Cargo).
+pub const TOOL: &str = concat!("gaitopt ", env!("CARGO_PKG_VERSION"));
+
+/// The provenance block of an output file.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Provenance {
+    /// `gaitopt <version>`.
+    pub tool: &'static str,
+    /// The subcommand and its options, e.g. `sweep`.
+    pub command: String,
+    /// The run file's path as given on the command line.
+    pub run_file: String,
+    /// The run file's content as parsed.
+    pub run: Value,
+}
+
+impl Provenance {
+    /// Provenance of `command` on `loaded`.
+    pub fn new(command: &str, loaded: &Loaded) -> Self {
+        Provenance { tool: TOOL, command: command.into(), run_file: loaded.path.clone(), run: loaded.source.clone() }
+    }
+}
+
+/// The model a run resolved to: the explicit body (SI) and the parameters.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ModelRecord {
+    /// Explicit segment data (m, kg, kg m^2).
+    pub body: Body,
+    /// `[k_stance, k_thigh, k_shank]`.
+    pub anti_gravity: [f64; 3],
+    /// N m s/rad.
+    pub hip_friction: f64,
+    /// N m s/rad.
+    pub knee_friction: f64,
+    /// m/s^2.
+    pub gravity_m_s2: f64,
+    /// The heel-strike model.
+    pub heel_strike: &'static str,
+    /// The timing closure.
+    pub timing: gait_optim::gait::Timing,
+    /// Cost terms.
+    pub cost: Vec<&'static str>,
+}
+
+impl ModelRecord {
+    /// The record of `run`, whose body must be valid (it was validated on loading).
+    pub fn of(run: &RunFile) -> Result<Self, gait_model::ModelError> {
+        Ok(ModelRecord {
+            body: run.body()?,
+            anti_gravity: run.anti_gravity,
+            hip_friction: run.hip_friction,
+            knee_friction: run.knee_friction,
+            gravity_m_s2: run.gravity_m_s2,
+            heel_strike: run.heel_strike.name(),
+            timing: run.timing,
+            cost: run.cost.iter().map(|c| c.name()).collect(),
+        })
+    }
+}

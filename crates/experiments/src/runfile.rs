@@ -1,0 +1,465 @@
+//! Run files (JSON): parsing, validation of every field, variants and speed lists. The names
+//! are the contract in the project's `RUNFILE.md`: angles in degrees, rates in deg/s, SI units
+//! everywhere else. Unknown fields are rejected with their name.
+
+use crate::error::GaitError;
+use gait_model::body::Body;
+use gait_model::impact::HeelStrike;
+use gait_model::integrate::{IntegratorSettings, Method};
+use gait_model::shooting::ShootingSettings;
+use gait_model::walker::{SwingParameters, Walker};
+use gait_optim::cost::CostTerm;
+use gait_optim::gait::Timing;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+/// A body as a run file states it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum BodySpec {
+    /// Scaled from height and mass with Dempster/Winter fractions.
+    Scaled(ScaledBody),
+    /// Every segment explicit.
+    Explicit(ExplicitBody),
+}
+
+/// `{height_m, mass_kg}`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScaledBody {
+    /// m.
+    pub height_m: f64,
+    /// kg.
+    pub mass_kg: f64,
+}
+
+/// The explicit body: every field of `RUNFILE.md`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct ExplicitBody {
+    pub thigh_length_m: f64,
+    pub shank_length_m: f64,
+    pub foot_length_m: f64,
+    pub stance_leg_mass_kg: f64,
+    pub upper_body_mass_kg: f64,
+    pub thigh_mass_kg: f64,
+    pub shank_mass_kg: f64,
+    pub stance_leg_com_from_hip_m: f64,
+    pub thigh_com_from_hip_m: f64,
+    pub shank_com_from_knee_m: f64,
+    pub stance_leg_inertia_kg_m2: f64,
+    pub thigh_inertia_kg_m2: f64,
+    pub shank_inertia_kg_m2: f64,
+}
+
+/// The integrator block: `{"method": "adaptive", "tolerance": 1e-10}` or
+/// `{"method": "rk4", "step_s": 0.001}` (with an optional shooting `tolerance`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegratorSpec {
+    /// `adaptive` or `rk4`.
+    pub method: String,
+    /// Tolerance on the angles, rad: the shooting residual; the adaptive integrator's local
+    /// tolerance is a tenth of it. Default 1e-10.
+    #[serde(default)]
+    pub tolerance: Option<f64>,
+    /// RK4 step, s.
+    #[serde(default)]
+    pub step_s: Option<f64>,
+}
+
+impl Default for IntegratorSpec {
+    fn default() -> Self {
+        IntegratorSpec { method: "adaptive".into(), tolerance: Some(1e-10), step_s: None }
+    }
+}
+
+/// `speeds_m_s`: a list, or `{from, to, step}` inclusive.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SpeedsSpec {
+    /// Explicit speeds, m/s.
+    List(Vec<f64>),
+    /// A range, m/s.
+    Range(SpeedRange),
+}
+
+/// `{from, to, step}`, m/s.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct SpeedRange {
+    pub from: f64,
+    pub to: f64,
+    pub step: f64,
+}
+
+/// A run file, fields as `RUNFILE.md` names them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunFile {
+    /// Free text.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// A variant's name (set on variants).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// The body.
+    pub body: BodySpec,
+    /// `[k_stance, k_thigh, k_shank]`, each in [0, 1). Default zeros.
+    #[serde(default)]
+    pub anti_gravity: [f64; 3],
+    /// Hip friction b, N m s/rad. Default 0.
+    #[serde(default)]
+    pub hip_friction: f64,
+    /// Knee friction c, N m s/rad. Default 0.
+    #[serde(default)]
+    pub knee_friction: f64,
+    /// m/s^2. Default 9.81.
+    #[serde(default = "default_gravity")]
+    pub gravity_m_s2: f64,
+    /// `[theta, phi, sigma]` at toe-off, deg (single swing).
+    #[serde(default)]
+    pub toe_off_deg: Option<[f64; 3]>,
+    /// `[theta, phi, sigma]` at heel strike, deg (single swing).
+    #[serde(default)]
+    pub heel_strike_deg: Option<[f64; 3]>,
+    /// Swing time, s (single swing).
+    #[serde(default)]
+    pub swing_time_s: Option<f64>,
+    /// Initial-rate guess for shooting, deg/s. Default: constant rates `(target - start) / T`.
+    #[serde(default)]
+    pub initial_rates_guess_deg_s: Option<[f64; 3]>,
+    /// Heel-strike model. Default `transfer`.
+    #[serde(default)]
+    pub heel_strike: HeelStrike,
+    /// Integrator. Default adaptive, tolerance 1e-10 rad.
+    #[serde(default)]
+    pub integrator: IntegratorSpec,
+    /// Walking speed for `gait optimize`, m/s.
+    #[serde(default)]
+    pub speed_m_s: Option<f64>,
+    /// Timing closure. Default `fixed-fraction` with 0.8.
+    #[serde(default = "default_timing")]
+    pub timing: Timing,
+    /// Cost terms. Default the thesis's: heel strike, knee lock, friction.
+    #[serde(default = "default_cost")]
+    pub cost: Vec<CostTerm>,
+    /// Sweep speeds.
+    #[serde(default)]
+    pub speeds_m_s: Option<SpeedsSpec>,
+    /// Sweep variants: objects overriding fields of this file, each with a `name`.
+    #[serde(default)]
+    pub variants: Vec<Value>,
+}
+
+fn default_gravity() -> f64 {
+    9.81
+}
+fn default_timing() -> Timing {
+    Timing::FixedFraction { swing_fraction: 0.8 }
+}
+fn default_cost() -> Vec<CostTerm> {
+    CostTerm::THESIS.to_vec()
+}
+
+/// A parsed run file with its source, for provenance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Loaded {
+    /// The file's path as given.
+    pub path: String,
+    /// The JSON as read.
+    pub source: Value,
+    /// The parsed base run.
+    pub run: RunFile,
+}
+
+/// Reads and validates the run file at `path` (the base and every variant).
+pub fn load(path: &str) -> Result<Loaded, GaitError> {
+    let text = std::fs::read_to_string(path).map_err(|e| GaitError::io(path, e))?;
+    parse(path, &text)
+}
+
+/// Parses and validates run-file text; `path` names it in errors.
+pub fn parse(path: &str, text: &str) -> Result<Loaded, GaitError> {
+    let source: Value = serde_json::from_str(text).map_err(|e| GaitError::RunFile { path: path.into(), reason: format!("not valid JSON: {e}") })?;
+    let run = from_value(path, &source)?;
+    run.validate("")?;
+    let loaded = Loaded { path: path.into(), source, run };
+    for v in loaded.variants()? {
+        v.1.validate(&format!("variants[{}].", v.0))?;
+    }
+    Ok(loaded)
+}
+
+fn from_value(path: &str, v: &Value) -> Result<RunFile, GaitError> {
+    let obj = v.as_object().ok_or_else(|| GaitError::RunFile { path: path.into(), reason: "the run file must be a JSON object".into() })?;
+    if let Some(body) = obj.get("body") {
+        check_body_form(body).map_err(|reason| GaitError::RunFile { path: path.into(), reason })?;
+    }
+    serde_json::from_value(v.clone()).map_err(|e| GaitError::RunFile { path: path.into(), reason: e.to_string() })
+}
+
+/// Gives the body's form errors a field name (serde's untagged enums cannot).
+fn check_body_form(body: &Value) -> Result<(), String> {
+    let Some(obj) = body.as_object() else { return Err("body: must be an object".into()) };
+    let scaled = obj.contains_key("height_m") || obj.contains_key("mass_kg");
+    let result = if scaled {
+        serde_json::from_value::<ScaledBody>(body.clone()).map(|_| ())
+    } else {
+        serde_json::from_value::<ExplicitBody>(body.clone()).map(|_| ())
+    };
+    result.map_err(|e| format!("body ({} form): {e}", if scaled { "height/mass" } else { "explicit" }))
+}
+
+fn check(field: &str, value: f64, ok: bool, reason: &str) -> Result<(), GaitError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(GaitError::field(field, format!("{value} {reason}")))
+    }
+}
+
+impl RunFile {
+    /// Validates what serde cannot: ranges, units and cross-field consistency. `prefix` names
+    /// the variant in errors.
+    pub fn validate(&self, prefix: &str) -> Result<(), GaitError> {
+        let f = |name: &str| format!("{prefix}{name}");
+        self.walker().map_err(|e| GaitError::field(f("model"), e.to_string()))?;
+        for (i, k) in self.anti_gravity.iter().enumerate() {
+            check(&f(&format!("anti_gravity[{i}]")), *k, (0.0..1.0).contains(k), "must lie in [0, 1)")?;
+        }
+        check(&f("hip_friction"), self.hip_friction, self.hip_friction >= 0.0, "must be >= 0 N m s/rad")?;
+        check(&f("knee_friction"), self.knee_friction, self.knee_friction >= 0.0, "must be >= 0 N m s/rad")?;
+        self.shooting_settings().map_err(|e| GaitError::field(f("integrator"), e.to_string()))?;
+        if let Some(t) = self.swing_time_s {
+            check(&f("swing_time_s"), t, t > 0.0 && t <= 5.0, "must lie in (0, 5] s")?;
+        }
+        for (name, angles) in [("toe_off_deg", self.toe_off_deg), ("heel_strike_deg", self.heel_strike_deg)] {
+            if let Some(a) = angles {
+                for (i, x) in a.iter().enumerate() {
+                    check(&f(&format!("{name}[{i}]")), *x, x.abs() <= 180.0, "must lie in [-180, 180] deg")?;
+                }
+            }
+        }
+        if let Some(g) = self.initial_rates_guess_deg_s {
+            for (i, x) in g.iter().enumerate() {
+                check(&f(&format!("initial_rates_guess_deg_s[{i}]")), *x, x.abs() <= 1e5, "must be within 1e5 deg/s")?;
+            }
+        }
+        if let Some(v) = self.speed_m_s {
+            check(&f("speed_m_s"), v, v > 0.0 && v < 10.0, "must lie in (0, 10) m/s")?;
+        }
+        if let Timing::FixedFraction { swing_fraction } = self.timing {
+            check(&f("timing.swing_fraction"), swing_fraction, swing_fraction > 0.0 && swing_fraction <= 1.0, "must lie in (0, 1]")?;
+        }
+        if self.cost.is_empty() {
+            return Err(GaitError::field(f("cost"), "name at least one term"));
+        }
+        if let Some(s) = &self.speeds_m_s {
+            speeds(s).map_err(|reason| GaitError::field(f("speeds_m_s"), reason))?;
+        }
+        if let Some(toe_off) = self.toe_off_deg {
+            let w = self.walker().map_err(|e| GaitError::field(f("model"), e.to_string()))?;
+            let lm = w.landmarks(&deg_vec(toe_off));
+            if lm.sole.y < -1e-9 {
+                return Err(GaitError::field(
+                    f("toe_off_deg"),
+                    format!("puts the swing sole {:.4} m below the ground", -lm.sole.y),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The body in explicit SI form.
+    pub fn body(&self) -> Result<Body, gait_model::ModelError> {
+        match self.body {
+            BodySpec::Scaled(s) => Body::from_height_mass(s.height_m, s.mass_kg),
+            BodySpec::Explicit(e) => {
+                let b = Body {
+                    thigh_length: e.thigh_length_m,
+                    shank_length: e.shank_length_m,
+                    foot_length: e.foot_length_m,
+                    stance_leg_mass: e.stance_leg_mass_kg,
+                    upper_body_mass: e.upper_body_mass_kg,
+                    thigh_mass: e.thigh_mass_kg,
+                    shank_mass: e.shank_mass_kg,
+                    stance_leg_com_from_hip: e.stance_leg_com_from_hip_m,
+                    thigh_com_from_hip: e.thigh_com_from_hip_m,
+                    shank_com_from_knee: e.shank_com_from_knee_m,
+                    stance_leg_inertia: e.stance_leg_inertia_kg_m2,
+                    thigh_inertia: e.thigh_inertia_kg_m2,
+                    shank_inertia: e.shank_inertia_kg_m2,
+                };
+                b.validate()?;
+                Ok(b)
+            }
+        }
+    }
+
+    /// The muscle and friction parameters.
+    pub fn parameters(&self) -> SwingParameters {
+        SwingParameters {
+            anti_gravity: self.anti_gravity,
+            hip_friction: self.hip_friction,
+            knee_friction: self.knee_friction,
+            gravity: self.gravity_m_s2,
+        }
+    }
+
+    /// The walker this file describes.
+    pub fn walker(&self) -> Result<Walker, gait_model::ModelError> {
+        Walker::new(self.body()?, self.parameters())
+    }
+
+    /// Shooting settings: the tolerance is the shooting residual; an adaptive integrator runs
+    /// at a tenth of it.
+    pub fn shooting_settings(&self) -> Result<ShootingSettings, gait_model::ModelError> {
+        let tolerance = self.integrator.tolerance.unwrap_or(1e-10);
+        let method = match self.integrator.method.as_str() {
+            "adaptive" => {
+                if self.integrator.step_s.is_some() {
+                    return Err(invalid("integrator.step_s", 0.0, "only the rk4 method takes a step"));
+                }
+                Method::Adaptive { tolerance: 0.1 * tolerance }
+            }
+            "rk4" => Method::Rk4 {
+                step_s: self.integrator.step_s.ok_or_else(|| invalid("integrator.step_s", f64::NAN, "rk4 needs step_s"))?,
+            },
+            other => {
+                return Err(invalid("integrator.method", f64::NAN, &format!("unknown method `{other}`: use `adaptive` or `rk4`")));
+            }
+        };
+        if !(tolerance.is_finite() && (1e-13..=1e-3).contains(&tolerance)) {
+            return Err(invalid("integrator.tolerance", tolerance, "must lie in [1e-13, 1e-3] rad"));
+        }
+        let integrator = IntegratorSettings { method, ..Default::default() };
+        integrator.validate()?;
+        Ok(ShootingSettings { tolerance, integrator, ..Default::default() })
+    }
+}
+
+fn invalid(field: &'static str, value: f64, reason: &str) -> gait_model::ModelError {
+    gait_model::ModelError::InvalidInput { field, value, reason: reason.into() }
+}
+
+/// Degrees to a radian vector.
+pub fn deg_vec(a: [f64; 3]) -> nalgebra::Vector3<f64> {
+    nalgebra::Vector3::new(a[0], a[1], a[2]) * (std::f64::consts::PI / 180.0)
+}
+
+/// The speeds of a `speeds_m_s` field, ascending as written; ranges inclusive of `to`
+/// (within 1e-9 m/s), each rounded to 1e-9 so that 0.6 + 28 * 0.05 prints as 2.0.
+pub fn speeds(s: &SpeedsSpec) -> Result<Vec<f64>, String> {
+    let list = match s {
+        SpeedsSpec::List(l) => l.clone(),
+        SpeedsSpec::Range(r) => {
+            if !(r.from.is_finite() && r.to.is_finite() && r.step.is_finite() && r.step > 0.0 && r.to >= r.from) {
+                return Err(format!("range {{from: {}, to: {}, step: {}}} needs a positive step and to >= from", r.from, r.to, r.step));
+            }
+            let n = ((r.to - r.from) / r.step + 1e-9).floor() as usize + 1;
+            if n > 10_000 {
+                return Err(format!("{n} speeds: at most 10000"));
+            }
+            (0..n).map(|i| ((r.from + i as f64 * r.step) * 1e9).round() / 1e9).collect()
+        }
+    };
+    if list.is_empty() {
+        return Err("no speeds".into());
+    }
+    for v in &list {
+        if !(v.is_finite() && *v > 0.0 && *v < 10.0) {
+            return Err(format!("speed {v} must lie in (0, 10) m/s"));
+        }
+    }
+    Ok(list)
+}
+
+impl Loaded {
+    /// The variants in file order: `(index, run)` with each variant's fields laid over the base.
+    /// A file without variants has one, named `base`.
+    pub fn variants(&self) -> Result<Vec<(usize, RunFile)>, GaitError> {
+        let mut base: Map<String, Value> = self.source.as_object().cloned().unwrap_or_default();
+        base.remove("variants");
+        if self.run.variants.is_empty() {
+            let mut run = self.run.clone();
+            run.variants.clear();
+            run.name = Some(run.name.clone().unwrap_or_else(|| "base".into()));
+            return Ok(vec![(0, run)]);
+        }
+        let mut names = std::collections::BTreeSet::new();
+        let mut out = Vec::new();
+        for (i, v) in self.run.variants.iter().enumerate() {
+            let field = format!("variants[{i}]");
+            let obj = v.as_object().ok_or_else(|| GaitError::field(&field, "must be an object"))?;
+            let name = obj.get("name").and_then(Value::as_str).ok_or_else(|| GaitError::field(&field, "needs a `name` (string)"))?;
+            if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.+".contains(c)) {
+                return Err(GaitError::field(format!("{field}.name"), format!("`{name}`: use letters, digits and - _ . + only")));
+            }
+            if !names.insert(name.to_string()) {
+                return Err(GaitError::field(format!("{field}.name"), format!("`{name}` is used twice")));
+            }
+            for key in ["variants", "speeds_m_s"] {
+                if obj.contains_key(key) {
+                    return Err(GaitError::field(format!("{field}.{key}"), "a variant may not set it"));
+                }
+            }
+            let mut merged = base.clone();
+            for (k, val) in obj {
+                merged.insert(k.clone(), val.clone());
+            }
+            let run = from_value(&format!("{}: {field} ({name})", self.path), &Value::Object(merged))?;
+            out.push((i, run));
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}}"#;
+
+    fn err(text: &str) -> String {
+        parse("t.json", text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn defaults_and_speed_ranges() {
+        let l = parse("t.json", BASE).unwrap();
+        assert_eq!(l.run.heel_strike, HeelStrike::Transfer);
+        assert_eq!(l.run.cost, CostTerm::THESIS.to_vec());
+        let s = speeds(&SpeedsSpec::Range(SpeedRange { from: 0.6, to: 2.0, step: 0.05 })).unwrap();
+        assert_eq!(s.len(), 29);
+        assert_eq!(s[28], 2.0);
+    }
+
+    #[test]
+    fn errors_name_the_field() {
+        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "knee_fricton": 1}"#).contains("knee_fricton"));
+        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": -70.0}}"#).contains("body.mass_kg"));
+        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "anti_gravity": [0, 1.0, 0]}"#).contains("anti_gravity"));
+        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "hip_friction": -1}"#).contains("hip_friction"));
+        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0, "legs": 2}}"#).contains("legs"));
+        assert!(err(r#"{"body": {"thigh_length_m": 0.4}}"#).contains("explicit"));
+        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "speeds_m_s": [1.0, -1.0]}"#).contains("speeds_m_s"));
+        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "integrator": {"method": "euler"}}"#).contains("euler"));
+        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "toe_off_deg": [10, 60, 60]}"#).contains("toe_off_deg"));
+        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "variants": [{"name": "a", "hip_friction": -2}]}"#).contains("variants[0]"));
+        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "variants": [{"name": "a"}, {"name": "a"}]}"#).contains("twice"));
+        assert!(err("{").contains("JSON"));
+    }
+
+    #[test]
+    fn variants_override_the_base() {
+        let l = parse("t.json", r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "knee_friction": 0.5,
+            "variants": [{"name": "free", "knee_friction": 0.0}, {"name": "same"}]}"#).unwrap();
+        let v = l.variants().unwrap();
+        assert_eq!(v[0].1.knee_friction, 0.0);
+        assert_eq!(v[1].1.knee_friction, 0.5);
+        assert_eq!(v[1].1.name.as_deref(), Some("same"));
+    }
+}
