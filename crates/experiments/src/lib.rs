@@ -1,6 +1,8 @@
 //! placeholder
 pub mod error;
+pub mod observed;
 pub mod optimize;
 pub mod provenance;
 pub mod runfile;
 pub mod shoot;
+pub mod sweep;

@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use gait_experiments::error::GaitError;
-use gait_experiments::{optimize, runfile, shoot};
+use gait_experiments::{optimize, runfile, shoot, sweep};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -33,6 +33,17 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Optimise every (variant, speed) point of a run file, in parallel, and compare with data.
+    Sweep {
+        /// The run file (JSON) with speeds_m_s and optional variants.
+        run: String,
+        /// Output folder (summary.json, points.csv, points/, plots).
+        #[arg(long)]
+        out: String,
+        /// Stop after computing this many new points (to test resumption).
+        #[arg(long, hide = true)]
+        stop_after: Option<usize>,
+    },
 }
 
 fn json<T: serde::Serialize>(value: &T) -> Result<String, GaitError> {
@@ -55,6 +66,10 @@ fn main() -> ExitCode {
             } else {
                 Ok(optimize::render(&r.optimum))
             }
+        }),
+        Command::Sweep { run, out, stop_after } => runfile::load(&run).and_then(|l| {
+            let summary = sweep::run(&l, std::path::Path::new(&out), &sweep::SweepOptions { stop_after })?;
+            Ok(format!("{}\nwrote {out}/summary.json and {out}/points.csv", sweep::render(&summary)))
         }),
     };
     match result {

@@ -75,6 +75,8 @@ pub struct Optimum {
     pub margins: Vec<Margin>,
     /// KKT residual of the final point.
     pub kkt_residual: Option<f64>,
+    /// The design point: `[step length m]`, or `[step length m, stance angle at toe-off rad]`.
+    pub design: Option<Vec<f64>>,
     /// Step evaluations (swing solves) spent, screening and finite differences included.
     pub evaluations: usize,
     /// SQP iterations of the polished run that won.
@@ -140,6 +142,7 @@ pub fn optimize(problem: &GaitProblem, settings: &OptimizeSettings, extra_starts
                     let mut o = report(problem, Some(&e), sol.status.label(), sol.evaluations + 1);
                     o.active_constraints = active_names(&sol.active);
                     o.kkt_residual = Some(sol.kkt_residual);
+                    o.design = Some(sol.x.iter().copied().collect());
                     o.sqp_iterations = sol.iterations;
                     o
                 }
@@ -175,6 +178,7 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, eva
         active_constraints: Vec::new(),
         margins: Vec::new(),
         kkt_residual: None,
+        design: None,
         evaluations,
         sqp_iterations: 0,
         min_foot_height_m: None,

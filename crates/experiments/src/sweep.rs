@@ -1,0 +1,290 @@
+//! `gait sweep`: every (variant, speed) point of a run file optimised in parallel, then a
+//! continuation pass that re-solves each speed from its neighbours' optima and keeps the better.
+//!
+//! Each finished point is written at once (atomically) under `DIR/points/`, keyed by the tool
+//! version, the variant's resolved run and the speed, so an interrupted sweep resumes where it
+//! stopped. Both passes read only results of the pass before, so the output is byte-identical
+//! whatever the number of threads.
+
+use crate::error::GaitError;
+use crate::observed::{compare, data_sets, Comparison};
+use crate::optimize::problem;
+use crate::provenance::{ModelRecord, Provenance, TOOL};
+use crate::runfile::{speeds, Loaded, RunFile};
+use gait_optim::optimum::{optimize, OptimizeSettings};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use nalgebra::{DVector, Vector3};
+use rayon::prelude::*;
+use serde::Serialize;
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// One point of the sweep.
+#[derive(Clone, Debug)]
+struct Task {
+    variant: usize,
+    name: String,
+    run: RunFile,
+    speed: f64,
+    key: String,
+}
+
+/// FNV-1a, 64 bit: a stable key for resumable point files (not a security hash).
+fn fnv1a(text: &str) -> String {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Writes `text` to `path` atomically: a temporary file in the same folder, then a rename.
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), GaitError> {
+    let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
+    std::fs::write(&tmp, text).map_err(|e| GaitError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| GaitError::io(path, e))
+}
+
+fn point_file(out: &Path, t: &Task, pass: u8) -> PathBuf {
+    out.join("points").join(&t.name).join(format!("{:.4}.pass{pass}.json", t.speed))
+}
+
+/// A finished point read back, if its file exists and carries `key`.
+fn cached(path: &Path, key: &str) -> Option<Value> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let v: Value = serde_json::from_str(&text).ok()?;
+    (v.get("key")?.as_str()? == key).then(|| v.get("point").cloned()).flatten()
+}
+
+fn store(path: &Path, key: &str, point: &Value) -> Result<(), GaitError> {
+    let text = serde_json::to_string(&json!({"key": key, "point": point})).map_err(|e| GaitError::field("output", e.to_string()))?;
+    write_atomic(path, &text)
+}
+
+fn is_optimal(p: &Value) -> bool {
+    p.get("status").and_then(Value::as_str) == Some("optimal")
+}
+
+fn cost(p: &Value) -> f64 {
+    p.get("cost_J_per_m").and_then(Value::as_f64).unwrap_or(f64::INFINITY)
+}
+
+fn design(p: &Value) -> Option<DVector<f64>> {
+    let d: Vec<f64> = p.get("design")?.as_array()?.iter().filter_map(Value::as_f64).collect();
+    (!d.is_empty()).then(|| DVector::from_vec(d))
+}
+
+fn rates(p: &Value) -> Option<Vector3<f64>> {
+    let r: Vec<f64> = p.get("initial_rates_deg_s")?.as_array()?.iter().filter_map(Value::as_f64).collect();
+    (r.len() == 3).then(|| Vector3::new(r[0], r[1], r[2]) * (std::f64::consts::PI / 180.0))
+}
+
+/// Optimises one point; `neighbours` are optimal points of nearby speeds to start from (the
+/// continuation pass) or empty (the first pass, with the screening grid).
+fn solve(t: &Task, neighbours: &[&Value]) -> Value {
+    let mut point = match problem(&t.run, t.speed) {
+        Err(e) => json!({"speed_m_s": t.speed, "status": format!("failed: {e}")}),
+        Ok(p) => {
+            let starts: Vec<DVector<f64>> = neighbours.iter().filter_map(|n| design(n)).collect();
+            let settings = if neighbours.is_empty() {
+                OptimizeSettings::default()
+            } else {
+                if let Some(r) = neighbours.iter().find_map(|n| rates(n)) {
+                    p.warm_start(r);
+                }
+                OptimizeSettings { step_fractions: vec![], stance_fractions: vec![], keep: 0, ..Default::default() }
+            };
+            serde_json::to_value(optimize(&p, &settings, &starts)).unwrap_or_else(|e| json!({"speed_m_s": t.speed, "status": format!("failed: {e}")}))
+        }
+    };
+    if let Some(obj) = point.as_object_mut() {
+        obj.insert("variant".into(), Value::String(t.name.clone()));
+    }
+    point
+}
+
+/// The summary of one variant.
+#[derive(Clone, Debug, Serialize)]
+pub struct VariantSummary {
+    /// Its name.
+    pub name: String,
+    /// The model it resolves to.
+    pub model: ModelRecord,
+    /// Speeds at which an optimal gait was found.
+    pub optimal_points: usize,
+    /// Speeds without one, with the reason.
+    pub other_points: Vec<Value>,
+    /// Against each data set.
+    pub against: BTreeMap<&'static str, Comparison>,
+}
+
+/// Options of a sweep run.
+#[derive(Clone, Debug, Default)]
+pub struct SweepOptions {
+    /// Stop after this many newly computed points (testing resumption); `None`: run to the end.
+    pub stop_after: Option<usize>,
+}
+
+/// Runs the sweep of `loaded` into `out`, returning the summary (also written to
+/// `out/summary.json`, with `out/points.csv`).
+pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Value, GaitError> {
+    let spec = loaded.run.speeds_m_s.as_ref().ok_or_else(|| GaitError::field("speeds_m_s", "required by `gait sweep`"))?;
+    let grid = speeds(spec).map_err(|r| GaitError::field("speeds_m_s", r))?;
+    let variants = loaded.variants()?;
+    let mut tasks = Vec::new();
+    for (vi, (_, run)) in variants.iter().enumerate() {
+        let name = run.name.clone().unwrap_or_else(|| format!("variant{vi}"));
+        let canonical = serde_json::to_string(run).map_err(|e| GaitError::field("run", e.to_string()))?;
+        std::fs::create_dir_all(out.join("points").join(&name)).map_err(|e| GaitError::io(out, e))?;
+        for &speed in &grid {
+            let key = fnv1a(&format!("{TOOL}|{canonical}|{speed:.12}"));
+            tasks.push(Task { variant: vi, name: name.clone(), run: run.clone(), speed, key });
+        }
+    }
+    let bar = ProgressBar::with_draw_target(Some(2 * tasks.len() as u64), if std::io::stderr().is_terminal() { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() });
+    bar.set_style(ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} points, {elapsed} elapsed, eta {eta}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    bar.set_prefix("sweep");
+    let computed = std::sync::atomic::AtomicUsize::new(0);
+    let budget = options.stop_after.unwrap_or(usize::MAX);
+    let pass = |n: u8, neighbours: &(dyn Fn(&Task) -> Vec<Value> + Sync)| -> Result<Vec<Option<Value>>, GaitError> {
+        tasks
+            .par_iter()
+            .map(|t| {
+                let path = point_file(out, t, n);
+                let key = format!("{}-{n}", t.key);
+                if let Some(p) = cached(&path, &key) {
+                    bar.inc(1);
+                    return Ok(Some(p));
+                }
+                if computed.fetch_add(1, std::sync::atomic::Ordering::SeqCst) >= budget {
+                    return Ok(None);
+                }
+                let nb = neighbours(t);
+                let p = if n == 2 && nb.is_empty() { Value::Null } else { solve(t, &nb.iter().collect::<Vec<_>>()) };
+                store(&path, &key, &p)?;
+                bar.inc(1);
+                Ok(Some(p))
+            })
+            .collect()
+    };
+    let first = pass(1, &|_| Vec::new())?;
+    if first.iter().any(Option::is_none) {
+        return Err(GaitError::field("sweep", "stopped before the end (--stop-after); run again to resume"));
+    }
+    let first: Vec<Value> = first.into_iter().flatten().collect();
+    let index = |t: &Task, speed: f64| tasks.iter().position(|u| u.variant == t.variant && u.speed == speed);
+    let neighbours = |t: &Task| -> Vec<Value> {
+        let i = grid.iter().position(|&s| s == t.speed).unwrap_or(0);
+        let around = [i.checked_sub(1), Some(i + 1)];
+        around
+            .iter()
+            .flatten()
+            .filter_map(|&j| grid.get(j))
+            .filter_map(|&s| index(t, s))
+            .map(|k| first[k].clone())
+            .filter(is_optimal)
+            .collect()
+    };
+    let second = pass(2, &neighbours)?;
+    if second.iter().any(Option::is_none) {
+        return Err(GaitError::field("sweep", "stopped before the end (--stop-after); run again to resume"));
+    }
+    bar.finish_and_clear();
+    // Keep the better of the two passes; the first on ties, so the choice is deterministic.
+    let points: Vec<Value> = first
+        .iter()
+        .zip(second.into_iter().flatten())
+        .map(|(a, b)| {
+            let better = is_optimal(&b) && (!is_optimal(a) || cost(&b) < cost(a) - 1e-9 * cost(a).abs());
+            let mut chosen = if better { b.clone() } else { a.clone() };
+            let evals = |p: &Value| p.get("evaluations").and_then(Value::as_u64).unwrap_or(0);
+            if let Some(o) = chosen.as_object_mut() {
+                o.insert("pass".into(), json!(if better { 2 } else { 1 }));
+                o.insert("evaluations".into(), json!(evals(a) + evals(&b)));
+            }
+            chosen
+        })
+        .collect();
+    let summary = summarise(loaded, &variants, &tasks, &grid, &points)?;
+    write_atomic(&out.join("summary.json"), &(serde_json::to_string_pretty(&summary).map_err(|e| GaitError::field("output", e.to_string()))? + "\n"))?;
+    write_atomic(&out.join("points.csv"), &csv(&points))?;
+    Ok(summary)
+}
+
+fn summarise(loaded: &Loaded, variants: &[(usize, RunFile)], tasks: &[Task], grid: &[f64], points: &[Value]) -> Result<Value, GaitError> {
+    let sets = data_sets();
+    let mut summaries = Vec::new();
+    for (vi, (_, run)) in variants.iter().enumerate() {
+        let mine: Vec<&Value> = tasks.iter().zip(points).filter(|(t, _)| t.variant == vi).map(|(_, p)| p).collect();
+        let curve: Vec<(f64, Option<(f64, f64, f64)>)> = mine
+            .iter()
+            .map(|p| {
+                let speed = p.get("speed_m_s").and_then(Value::as_f64).unwrap_or(f64::NAN);
+                let get = |k: &str| p.get(k).and_then(Value::as_f64);
+                let v = if is_optimal(p) { Some((get("step_length_m"), get("cadence_steps_min"), get("swing_time_s"))) } else { None };
+                (speed, v.and_then(|(a, b, c)| Some((a?, b?, c?))))
+            })
+            .collect();
+        summaries.push(VariantSummary {
+            name: run.name.clone().unwrap_or_default(),
+            model: ModelRecord::of(run)?,
+            optimal_points: mine.iter().filter(|p| is_optimal(p)).count(),
+            other_points: mine
+                .iter()
+                .filter(|p| !is_optimal(p))
+                .map(|p| json!({"speed_m_s": p.get("speed_m_s"), "status": p.get("status")}))
+                .collect(),
+            against: sets.iter().map(|d| (d.name, compare(&curve, d))).collect(),
+        });
+    }
+    Ok(json!({
+        "provenance": Provenance::new("sweep", loaded),
+        "speeds_m_s": grid,
+        "data_sets": sets.iter().map(|d| json!({"name": d.name, "citation": d.citation, "observations": d.observations.len()})).collect::<Vec<_>>(),
+        "variants": summaries,
+        "points": points,
+    }))
+}
+
+fn csv(points: &[Value]) -> String {
+    let cols = ["variant", "speed_m_s", "status", "step_length_m", "cadence_steps_min", "swing_time_s", "double_support_s", "cost_J_per_m", "cost_of_transport", "kkt_residual", "evaluations"];
+    let mut s = cols.join(",") + ",active_constraints\n";
+    for p in points {
+        let cells: Vec<String> = cols
+            .iter()
+            .map(|c| match p.get(*c) {
+                Some(Value::String(x)) => format!("\"{}\"", x.replace('"', "'")),
+                Some(Value::Null) | None => String::new(),
+                Some(v) => v.to_string(),
+            })
+            .collect();
+        let active = p.get("active_constraints").and_then(Value::as_array).map(|a| a.iter().filter_map(Value::as_str).collect::<Vec<_>>().join(" ")).unwrap_or_default();
+        s += &format!("{},{}\n", cells.join(","), active);
+    }
+    s
+}
+
+/// The summary as a printed table: per variant, the optimal points and the errors against each
+/// data set.
+pub fn render(summary: &Value) -> String {
+    let mut s = format!("{:<34} {:>7}  {:>22}  {:>12}  {:>18}\n", "variant", "optimal", "WBDS cadence RMSE (rel)", "step RMSE m", "Winter cadence err");
+    for v in summary["variants"].as_array().into_iter().flatten() {
+        let total = v["optimal_points"].as_u64().unwrap_or(0) + v["other_points"].as_array().map_or(0, |a| a.len() as u64);
+        let w = &v["against"]["wbds_young_treadmill"];
+        let f = |x: &Value, p: usize| x.as_f64().map_or("-".to_string(), |y| format!("{y:.p$}"));
+        s += &format!(
+            "{:<34} {:>3}/{:<3}  {:>13} ({:>6})  {:>12}  {:>18}\n",
+            v["name"].as_str().unwrap_or(""),
+            v["optimal_points"],
+            total,
+            f(&w["cadence_rmse_steps_min"], 1),
+            f(&w["cadence_rel_rmse"], 3),
+            f(&w["step_length_rmse_m"], 3),
+            f(&v["against"]["winter_table_a1"]["cadence_bias_steps_min"], 1),
+        );
+    }
+    s
+}
