@@ -85,6 +85,8 @@ impl<const N: usize> OdeState for SwingState<N> {
 struct Differences<const N: usize> {
     sin: SMatrix<f64, N, N>,
     cos: SMatrix<f64, N, N>,
+    /// `(sin q_i, cos q_i)`.
+    angle: [(f64, f64); N],
 }
 
 impl<const N: usize> Differences<N> {
@@ -93,6 +95,7 @@ impl<const N: usize> Differences<N> {
         Differences {
             sin: SMatrix::from_fn(|i, j| sc[i].0 * sc[j].1 - sc[i].1 * sc[j].0),
             cos: SMatrix::from_fn(|i, j| sc[i].1 * sc[j].1 + sc[i].0 * sc[j].0),
+            angle: sc,
         }
     }
 }
@@ -176,23 +179,22 @@ impl<const N: usize> Swing<N> {
     pub fn accelerations(&self, q: &SVector<f64, N>, v: &SVector<f64, N>) -> Option<SVector<f64, N>> {
         let d = Differences::of(q);
         let chol = self.cb.component_mul(&d.cos).cholesky()?;
-        Some(chol.solve(&self.forces(&d, q, v)))
+        Some(chol.solve(&self.forces(&d, v)))
     }
 
     /// Right-hand side of `M q'' = forces`: gravity, friction and the centripetal terms, N m.
-    fn forces(&self, d: &Differences<N>, q: &SVector<f64, N>, v: &SVector<f64, N>) -> SVector<f64, N> {
+    fn forces(&self, d: &Differences<N>, v: &SVector<f64, N>) -> SVector<f64, N> {
         let centripetal = self.cb.component_mul(&d.sin) * v.component_mul(v);
         let f = self.friction_forces(v);
-        SVector::from_fn(|i, _| (1.0 - self.k[i]) * self.w[i] * q[i].sin() + f[i] - centripetal[i])
+        SVector::from_fn(|i, _| (1.0 - self.k[i]) * self.w[i] * d.angle[i].0 + f[i] - centripetal[i])
     }
 
-    /// Exact Jacobians `(d q''/d q, d q''/d v)` at `(q, v)` with accelerations `a`, given the
-    /// Cholesky factor of `M(q)`.
+    /// Exact Jacobians `(d q''/d q, d q''/d v)` at `(q, v)` with accelerations `a`, given
+    /// `M(q)^-1`.
     fn acceleration_jacobians(
         &self,
-        chol: &nalgebra::Cholesky<f64, nalgebra::Const<N>>,
+        inverse: &SMatrix<f64, N, N>,
         d: &Differences<N>,
-        q: &SVector<f64, N>,
         v: &SVector<f64, N>,
         a: &SVector<f64, N>,
     ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
@@ -200,7 +202,7 @@ impl<const N: usize> Swing<N> {
         let mut gq = SMatrix::<f64, N, N>::zeros();
         let mut gv = SMatrix::<f64, N, N>::zeros();
         for i in 0..N {
-            gq[(i, i)] = (1.0 - self.k[i]) * self.w[i] * q[i].cos();
+            gq[(i, i)] = (1.0 - self.k[i]) * self.w[i] * d.angle[i].1;
             for j in 0..N {
                 if j == i {
                     continue;
@@ -222,19 +224,21 @@ impl<const N: usize> Swing<N> {
                 gv[(f, f)] -= d.coefficient;
             }
         }
-        (chol.solve(&gq), chol.solve(&gv))
+        (inverse * gq, inverse * gv)
     }
 
     /// Time derivative of the swing state; with `variational` the sensitivity blocks too.
     /// A singular mass matrix yields a non-finite derivative, which the integrator reports.
     pub fn derivative(&self, x: &SwingState<N>, variational: bool) -> SwingState<N> {
         let d = Differences::of(&x.q);
-        let Some(chol) = self.cb.component_mul(&d.cos).cholesky() else {
+        // The explicit inverse (closed form for small N) is cheaper than a factorisation here,
+        // where it multiplies the forces and both Jacobian blocks.
+        let Some(inverse) = self.cb.component_mul(&d.cos).try_inverse() else {
             let mut bad = SwingState::zero();
             bad.friction = f64::NAN;
             return bad;
         };
-        let a = chol.solve(&self.forces(&d, &x.q, &x.v));
+        let a = inverse * self.forces(&d, &x.v);
         let mut dx = SwingState {
             q: x.v,
             v: a,
@@ -243,7 +247,7 @@ impl<const N: usize> Swing<N> {
             dv: SMatrix::zeros(),
         };
         if variational {
-            let (aq, av) = self.acceleration_jacobians(&chol, &d, &x.q, &x.v, &a);
+            let (aq, av) = self.acceleration_jacobians(&inverse, &d, &x.v, &a);
             dx.dq = x.dv;
             dx.dv = aq * x.dq + av * x.dv;
         }

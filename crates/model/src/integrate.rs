@@ -1,7 +1,8 @@
-//! Integrators: the thesis's fixed-step fourth-order Runge-Kutta and an adaptive embedded
-//! Dormand-Prince 5(4) method with error control, both with dense output (quintic Hermite
-//! interpolation of the angles from angles, rates and accelerations at every step) and
-//! right-hand-side counters.
+//! Integrators: the thesis's fixed-step fourth-order Runge-Kutta, and two adaptive embedded
+//! Runge-Kutta methods with error control: Dormand-Prince 8(5,3) (DOP853, the default: at the
+//! tight tolerances shooting needs it takes a fraction of the steps) and Dormand-Prince 5(4).
+//! All have dense output (quintic Hermite interpolation of the angles from angles, rates and
+//! accelerations at every step) and right-hand-side counters.
 
 use crate::error::ModelError;
 use serde::{Deserialize, Serialize};
@@ -37,12 +38,36 @@ pub enum Method {
         /// Largest step, s.
         step_s: f64,
     },
-    /// Dormand-Prince 5(4) with the local error per step held below `tolerance` (rad on the
+    /// Dormand-Prince 8(5,3) with the local error per step held below `tolerance` (rad on the
     /// angles, rad/s on the rates, mixed absolute/relative).
     Adaptive {
         /// Local error tolerance, rad.
         tolerance: f64,
     },
+    /// Dormand-Prince 5(4), the same error control at fifth order.
+    Dopri5 {
+        /// Local error tolerance, rad.
+        tolerance: f64,
+    },
+}
+
+impl Method {
+    /// The local error tolerance of an adaptive method (`None` for RK4).
+    pub fn tolerance(&self) -> Option<f64> {
+        match *self {
+            Method::Rk4 { .. } => None,
+            Method::Adaptive { tolerance } | Method::Dopri5 { tolerance } => Some(tolerance),
+        }
+    }
+
+    /// The same method with tolerance `tolerance` (RK4 is returned unchanged).
+    pub fn with_tolerance(self, tolerance: f64) -> Self {
+        match self {
+            Method::Rk4 { .. } => self,
+            Method::Adaptive { .. } => Method::Adaptive { tolerance },
+            Method::Dopri5 { .. } => Method::Dopri5 { tolerance },
+        }
+    }
 }
 
 /// Integrator settings. Defaults: adaptive with tolerance 1e-11 rad (tight enough for shooting
@@ -66,14 +91,14 @@ impl IntegratorSettings {
     pub fn validate(&self) -> Result<(), ModelError> {
         let (field, value, ok) = match self.method {
             Method::Rk4 { step_s } => ("integrator.step_s", step_s, step_s > 1e-7 && step_s <= 1.0),
-            Method::Adaptive { tolerance } => {
-                ("integrator.tolerance", tolerance, tolerance >= 1e-14 && tolerance <= 1e-2)
+            Method::Adaptive { tolerance } | Method::Dopri5 { tolerance } => {
+                ("integrator.tolerance", tolerance, (1e-14..=1e-2).contains(&tolerance))
             }
         };
         if !(value.is_finite() && ok) {
             let reason = match self.method {
                 Method::Rk4 { .. } => "the RK4 step must lie in (1e-7, 1] s",
-                Method::Adaptive { .. } => "the tolerance must lie in [1e-14, 1e-2] rad",
+                Method::Adaptive { .. } | Method::Dopri5 { .. } => "the tolerance must lie in [1e-14, 1e-2] rad",
             };
             return Err(ModelError::InvalidInput { field, value, reason: reason.into() });
         }
@@ -151,7 +176,9 @@ pub fn integrate<S: OdeSystem>(
                 }
             }
         }
-        Method::Adaptive { tolerance } => {
+        Method::Adaptive { tolerance } | Method::Dopri5 { tolerance } => {
+            let high_order = matches!(settings.method, Method::Adaptive { .. });
+            let exponent = if high_order { 1.0 / 8.0 } else { 1.0 / 5.0 };
             let mut t = t0;
             let mut h = (0.01 * span).min(span);
             let mut attempts = 0usize;
@@ -167,9 +194,20 @@ pub fn integrate<S: OdeSystem>(
                 if last {
                     h = t1 - t;
                 }
-                let (x1, f1, err) = dopri_step(system, t, &out.x, &f0, h);
-                out.rhs_evaluations += 6;
-                let e = system.error_norm(&err, &out.x, &x1, tolerance);
+                let (x1, f1, e) = if high_order {
+                    let (x1, f1, err5, err3) = dop853_step(system, t, &out.x, &f0, h);
+                    out.rhs_evaluations += 12;
+                    // Hairer's combined estimate: |err5|^2 / sqrt(|err5|^2 + 0.01 |err3|^2).
+                    let e5 = system.error_norm(&err5, &out.x, &x1, tolerance);
+                    let e3 = system.error_norm(&err3, &out.x, &x1, tolerance);
+                    let d = (e5 * e5 + 0.01 * e3 * e3).sqrt();
+                    (x1, f1, if d > 0.0 { e5 * e5 / d } else { 0.0 })
+                } else {
+                    let (x1, f1, err) = dopri_step(system, t, &out.x, &f0, h);
+                    out.rhs_evaluations += 6;
+                    let e = system.error_norm(&err, &out.x, &x1, tolerance);
+                    (x1, f1, e)
+                };
                 if !e.is_finite() {
                     // A non-finite stage: shrink hard; if it persists the step underflows below.
                     h *= 0.1;
@@ -182,9 +220,9 @@ pub fn integrate<S: OdeSystem>(
                     if let Some(k) = knots.as_deref_mut() {
                         k.push(Knot { t, x: x1, dx: f1 });
                     }
-                    h *= (0.9 * e.powf(-0.2)).clamp(0.2, 5.0);
+                    h *= (0.9 * e.powf(-exponent)).clamp(0.2, 5.0);
                 } else {
-                    h *= (0.9 * e.powf(-0.2)).clamp(0.1, 0.9);
+                    h *= (0.9 * e.powf(-exponent)).clamp(0.1, 0.9);
                 }
                 if h < 1e-13 * span.max(1.0) && t < t1 {
                     return Err(ModelError::BlowUp {
@@ -261,6 +299,56 @@ fn dopri_step<S: OdeSystem>(
     (x1, k7, err)
 }
 
+// Dormand & Prince 8(5,3) tableau (DOP853; Hairer, Norsett & Wanner, Solving Ordinary
+// Differential Equations I, 2nd ed., Springer 1993, section II.10): nodes, stage weights,
+// 8th-order weights B and the 5th- and 3rd-order error weights.
+const C8: [f64; 12] = [0.0, 0.05260015195876773, 0.0789002279381516, 0.1183503419072274, 0.2816496580927726, 0.3333333333333333, 0.25, 0.3076923076923077, 0.6512820512820513, 0.6, 0.8571428571428571, 1.0];
+const A8: [&[f64]; 11] = [
+    &[5.26001519587677318785587544488e-2],
+    &[1.97250569845378994544595329183e-2, 5.91751709536136983633785987549e-2],
+    &[2.95875854768068491816892993775e-2, 0.0, 8.87627564304205475450678981324e-2],
+    &[2.41365134159266685502369798665e-1, 0.0, -8.84549479328286085344864962717e-1, 9.24834003261792003115737966543e-1],
+    &[3.7037037037037037037037037037e-2, 0.0, 0.0, 1.70828608729473871279604482173e-1, 1.25467687566822425016691814123e-1],
+    &[3.7109375e-2, 0.0, 0.0, 1.70252211019544039314978060272e-1, 6.02165389804559606850219397283e-2, -1.7578125e-2],
+    &[3.70920001185047927108779319836e-2, 0.0, 0.0, 1.70383925712239993810214054705e-1, 1.07262030446373284651809199168e-1, -1.53194377486244017527936158236e-2, 8.27378916381402288758473766002e-3],
+    &[6.24110958716075717114429577812e-1, 0.0, 0.0, -3.36089262944694129406857109825, -8.68219346841726006818189891453e-1, 2.75920996994467083049415600797e1, 2.01540675504778934086186788979e1, -4.34898841810699588477366255144e1],
+    &[4.77662536438264365890433908527e-1, 0.0, 0.0, -2.48811461997166764192642586468, -5.90290826836842996371446475743e-1, 2.12300514481811942347288949897e1, 1.52792336328824235832596922938e1, -3.32882109689848629194453265587e1, -2.03312017085086261358222928593e-2],
+    &[-9.3714243008598732571704021658e-1, 0.0, 0.0, 5.18637242884406370830023853209, 1.09143734899672957818500254654, -8.14978701074692612513997267357, -1.85200656599969598641566180701e1, 2.27394870993505042818970056734e1, 2.49360555267965238987089396762, -3.0467644718982195003823669022],
+    &[2.27331014751653820792359768449, 0.0, 0.0, -1.05344954667372501984066689879e1, -2.00087205822486249909675718444, -1.79589318631187989172765950534e1, 2.79488845294199600508499808837e1, -2.85899827713502369474065508674, -8.87285693353062954433549289258, 1.23605671757943030647266201528e1, 6.43392746015763530355970484046e-1],
+];
+const B8: [f64; 12] = [5.42937341165687622380535766363e-2, 0.0, 0.0, 0.0, 0.0, 4.45031289275240888144113950566, 1.89151789931450038304281599044, -5.8012039600105847814672114227, 3.1116436695781989440891606237e-1, -1.52160949662516078556178806805e-1, 2.01365400804030348374776537501e-1, 4.47106157277725905176885569043e-2];
+const E5: [f64; 12] = [0.1312004499419488073250102996e-1, 0.0, 0.0, 0.0, 0.0, -0.1225156446376204440720569753e1, -0.4957589496572501915214079952, 0.1664377182454986536961530415e1, -0.3503288487499736816886487290, 0.3341791187130174790297318841, 0.8192320648511571246570742613e-1, -0.2235530786388629525884427845e-1];
+const E3: [f64; 12] = [-0.18980075407240762, 0.0, 0.0, 0.0, 0.0, 4.45031289275240888144113950566, 1.89151789931450038304281599044, -5.8012039600105847814672114227, -0.4226823213237919, -1.52160949662516078556178806805e-1, 2.01365400804030348374776537501e-1, 0.02265179219836082];
+
+fn dop853_step<S: OdeSystem>(
+    sys: &S,
+    t: f64,
+    x: &S::State,
+    k1: &S::State,
+    h: f64,
+) -> (S::State, S::State, S::State, S::State) {
+    let mut k = [*k1; 12];
+    for i in 1..12 {
+        let mut y = *x;
+        for (j, a) in A8[i - 1].iter().enumerate() {
+            if *a != 0.0 {
+                y.axpy(h * a, &k[j]);
+            }
+        }
+        k[i] = sys.derivative(t + C8[i] * h, &y);
+    }
+    let mut x1 = *x;
+    let mut err5 = S::State::zero();
+    let mut err3 = S::State::zero();
+    for j in 0..12 {
+        x1.axpy(h * B8[j], &k[j]);
+        err5.axpy(h * E5[j], &k[j]);
+        err3.axpy(h * E3[j], &k[j]);
+    }
+    let f1 = sys.derivative(t + h, &x1);
+    (x1, f1, err5, err3)
+}
+
 /// Quintic Hermite interpolation on `[t0, t1]` of a coordinate with values `p`, first
 /// derivatives `d` and second derivatives `a` at both ends; returns value and first derivative.
 pub fn hermite5(t0: f64, t1: f64, p: [f64; 2], d: [f64; 2], a: [f64; 2], t: f64) -> (f64, f64) {
@@ -328,6 +416,37 @@ mod tests {
             let exact = 3.0f64.sin().exp();
             assert!((r.x.0 - exact).abs() < 50.0 * tol, "tol {tol}: error {}", r.x.0 - exact);
         }
+    }
+
+    #[test]
+    fn both_adaptive_methods_meet_tolerance_and_dop853_takes_fewer_steps() {
+        let exact = 3.0f64.sin().exp();
+        let mut steps = Vec::new();
+        for method in [Method::Adaptive { tolerance: 1e-11 }, Method::Dopri5 { tolerance: 1e-11 }] {
+            let s = IntegratorSettings { method, max_steps: 100_000 };
+            let r = integrate(&Growth, &s, 0.0, Scalar(1.0), 3.0, None).unwrap();
+            assert!((r.x.0 - exact).abs() < 1e-9, "{method:?}: error {}", r.x.0 - exact);
+            steps.push(r.steps);
+        }
+        assert!(steps[0] * 3 < steps[1], "DOP853 {} steps, DOPRI5 {}", steps[0], steps[1]);
+    }
+
+    #[test]
+    fn dop853_is_eighth_order() {
+        // Fixed steps: run the adaptive method with a huge tolerance and compare step halvings
+        // through the tableau directly.
+        let run = |n: usize| {
+            let h = 2.0 / n as f64;
+            let mut x = Scalar(1.0);
+            for i in 0..n {
+                let t = i as f64 * h;
+                let f = Growth.derivative(t, &x);
+                x = dop853_step(&Growth, t, &x, &f, h).0;
+            }
+            (x.0 - 2.0f64.sin().exp()).abs()
+        };
+        let ratio = run(10) / run(20);
+        assert!(ratio > 150.0 && ratio < 600.0, "error ratio {ratio}, 256 expected");
     }
 
     #[test]

@@ -5,7 +5,7 @@
 
 use crate::dynamics::{Flow, Swing, SwingState};
 use crate::error::ModelError;
-use crate::integrate::{hermite5, integrate, IntegratorSettings, Knot, Method};
+use crate::integrate::{hermite5, integrate, IntegratorSettings, Knot};
 use nalgebra::SVector;
 
 /// Shooting settings. Defaults: residual tolerance 1e-10 rad, 30 Newton iterations, step
@@ -128,9 +128,9 @@ fn fire<const N: usize>(
 ) -> Result<(SwingState<N>, usize, f64), ModelError> {
     let mut settings = *integrator;
     let mut used = 0.0;
-    if let Method::Adaptive { tolerance } = integrator.method {
+    if let Some(tolerance) = integrator.method.tolerance() {
         used = if residual > 1e-3 { tolerance.max(1e-6) } else { tolerance };
-        settings.method = Method::Adaptive { tolerance: used };
+        settings.method = integrator.method.with_tolerance(used);
     }
     let flow = Flow { swing, variational: true };
     let r = integrate(&flow, &settings, 0.0, SwingState::start(b.start, *v0), b.duration, None)?;
@@ -153,10 +153,7 @@ pub fn shoot<const N: usize>(
             reason: "the swing time must be positive and finite".into(),
         });
     }
-    let full = match settings.integrator.method {
-        Method::Adaptive { tolerance } => tolerance,
-        Method::Rk4 { .. } => 0.0,
-    };
+    let full = settings.integrator.method.tolerance().unwrap_or(0.0);
     let (mut end, mut evals, mut used) = fire(swing, boundary, guess, &settings.integrator, f64::INFINITY)?;
     let mut v0 = *guess;
     let residual = |e: &SwingState<N>| (e.q - boundary.target).amax();

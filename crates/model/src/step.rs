@@ -38,20 +38,24 @@ pub fn solve_step(
     creep: &CreepSettings,
 ) -> Result<Step, ModelError> {
     let (shot, creep_steps) = solve(&walker.swing, boundary, guess, shooting, creep)?;
-    let trajectory =
-        Trajectory::simulate(&walker.swing, &boundary.start, &shot.initial_rates, boundary.duration, &shooting.integrator)?;
-    let replay_evals = trajectory.rhs_evaluations();
+    complete_step(walker, shot, creep_steps, model, shooting)
+}
+
+/// Completes a converged swing into a step: the dense replay, the knee lock, the heel strike of
+/// `model` and the ledger.
+pub fn complete_step(
+    walker: &Walker,
+    shot: Shot<3>,
+    creep: Vec<CreepStep<3>>,
+    model: HeelStrike,
+    shooting: &ShootingSettings,
+) -> Result<Step, ModelError> {
+    let b = shot.boundary;
+    let trajectory = Trajectory::simulate(&walker.swing, &b.start, &shot.initial_rates, b.duration, &shooting.integrator)?;
     let (q1, v1) = (shot.end.q, shot.end.v);
     let knee_lock = walker.knee_lock(&q1, &v1)?;
     let heel_strike = walker.heel_strike(model, &q1, &knee_lock.after)?;
-    let ledger = Ledger::of_step(
-        walker,
-        (&boundary.start, &shot.initial_rates),
-        (&q1, &v1),
-        shot.end.friction,
-        &knee_lock,
-        &heel_strike,
-    );
-    let rhs_evaluations = shot.rhs_evaluations + replay_evals;
-    Ok(Step { shot, creep: creep_steps, trajectory, knee_lock, heel_strike, ledger, rhs_evaluations })
+    let ledger = Ledger::of_step(walker, (&b.start, &shot.initial_rates), (&q1, &v1), shot.end.friction, &knee_lock, &heel_strike);
+    let rhs_evaluations = shot.rhs_evaluations + trajectory.rhs_evaluations();
+    Ok(Step { shot, creep, trajectory, knee_lock, heel_strike, ledger, rhs_evaluations })
 }

@@ -6,7 +6,7 @@ use crate::error::OptimError;
 use crate::sqp::{ConstrainedProblem, Point};
 use gait_model::impact::HeelStrike;
 use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, ShootingSettings};
-use gait_model::step::{solve_step, Step};
+use gait_model::step::{complete_step, Step};
 use gait_model::walker::{Walker, SHANK, THIGH};
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -212,11 +212,11 @@ impl GaitProblem {
         let b = gait.boundary;
         // Newton from the warm start if there is one, else from the straight guess with creeping.
         let warm = *self.warm.borrow();
-        let guess = match warm.map(|w| shoot(&self.walker.swing, &b, &w, &self.shooting)) {
-            Some(Ok(shot)) => shot.initial_rates,
-            _ => solve(&self.walker.swing, &b, &b.straight_guess(), &self.shooting, &self.creep)?.0.initial_rates,
+        let (shot, creep) = match warm.map(|w| shoot(&self.walker.swing, &b, &w, &self.shooting)) {
+            Some(Ok(shot)) => (shot, Vec::new()),
+            _ => solve(&self.walker.swing, &b, &b.straight_guess(), &self.shooting, &self.creep)?,
         };
-        let step = solve_step(&self.walker, &b, self.heel_strike, &guess, &self.shooting, &self.creep)?;
+        let step = complete_step(&self.walker, shot, creep, self.heel_strike, &self.shooting)?;
         *self.warm.borrow_mut() = Some(step.shot.initial_rates);
         let terms: Vec<(CostTerm, f64)> = self.cost.iter().map(|&t| (t, t.per_step(&step.ledger))).collect();
         let cost_per_m = terms.iter().map(|t| t.1).sum::<f64>() / gait.step_length;
