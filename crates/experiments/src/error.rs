@@ -50,11 +50,17 @@ pub enum GaitError {
 impl GaitError {
     /// An I/O error on `path`.
     pub fn io(path: impl AsRef<std::path::Path>, source: std::io::Error) -> Self {
-        GaitError::Io { path: path.as_ref().display().to_string(), source }
+        GaitError::Io {
+            path: path.as_ref().display().to_string(),
+            source,
+        }
     }
 
     /// A field error.
     pub fn field(field: impl Into<String>, reason: impl Into<String>) -> Self {
-        GaitError::Field { field: field.into(), reason: reason.into() }
+        GaitError::Field {
+            field: field.into(),
+            reason: reason.into(),
+        }
     }
 }

@@ -6,7 +6,11 @@ use gait_experiments::{optimize, runfile, shoot, sweep};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "gait", version, about = "Energy-optimal walking gaits of the ballistic swing model")]
+#[command(
+    name = "gait",
+    version,
+    about = "Energy-optimal walking gaits of the ballistic swing model"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -60,16 +64,25 @@ fn main() -> ExitCode {
                 Ok(shoot::render(&r))
             }
         }),
-        Command::Optimize { run, speed, json: as_json } => runfile::load(&run).and_then(|l| optimize::run(&l, speed)).and_then(|r| {
-            if as_json {
-                json(&r)
-            } else {
-                Ok(optimize::render(&r.optimum))
-            }
-        }),
+        Command::Optimize {
+            run,
+            speed,
+            json: as_json,
+        } => runfile::load(&run)
+            .and_then(|l| optimize::run(&l, speed))
+            .and_then(|r| {
+                if as_json {
+                    json(&r)
+                } else {
+                    Ok(optimize::render(&r.optimum))
+                }
+            }),
         Command::Sweep { run, out, stop_after } => runfile::load(&run).and_then(|l| {
             let summary = sweep::run(&l, std::path::Path::new(&out), &sweep::SweepOptions { stop_after })?;
-            Ok(format!("{}\nwrote {out}/summary.json and {out}/points.csv", sweep::render(&summary)))
+            Ok(format!(
+                "{}\nwrote {out}/summary.json and {out}/points.csv",
+                sweep::render(&summary)
+            ))
         }),
     };
     match result {

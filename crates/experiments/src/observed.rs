@@ -47,9 +47,18 @@ pub fn parse_csv(text: &str) -> Result<Vec<Observation>, String> {
     for (i, line) in lines.enumerate() {
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         let num = |k: usize| -> Result<f64, String> {
-            cells.get(k).and_then(|x| x.parse::<f64>().ok()).filter(|x| x.is_finite()).ok_or(format!("row {}: column {} is not a number", i + 1, header[k]))
+            cells
+                .get(k)
+                .and_then(|x| x.parse::<f64>().ok())
+                .filter(|x| x.is_finite())
+                .ok_or(format!("row {}: column {} is not a number", i + 1, header[k]))
         };
-        out.push(Observation { speed_m_s: num(s)?, step_length_m: num(l)?, cadence_steps_min: num(c)?, swing_time_s: sw.map(num).transpose()? });
+        out.push(Observation {
+            speed_m_s: num(s)?,
+            step_length_m: num(l)?,
+            cadence_steps_min: num(c)?,
+            swing_time_s: sw.map(num).transpose()?,
+        });
     }
     Ok(out)
 }
@@ -89,7 +98,11 @@ fn errors(pairs: &[(f64, f64)]) -> Option<Errors> {
     let bias = pairs.iter().map(|(p, o)| p - o).sum::<f64>() / n;
     let rmse = (pairs.iter().map(|(p, o)| (p - o).powi(2)).sum::<f64>() / n).sqrt();
     let mean = pairs.iter().map(|(_, o)| o).sum::<f64>() / n;
-    Some(Errors { bias, rmse, rel_rmse: rmse / mean })
+    Some(Errors {
+        bias,
+        rmse,
+        rel_rmse: rmse / mean,
+    })
 }
 
 /// A variant's predictions compared with one data set.
@@ -119,9 +132,12 @@ pub struct Comparison {
     pub swing_time_bias_s: Option<f64>,
 }
 
-/// A predicted curve: `(speed, step length, cadence, swing time)` at consecutive grid speeds,
+/// One grid speed of a predicted curve: `(speed, Some((step length, cadence, swing time)))`,
 /// `None` where the point is not optimal.
-pub type Curve = [(f64, Option<(f64, f64, f64)>)];
+pub type CurvePoint = (f64, Option<(f64, f64, f64)>);
+
+/// A predicted curve at consecutive grid speeds.
+pub type Curve = [CurvePoint];
 
 /// Linear interpolation of the curve at `speed`, if both neighbouring grid points are optimal.
 pub fn interpolate(curve: &Curve, speed: f64) -> Option<(f64, f64, f64)> {
@@ -188,11 +204,25 @@ mod tests {
             name: "t",
             citation: "",
             observations: vec![
-                Observation { speed_m_s: 1.0, step_length_m: 0.6, cadence_steps_min: 100.0, swing_time_s: None },
-                Observation { speed_m_s: 1.5, step_length_m: 0.7, cadence_steps_min: 120.0, swing_time_s: None },
+                Observation {
+                    speed_m_s: 1.0,
+                    step_length_m: 0.6,
+                    cadence_steps_min: 100.0,
+                    swing_time_s: None,
+                },
+                Observation {
+                    speed_m_s: 1.5,
+                    step_length_m: 0.7,
+                    cadence_steps_min: 120.0,
+                    swing_time_s: None,
+                },
             ],
         };
-        let curve = vec![(0.5, Some((0.6, 90.0, 0.4))), (1.5, Some((0.7, 130.0, 0.4))), (2.0, None)];
+        let curve = vec![
+            (0.5, Some((0.6, 90.0, 0.4))),
+            (1.5, Some((0.7, 130.0, 0.4))),
+            (2.0, None),
+        ];
         let c = compare(&curve, &data);
         assert_eq!(c.compared, 2);
         assert!((c.cadence_bias_steps_min.unwrap() - 10.0).abs() < 1e-12);

@@ -21,7 +21,14 @@ pub struct OptimizeReport {
 
 /// The gait problem of `run` at `speed` (m/s).
 pub fn problem(run: &RunFile, speed: f64) -> Result<GaitProblem, GaitError> {
-    Ok(GaitProblem::new(run.walker()?, speed, run.timing, run.heel_strike, run.cost.clone(), run.shooting_settings()?)?)
+    Ok(GaitProblem::new(
+        run.walker()?,
+        speed,
+        run.timing,
+        run.heel_strike,
+        run.cost.clone(),
+        run.shooting_settings()?,
+    )?)
 }
 
 /// Optimises the run file's gait at `speed` (or its `speed_m_s`).
@@ -34,25 +41,55 @@ pub fn run(loaded: &Loaded, speed: Option<f64>) -> Result<OptimizeReport, GaitEr
     }
     let p = problem(&loaded.run, speed)?;
     let optimum = optimize(&p, &OptimizeSettings::default(), &[]);
-    Ok(OptimizeReport { optimum, model: ModelRecord::of(&loaded.run)?, provenance: Provenance::new("optimize", loaded) })
+    Ok(OptimizeReport {
+        optimum,
+        model: ModelRecord::of(&loaded.run)?,
+        provenance: Provenance::new("optimize", loaded),
+    })
 }
 
 /// A short text summary of an optimum.
 pub fn render(o: &Optimum) -> String {
     let mut s = format!("speed {:.3} m/s: {}\n", o.speed_m_s, o.status);
-    if let (Some(sl), Some(c), Some(t), Some(cost)) = (o.step_length_m, o.cadence_steps_min, o.swing_time_s, o.cost_per_m) {
-        s += &format!("  step length {sl:.4} m, cadence {c:.1} steps/min, swing {t:.4} s, double support {:.4} s\n", o.double_support_s.unwrap_or(f64::NAN));
-        s += &format!("  cost {cost:.4} J/m (cost of transport {:.5})\n", o.cost_of_transport.unwrap_or(f64::NAN));
+    if let (Some(sl), Some(c), Some(t), Some(cost)) =
+        (o.step_length_m, o.cadence_steps_min, o.swing_time_s, o.cost_per_m)
+    {
+        s += &format!(
+            "  step length {sl:.4} m, cadence {c:.1} steps/min, swing {t:.4} s, double support {:.4} s\n",
+            o.double_support_s.unwrap_or(f64::NAN)
+        );
+        s += &format!(
+            "  cost {cost:.4} J/m (cost of transport {:.5})\n",
+            o.cost_of_transport.unwrap_or(f64::NAN)
+        );
         for (name, v) in &o.terms {
-            let used = if o.cost_terms.contains(name) { "" } else { " (not in the cost)" };
-            s += &format!("    {name:<13} {v:>10.4} J/step {:>10.4} J/m{used}\n", o.terms_per_m[name]);
+            let used = if o.cost_terms.contains(name) {
+                ""
+            } else {
+                " (not in the cost)"
+            };
+            s += &format!(
+                "    {name:<13} {v:>10.4} J/step {:>10.4} J/m{used}\n",
+                o.terms_per_m[name]
+            );
         }
-        s += &format!("  active constraints: {}\n", if o.active_constraints.is_empty() { "none".into() } else { o.active_constraints.join(", ") });
+        s += &format!(
+            "  active constraints: {}\n",
+            if o.active_constraints.is_empty() {
+                "none".into()
+            } else {
+                o.active_constraints.join(", ")
+            }
+        );
     }
     for m in &o.margins {
         let at = m.time_s.map(|t| format!(" at t = {t:.4} s")).unwrap_or_default();
         s += &format!("  margin {:<16} {:>11.3e} {}{at}\n", m.name, m.value, m.units);
     }
-    s += &format!("  KKT residual {}, {} step evaluations\n", o.kkt_residual.map_or("-".into(), |k| format!("{k:.2e}")), o.evaluations);
+    s += &format!(
+        "  KKT residual {}, {} step evaluations\n",
+        o.kkt_residual.map_or("-".into(), |k| format!("{k:.2e}")),
+        o.evaluations
+    );
     s
 }

@@ -25,7 +25,12 @@ pub struct Provenance {
 impl Provenance {
     /// Provenance of `command` on `loaded`.
     pub fn new(command: &str, loaded: &Loaded) -> Self {
-        Provenance { tool: TOOL, command: command.into(), run_file: loaded.path.clone(), run: loaded.source.clone() }
+        Provenance {
+            tool: TOOL,
+            command: command.into(),
+            run_file: loaded.path.clone(),
+            run: loaded.source.clone(),
+        }
     }
 }
 

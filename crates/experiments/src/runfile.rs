@@ -71,7 +71,11 @@ pub struct IntegratorSpec {
 
 impl Default for IntegratorSpec {
     fn default() -> Self {
-        IntegratorSpec { method: "adaptive".into(), tolerance: Some(1e-10), step_s: None }
+        IntegratorSpec {
+            method: "adaptive".into(),
+            tolerance: Some(1e-10),
+            step_s: None,
+        }
     }
 }
 
@@ -183,10 +187,17 @@ pub fn load(path: &str) -> Result<Loaded, GaitError> {
 
 /// Parses and validates run-file text; `path` names it in errors.
 pub fn parse(path: &str, text: &str) -> Result<Loaded, GaitError> {
-    let source: Value = serde_json::from_str(text).map_err(|e| GaitError::RunFile { path: path.into(), reason: format!("not valid JSON: {e}") })?;
+    let source: Value = serde_json::from_str(text).map_err(|e| GaitError::RunFile {
+        path: path.into(),
+        reason: format!("not valid JSON: {e}"),
+    })?;
     let run = from_value(path, &source)?;
     run.validate("")?;
-    let loaded = Loaded { path: path.into(), source, run };
+    let loaded = Loaded {
+        path: path.into(),
+        source,
+        run,
+    };
     for v in loaded.variants()? {
         v.1.validate(&format!("variants[{}].", v.0))?;
     }
@@ -194,16 +205,27 @@ pub fn parse(path: &str, text: &str) -> Result<Loaded, GaitError> {
 }
 
 fn from_value(path: &str, v: &Value) -> Result<RunFile, GaitError> {
-    let obj = v.as_object().ok_or_else(|| GaitError::RunFile { path: path.into(), reason: "the run file must be a JSON object".into() })?;
+    let obj = v.as_object().ok_or_else(|| GaitError::RunFile {
+        path: path.into(),
+        reason: "the run file must be a JSON object".into(),
+    })?;
     if let Some(body) = obj.get("body") {
-        check_body_form(body).map_err(|reason| GaitError::RunFile { path: path.into(), reason })?;
+        check_body_form(body).map_err(|reason| GaitError::RunFile {
+            path: path.into(),
+            reason,
+        })?;
     }
-    serde_json::from_value(v.clone()).map_err(|e| GaitError::RunFile { path: path.into(), reason: e.to_string() })
+    serde_json::from_value(v.clone()).map_err(|e| GaitError::RunFile {
+        path: path.into(),
+        reason: e.to_string(),
+    })
 }
 
 /// Gives the body's form errors a field name (serde's untagged enums cannot).
 fn check_body_form(body: &Value) -> Result<(), String> {
-    let Some(obj) = body.as_object() else { return Err("body: must be an object".into()) };
+    let Some(obj) = body.as_object() else {
+        return Err("body: must be an object".into());
+    };
     let scaled = obj.contains_key("height_m") || obj.contains_key("mass_kg");
     let result = if scaled {
         serde_json::from_value::<ScaledBody>(body.clone()).map(|_| ())
@@ -228,31 +250,65 @@ impl RunFile {
         let f = |name: &str| format!("{prefix}{name}");
         self.walker().map_err(|e| GaitError::field(f("model"), e.to_string()))?;
         for (i, k) in self.anti_gravity.iter().enumerate() {
-            check(&f(&format!("anti_gravity[{i}]")), *k, (0.0..1.0).contains(k), "must lie in [0, 1)")?;
+            check(
+                &f(&format!("anti_gravity[{i}]")),
+                *k,
+                (0.0..1.0).contains(k),
+                "must lie in [0, 1)",
+            )?;
         }
-        check(&f("hip_friction"), self.hip_friction, self.hip_friction >= 0.0, "must be >= 0 N m s/rad")?;
-        check(&f("knee_friction"), self.knee_friction, self.knee_friction >= 0.0, "must be >= 0 N m s/rad")?;
-        self.shooting_settings().map_err(|e| GaitError::field(f("integrator"), e.to_string()))?;
+        check(
+            &f("hip_friction"),
+            self.hip_friction,
+            self.hip_friction >= 0.0,
+            "must be >= 0 N m s/rad",
+        )?;
+        check(
+            &f("knee_friction"),
+            self.knee_friction,
+            self.knee_friction >= 0.0,
+            "must be >= 0 N m s/rad",
+        )?;
+        self.shooting_settings()
+            .map_err(|e| GaitError::field(f("integrator"), e.to_string()))?;
         if let Some(t) = self.swing_time_s {
             check(&f("swing_time_s"), t, t > 0.0 && t <= 5.0, "must lie in (0, 5] s")?;
         }
-        for (name, angles) in [("toe_off_deg", self.toe_off_deg), ("heel_strike_deg", self.heel_strike_deg)] {
+        for (name, angles) in [
+            ("toe_off_deg", self.toe_off_deg),
+            ("heel_strike_deg", self.heel_strike_deg),
+        ] {
             if let Some(a) = angles {
                 for (i, x) in a.iter().enumerate() {
-                    check(&f(&format!("{name}[{i}]")), *x, x.abs() <= 180.0, "must lie in [-180, 180] deg")?;
+                    check(
+                        &f(&format!("{name}[{i}]")),
+                        *x,
+                        x.abs() <= 180.0,
+                        "must lie in [-180, 180] deg",
+                    )?;
                 }
             }
         }
         if let Some(g) = self.initial_rates_guess_deg_s {
             for (i, x) in g.iter().enumerate() {
-                check(&f(&format!("initial_rates_guess_deg_s[{i}]")), *x, x.abs() <= 1e5, "must be within 1e5 deg/s")?;
+                check(
+                    &f(&format!("initial_rates_guess_deg_s[{i}]")),
+                    *x,
+                    x.abs() <= 1e5,
+                    "must be within 1e5 deg/s",
+                )?;
             }
         }
         if let Some(v) = self.speed_m_s {
             check(&f("speed_m_s"), v, v > 0.0 && v < 10.0, "must lie in (0, 10) m/s")?;
         }
         if let Timing::FixedFraction { swing_fraction } = self.timing {
-            check(&f("timing.swing_fraction"), swing_fraction, swing_fraction > 0.0 && swing_fraction <= 1.0, "must lie in (0, 1]")?;
+            check(
+                &f("timing.swing_fraction"),
+                swing_fraction,
+                swing_fraction > 0.0 && swing_fraction <= 1.0,
+                "must lie in (0, 1]",
+            )?;
         }
         if self.cost.is_empty() {
             return Err(GaitError::field(f("cost"), "name at least one term"));
@@ -323,26 +379,50 @@ impl RunFile {
                 if self.integrator.step_s.is_some() {
                     return Err(invalid("integrator.step_s", 0.0, "only the rk4 method takes a step"));
                 }
-                Method::Adaptive { tolerance: 0.1 * tolerance }
+                Method::Adaptive {
+                    tolerance: 0.1 * tolerance,
+                }
             }
             "rk4" => Method::Rk4 {
-                step_s: self.integrator.step_s.ok_or_else(|| invalid("integrator.step_s", f64::NAN, "rk4 needs step_s"))?,
+                step_s: self
+                    .integrator
+                    .step_s
+                    .ok_or_else(|| invalid("integrator.step_s", f64::NAN, "rk4 needs step_s"))?,
             },
             other => {
-                return Err(invalid("integrator.method", f64::NAN, &format!("unknown method `{other}`: use `adaptive` or `rk4`")));
+                return Err(invalid(
+                    "integrator.method",
+                    f64::NAN,
+                    &format!("unknown method `{other}`: use `adaptive` or `rk4`"),
+                ));
             }
         };
         if !(tolerance.is_finite() && (1e-13..=1e-3).contains(&tolerance)) {
-            return Err(invalid("integrator.tolerance", tolerance, "must lie in [1e-13, 1e-3] rad"));
+            return Err(invalid(
+                "integrator.tolerance",
+                tolerance,
+                "must lie in [1e-13, 1e-3] rad",
+            ));
         }
-        let integrator = IntegratorSettings { method, ..Default::default() };
+        let integrator = IntegratorSettings {
+            method,
+            ..Default::default()
+        };
         integrator.validate()?;
-        Ok(ShootingSettings { tolerance, integrator, ..Default::default() })
+        Ok(ShootingSettings {
+            tolerance,
+            integrator,
+            ..Default::default()
+        })
     }
 }
 
 fn invalid(field: &'static str, value: f64, reason: &str) -> gait_model::ModelError {
-    gait_model::ModelError::InvalidInput { field, value, reason: reason.into() }
+    gait_model::ModelError::InvalidInput {
+        field,
+        value,
+        reason: reason.into(),
+    }
 }
 
 /// Degrees to a radian vector.
@@ -357,13 +437,18 @@ pub fn speeds(s: &SpeedsSpec) -> Result<Vec<f64>, String> {
         SpeedsSpec::List(l) => l.clone(),
         SpeedsSpec::Range(r) => {
             if !(r.from.is_finite() && r.to.is_finite() && r.step.is_finite() && r.step > 0.0 && r.to >= r.from) {
-                return Err(format!("range {{from: {}, to: {}, step: {}}} needs a positive step and to >= from", r.from, r.to, r.step));
+                return Err(format!(
+                    "range {{from: {}, to: {}, step: {}}} needs a positive step and to >= from",
+                    r.from, r.to, r.step
+                ));
             }
             let n = ((r.to - r.from) / r.step + 1e-9).floor() as usize + 1;
             if n > 10_000 {
                 return Err(format!("{n} speeds: at most 10000"));
             }
-            (0..n).map(|i| ((r.from + i as f64 * r.step) * 1e9).round() / 1e9).collect()
+            (0..n)
+                .map(|i| ((r.from + i as f64 * r.step) * 1e9).round() / 1e9)
+                .collect()
         }
     };
     if list.is_empty() {
@@ -393,13 +478,24 @@ impl Loaded {
         let mut out = Vec::new();
         for (i, v) in self.run.variants.iter().enumerate() {
             let field = format!("variants[{i}]");
-            let obj = v.as_object().ok_or_else(|| GaitError::field(&field, "must be an object"))?;
-            let name = obj.get("name").and_then(Value::as_str).ok_or_else(|| GaitError::field(&field, "needs a `name` (string)"))?;
+            let obj = v
+                .as_object()
+                .ok_or_else(|| GaitError::field(&field, "must be an object"))?;
+            let name = obj
+                .get("name")
+                .and_then(Value::as_str)
+                .ok_or_else(|| GaitError::field(&field, "needs a `name` (string)"))?;
             if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.+".contains(c)) {
-                return Err(GaitError::field(format!("{field}.name"), format!("`{name}`: use letters, digits and - _ . + only")));
+                return Err(GaitError::field(
+                    format!("{field}.name"),
+                    format!("`{name}`: use letters, digits and - _ . + only"),
+                ));
             }
             if !names.insert(name.to_string()) {
-                return Err(GaitError::field(format!("{field}.name"), format!("`{name}` is used twice")));
+                return Err(GaitError::field(
+                    format!("{field}.name"),
+                    format!("`{name}` is used twice"),
+                ));
             }
             for key in ["variants", "speeds_m_s"] {
                 if obj.contains_key(key) {
@@ -432,7 +528,12 @@ mod tests {
         let l = parse("t.json", BASE).unwrap();
         assert_eq!(l.run.heel_strike, HeelStrike::Transfer);
         assert_eq!(l.run.cost, CostTerm::THESIS.to_vec());
-        let s = speeds(&SpeedsSpec::Range(SpeedRange { from: 0.6, to: 2.0, step: 0.05 })).unwrap();
+        let s = speeds(&SpeedsSpec::Range(SpeedRange {
+            from: 0.6,
+            to: 2.0,
+            step: 0.05,
+        }))
+        .unwrap();
         assert_eq!(s.len(), 29);
         assert_eq!(s[28], 2.0);
     }
@@ -441,22 +542,43 @@ mod tests {
     fn errors_name_the_field() {
         assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "knee_fricton": 1}"#).contains("knee_fricton"));
         assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": -70.0}}"#).contains("body.mass_kg"));
-        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "anti_gravity": [0, 1.0, 0]}"#).contains("anti_gravity"));
+        assert!(
+            err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "anti_gravity": [0, 1.0, 0]}"#)
+                .contains("anti_gravity")
+        );
         assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "hip_friction": -1}"#).contains("hip_friction"));
         assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0, "legs": 2}}"#).contains("legs"));
         assert!(err(r#"{"body": {"thigh_length_m": 0.4}}"#).contains("explicit"));
-        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "speeds_m_s": [1.0, -1.0]}"#).contains("speeds_m_s"));
-        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "integrator": {"method": "euler"}}"#).contains("euler"));
-        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "toe_off_deg": [10, 60, 60]}"#).contains("toe_off_deg"));
-        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "variants": [{"name": "a", "hip_friction": -2}]}"#).contains("variants[0]"));
-        assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "variants": [{"name": "a"}, {"name": "a"}]}"#).contains("twice"));
+        assert!(
+            err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "speeds_m_s": [1.0, -1.0]}"#).contains("speeds_m_s")
+        );
+        assert!(
+            err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "integrator": {"method": "euler"}}"#)
+                .contains("euler")
+        );
+        assert!(
+            err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "toe_off_deg": [10, 60, 60]}"#)
+                .contains("toe_off_deg")
+        );
+        assert!(err(
+            r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "variants": [{"name": "a", "hip_friction": -2}]}"#
+        )
+        .contains("variants[0]"));
+        assert!(
+            err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "variants": [{"name": "a"}, {"name": "a"}]}"#)
+                .contains("twice")
+        );
         assert!(err("{").contains("JSON"));
     }
 
     #[test]
     fn variants_override_the_base() {
-        let l = parse("t.json", r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "knee_friction": 0.5,
-            "variants": [{"name": "free", "knee_friction": 0.0}, {"name": "same"}]}"#).unwrap();
+        let l = parse(
+            "t.json",
+            r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "knee_friction": 0.5,
+            "variants": [{"name": "free", "knee_friction": 0.0}, {"name": "same"}]}"#,
+        )
+        .unwrap();
         let v = l.variants().unwrap();
         assert_eq!(v[0].1.knee_friction, 0.0);
         assert_eq!(v[1].1.knee_friction, 0.5);

@@ -83,22 +83,47 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
     let duration = r.swing_time_s.ok_or_else(|| missing("swing_time_s"))?;
     let walker = r.walker()?;
     let settings = r.shooting_settings()?;
-    let boundary = Boundary { start, target, duration };
-    let guess = r.initial_rates_guess_deg_s.map(deg_vec).unwrap_or_else(|| boundary.straight_guess());
+    let boundary = Boundary {
+        start,
+        target,
+        duration,
+    };
+    let guess = r
+        .initial_rates_guess_deg_s
+        .map(deg_vec)
+        .unwrap_or_else(|| boundary.straight_guess());
     let mut warnings = Vec::new();
     let toe = walker.landmarks(&start).toe;
     if toe.y < -1e-9 {
-        warnings.push(format!("the swing toe is {:.4} m below the ground at toe-off (foot length {:.4} m)", -toe.y, walker.body.foot_length));
+        warnings.push(format!(
+            "the swing toe is {:.4} m below the ground at toe-off (foot length {:.4} m)",
+            -toe.y, walker.body.foot_length
+        ));
     }
     let sole = walker.landmarks(&target).sole;
     if sole.y.abs() > 1e-6 {
-        warnings.push(format!("the swing sole is {:.4} m above the ground at heel strike", sole.y));
+        warnings.push(format!(
+            "the swing sole is {:.4} m above the ground at heel strike",
+            sole.y
+        ));
     }
-    let step: Step = solve_step(&walker, &boundary, r.heel_strike, &guess, &settings, &CreepSettings::default())?;
+    let step: Step = solve_step(
+        &walker,
+        &boundary,
+        r.heel_strike,
+        &guess,
+        &settings,
+        &CreepSettings::default(),
+    )?;
     if r.heel_strike == gait_model::impact::HeelStrike::ThesisEuclidean && step.ledger.heel_strike < 0.0 {
-        warnings.push(format!("the thesis-euclidean projection created {:.4} J at heel strike", -step.ledger.heel_strike));
+        warnings.push(format!(
+            "the thesis-euclidean projection created {:.4} J at heel strike",
+            -step.ledger.heel_strike
+        ));
     }
-    if step.heel_strike.released_foot_vertical_velocity < 0.0 && r.heel_strike == gait_model::impact::HeelStrike::Transfer {
+    if step.heel_strike.released_foot_vertical_velocity < 0.0
+        && r.heel_strike == gait_model::impact::HeelStrike::Transfer
+    {
         warnings.push(format!(
             "the released foot moves down at {:.4} m/s after heel strike: the transfer model's assumption fails",
             -step.heel_strike.released_foot_vertical_velocity
@@ -128,7 +153,11 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
         creeping: step
             .creep
             .iter()
-            .map(|c| CreepRow { swing_time_s: c.duration, initial_rates_deg_s: deg(&c.initial_rates), newton_iterations: c.newton_iterations })
+            .map(|c| CreepRow {
+                swing_time_s: c.duration,
+                initial_rates_deg_s: deg(&c.initial_rates),
+                newton_iterations: c.newton_iterations,
+            })
             .collect(),
         ledger: step.ledger,
         released_foot_vertical_velocity_m_s: step.heel_strike.released_foot_vertical_velocity,
@@ -150,13 +179,25 @@ pub fn render(rep: &ShootReport) -> String {
     s += "shot   initial rates (deg/s)            final angles (deg)              residual (rad)  step\n";
     s += "       theta'    phi'      sigma'      theta     phi       sigma\n";
     for r in &rep.iterations {
-        s += &format!("{:>4}   {}   {}   {:>12.3e}  {:.3}\n", r.shot, f3(&r.initial_rates_deg_s), f3(&r.final_angles_deg), r.residual_rad, r.damping);
+        s += &format!(
+            "{:>4}   {}   {}   {:>12.3e}  {:.3}\n",
+            r.shot,
+            f3(&r.initial_rates_deg_s),
+            f3(&r.final_angles_deg),
+            r.residual_rad,
+            r.damping
+        );
     }
     if !rep.creeping.is_empty() {
         s += "\nTable 2: creeping in swing time\n";
         s += "T (s)    initial rates (deg/s)            Newton iterations\n";
         for c in &rep.creeping {
-            s += &format!("{:<7.4}  {}   {}\n", c.swing_time_s, f3(&c.initial_rates_deg_s), c.newton_iterations);
+            s += &format!(
+                "{:<7.4}  {}   {}\n",
+                c.swing_time_s,
+                f3(&c.initial_rates_deg_s),
+                c.newton_iterations
+            );
         }
     }
     let l = &rep.ledger;

@@ -7,8 +7,9 @@
 //! whatever the number of threads.
 
 use crate::error::GaitError;
-use crate::observed::{compare, data_sets, Comparison};
+use crate::observed::{compare, data_sets, Comparison, CurvePoint};
 use crate::optimize::problem;
+use crate::plot;
 use crate::provenance::{ModelRecord, Provenance, TOOL};
 use crate::runfile::{speeds, Loaded, RunFile};
 use gait_optim::optimum::{optimize, OptimizeSettings};
@@ -49,18 +50,23 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<(), GaitError> {
 }
 
 fn point_file(out: &Path, t: &Task, pass: u8) -> PathBuf {
-    out.join("points").join(&t.name).join(format!("{:.4}.pass{pass}.json", t.speed))
+    out.join("points")
+        .join(&t.name)
+        .join(format!("{:.4}.pass{pass}.json", t.speed))
 }
 
 /// A finished point read back, if its file exists and carries `key`.
 fn cached(path: &Path, key: &str) -> Option<Value> {
     let text = std::fs::read_to_string(path).ok()?;
     let v: Value = serde_json::from_str(&text).ok()?;
-    (v.get("key")?.as_str()? == key).then(|| v.get("point").cloned()).flatten()
+    (v.get("key")?.as_str()? == key)
+        .then(|| v.get("point").cloned())
+        .flatten()
 }
 
 fn store(path: &Path, key: &str, point: &Value) -> Result<(), GaitError> {
-    let text = serde_json::to_string(&json!({"key": key, "point": point})).map_err(|e| GaitError::field("output", e.to_string()))?;
+    let text = serde_json::to_string(&json!({"key": key, "point": point}))
+        .map_err(|e| GaitError::field("output", e.to_string()))?;
     write_atomic(path, &text)
 }
 
@@ -78,7 +84,12 @@ fn design(p: &Value) -> Option<DVector<f64>> {
 }
 
 fn rates(p: &Value) -> Option<Vector3<f64>> {
-    let r: Vec<f64> = p.get("initial_rates_deg_s")?.as_array()?.iter().filter_map(Value::as_f64).collect();
+    let r: Vec<f64> = p
+        .get("initial_rates_deg_s")?
+        .as_array()?
+        .iter()
+        .filter_map(Value::as_f64)
+        .collect();
     (r.len() == 3).then(|| Vector3::new(r[0], r[1], r[2]) * (std::f64::consts::PI / 180.0))
 }
 
@@ -95,9 +106,15 @@ fn solve(t: &Task, neighbours: &[&Value]) -> Value {
                 if let Some(r) = neighbours.iter().find_map(|n| rates(n)) {
                     p.warm_start(r);
                 }
-                OptimizeSettings { step_fractions: vec![], stance_fractions: vec![], keep: 0, ..Default::default() }
+                OptimizeSettings {
+                    step_fractions: vec![],
+                    stance_fractions: vec![],
+                    keep: 0,
+                    ..Default::default()
+                }
             };
-            serde_json::to_value(optimize(&p, &settings, &starts)).unwrap_or_else(|e| json!({"speed_m_s": t.speed, "status": format!("failed: {e}")}))
+            serde_json::to_value(optimize(&p, &settings, &starts))
+                .unwrap_or_else(|e| json!({"speed_m_s": t.speed, "status": format!("failed: {e}")}))
         }
     };
     if let Some(obj) = point.as_object_mut() {
@@ -131,7 +148,11 @@ pub struct SweepOptions {
 /// Runs the sweep of `loaded` into `out`, returning the summary (also written to
 /// `out/summary.json`, with `out/points.csv`).
 pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Value, GaitError> {
-    let spec = loaded.run.speeds_m_s.as_ref().ok_or_else(|| GaitError::field("speeds_m_s", "required by `gait sweep`"))?;
+    let spec = loaded
+        .run
+        .speeds_m_s
+        .as_ref()
+        .ok_or_else(|| GaitError::field("speeds_m_s", "required by `gait sweep`"))?;
     let grid = speeds(spec).map_err(|r| GaitError::field("speeds_m_s", r))?;
     let variants = loaded.variants()?;
     let mut tasks = Vec::new();
@@ -141,11 +162,27 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Value,
         std::fs::create_dir_all(out.join("points").join(&name)).map_err(|e| GaitError::io(out, e))?;
         for &speed in &grid {
             let key = fnv1a(&format!("{TOOL}|{canonical}|{speed:.12}"));
-            tasks.push(Task { variant: vi, name: name.clone(), run: run.clone(), speed, key });
+            tasks.push(Task {
+                variant: vi,
+                name: name.clone(),
+                run: run.clone(),
+                speed,
+                key,
+            });
         }
     }
-    let bar = ProgressBar::with_draw_target(Some(2 * tasks.len() as u64), if std::io::stderr().is_terminal() { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() });
-    bar.set_style(ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} points, {elapsed} elapsed, eta {eta}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let bar = ProgressBar::with_draw_target(
+        Some(2 * tasks.len() as u64),
+        if std::io::stderr().is_terminal() {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        },
+    );
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} points, {elapsed} elapsed, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     bar.set_prefix("sweep");
     let computed = std::sync::atomic::AtomicUsize::new(0);
     let budget = options.stop_after.unwrap_or(usize::MAX);
@@ -163,7 +200,11 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Value,
                     return Ok(None);
                 }
                 let nb = neighbours(t);
-                let p = if n == 2 && nb.is_empty() { Value::Null } else { solve(t, &nb.iter().collect::<Vec<_>>()) };
+                let p = if n == 2 && nb.is_empty() {
+                    Value::Null
+                } else {
+                    solve(t, &nb.iter().collect::<Vec<_>>())
+                };
                 store(&path, &key, &p)?;
                 bar.inc(1);
                 Ok(Some(p))
@@ -172,7 +213,10 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Value,
     };
     let first = pass(1, &|_| Vec::new())?;
     if first.iter().any(Option::is_none) {
-        return Err(GaitError::field("sweep", "stopped before the end (--stop-after); run again to resume"));
+        return Err(GaitError::field(
+            "sweep",
+            "stopped before the end (--stop-after); run again to resume",
+        ));
     }
     let first: Vec<Value> = first.into_iter().flatten().collect();
     let index = |t: &Task, speed: f64| tasks.iter().position(|u| u.variant == t.variant && u.speed == speed);
@@ -190,7 +234,10 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Value,
     };
     let second = pass(2, &neighbours)?;
     if second.iter().any(Option::is_none) {
-        return Err(GaitError::field("sweep", "stopped before the end (--stop-after); run again to resume"));
+        return Err(GaitError::field(
+            "sweep",
+            "stopped before the end (--stop-after); run again to resume",
+        ));
     }
     bar.finish_and_clear();
     // Keep the better of the two passes; the first on ties, so the choice is deterministic.
@@ -209,22 +256,157 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Value,
         })
         .collect();
     let summary = summarise(loaded, &variants, &tasks, &grid, &points)?;
-    write_atomic(&out.join("summary.json"), &(serde_json::to_string_pretty(&summary).map_err(|e| GaitError::field("output", e.to_string()))? + "\n"))?;
     write_atomic(&out.join("points.csv"), &csv(&points))?;
+    let figures = draw_figures(out, &variants, &summary)?;
+    let mut summary = summary;
+    summary["figures"] = json!(figures);
+    write_atomic(
+        &out.join("summary.json"),
+        &(serde_json::to_string_pretty(&summary).map_err(|e| GaitError::field("output", e.to_string()))? + "\n"),
+    )?;
     Ok(summary)
 }
 
-fn summarise(loaded: &Loaded, variants: &[(usize, RunFile)], tasks: &[Task], grid: &[f64], points: &[Value]) -> Result<Value, GaitError> {
+/// The variant whose cadence is closest to the first data set's (lowest RMSE), first on ties.
+fn featured(summary: &Value) -> Option<(usize, String)> {
+    let variants = summary["variants"].as_array()?;
+    let mut best: Option<(f64, usize)> = None;
+    for (i, v) in variants.iter().enumerate() {
+        if let Some(r) = v["against"]["wbds_young_treadmill"]["cadence_rmse_steps_min"].as_f64() {
+            if best.is_none_or(|(b, _)| r < b) {
+                best = Some((r, i));
+            }
+        }
+    }
+    best.map(|(_, i)| (i, variants[i]["name"].as_str().unwrap_or_default().to_string()))
+}
+
+/// Every figure of a sweep; returns their file names.
+fn draw_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) -> Result<Vec<String>, GaitError> {
+    let mut files = plot::speed_figures(out, summary, &data_sets())?;
+    for (_, run) in variants {
+        let name = run.name.clone().unwrap_or_default();
+        let file = format!("cost_{name}.svg");
+        if plot::runs(
+            summary["points"].as_array().map(Vec::as_slice).unwrap_or(&[]),
+            &name,
+            "cost_J_per_m",
+        )
+        .is_empty()
+        {
+            continue;
+        }
+        plot::cost_figure(&out.join(&file), summary, &name)?;
+        files.push(file);
+    }
+    let Some((vi, name)) = featured(summary) else {
+        return Ok(files);
+    };
+    let run = &variants[vi].1;
+    let optimal: Vec<&Value> = summary["points"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter(|p| p["variant"] == name.as_str() && is_optimal(p))
+        .collect();
+    let nearest = |target: f64| {
+        optimal
+            .iter()
+            .min_by(|a, b| {
+                (cost_speed(a) - target)
+                    .abs()
+                    .total_cmp(&(cost_speed(b) - target).abs())
+            })
+            .copied()
+    };
+    let mut series = Vec::new();
+    let mut picked: Vec<f64> = Vec::new();
+    for target in [0.8, 1.2, 1.6] {
+        let Some(p) = nearest(target) else { continue };
+        if picked.contains(&cost_speed(p)) {
+            continue;
+        }
+        picked.push(cost_speed(p));
+        if let Some(e) = re_evaluate(run, p) {
+            let n = 60;
+            let samples = (0..=n)
+                .map(|k| {
+                    let t = e.gait.swing_time * k as f64 / n as f64;
+                    let q = e.step.trajectory.at(t).0 * (180.0 / std::f64::consts::PI);
+                    (t, [q[0], q[1], q[2]])
+                })
+                .collect();
+            series.push((format!("{:.2} m/s", cost_speed(p)), samples));
+        }
+    }
+    if !series.is_empty() {
+        let file = "swing_angles.svg".to_string();
+        plot::angle_figure(&out.join(&file), &format!("Optimal swings of {name}"), &series)?;
+        files.push(file);
+    }
+    if let Some(p) = nearest(1.3) {
+        if let (Some(e), Ok(walker)) = (re_evaluate(run, p), run.walker()) {
+            let frames: Vec<(f64, Vector3<f64>)> = (0..8)
+                .map(|k| {
+                    let t = e.gait.swing_time * k as f64 / 7.0;
+                    (t, e.step.trajectory.at(t).0)
+                })
+                .collect();
+            let file = "stick_figure.svg".to_string();
+            plot::stick_figure(
+                &out.join(&file),
+                &format!(
+                    "One optimal step of {name} at {:.2} m/s (stance leg black)",
+                    cost_speed(p)
+                ),
+                &walker,
+                &frames,
+            )?;
+            files.push(file);
+        }
+    }
+    Ok(files)
+}
+
+fn cost_speed(p: &Value) -> f64 {
+    p["speed_m_s"].as_f64().unwrap_or(f64::NAN)
+}
+
+/// The step of an optimal sweep point, solved again from its design and rates.
+fn re_evaluate(run: &RunFile, p: &Value) -> Option<gait_optim::gait::Evaluation> {
+    let prob = problem(run, cost_speed(p)).ok()?;
+    if let Some(r) = rates(p) {
+        prob.warm_start(r);
+    }
+    prob.evaluate_gait(&design(p)?).ok()
+}
+
+fn summarise(
+    loaded: &Loaded,
+    variants: &[(usize, RunFile)],
+    tasks: &[Task],
+    grid: &[f64],
+    points: &[Value],
+) -> Result<Value, GaitError> {
     let sets = data_sets();
     let mut summaries = Vec::new();
     for (vi, (_, run)) in variants.iter().enumerate() {
-        let mine: Vec<&Value> = tasks.iter().zip(points).filter(|(t, _)| t.variant == vi).map(|(_, p)| p).collect();
-        let curve: Vec<(f64, Option<(f64, f64, f64)>)> = mine
+        let mine: Vec<&Value> = tasks
+            .iter()
+            .zip(points)
+            .filter(|(t, _)| t.variant == vi)
+            .map(|(_, p)| p)
+            .collect();
+        let curve: Vec<CurvePoint> = mine
             .iter()
             .map(|p| {
                 let speed = p.get("speed_m_s").and_then(Value::as_f64).unwrap_or(f64::NAN);
                 let get = |k: &str| p.get(k).and_then(Value::as_f64);
-                let v = if is_optimal(p) { Some((get("step_length_m"), get("cadence_steps_min"), get("swing_time_s"))) } else { None };
+                let v = if is_optimal(p) {
+                    Some((get("step_length_m"), get("cadence_steps_min"), get("swing_time_s")))
+                } else {
+                    None
+                };
                 (speed, v.and_then(|(a, b, c)| Some((a?, b?, c?))))
             })
             .collect();
@@ -250,7 +432,19 @@ fn summarise(loaded: &Loaded, variants: &[(usize, RunFile)], tasks: &[Task], gri
 }
 
 fn csv(points: &[Value]) -> String {
-    let cols = ["variant", "speed_m_s", "status", "step_length_m", "cadence_steps_min", "swing_time_s", "double_support_s", "cost_J_per_m", "cost_of_transport", "kkt_residual", "evaluations"];
+    let cols = [
+        "variant",
+        "speed_m_s",
+        "status",
+        "step_length_m",
+        "cadence_steps_min",
+        "swing_time_s",
+        "double_support_s",
+        "cost_J_per_m",
+        "cost_of_transport",
+        "kkt_residual",
+        "evaluations",
+    ];
     let mut s = cols.join(",") + ",active_constraints\n";
     for p in points {
         let cells: Vec<String> = cols
@@ -261,7 +455,11 @@ fn csv(points: &[Value]) -> String {
                 Some(v) => v.to_string(),
             })
             .collect();
-        let active = p.get("active_constraints").and_then(Value::as_array).map(|a| a.iter().filter_map(Value::as_str).collect::<Vec<_>>().join(" ")).unwrap_or_default();
+        let active = p
+            .get("active_constraints")
+            .and_then(Value::as_array)
+            .map(|a| a.iter().filter_map(Value::as_str).collect::<Vec<_>>().join(" "))
+            .unwrap_or_default();
         s += &format!("{},{}\n", cells.join(","), active);
     }
     s
@@ -270,9 +468,13 @@ fn csv(points: &[Value]) -> String {
 /// The summary as a printed table: per variant, the optimal points and the errors against each
 /// data set.
 pub fn render(summary: &Value) -> String {
-    let mut s = format!("{:<34} {:>7}  {:>22}  {:>12}  {:>18}\n", "variant", "optimal", "WBDS cadence RMSE (rel)", "step RMSE m", "Winter cadence err");
+    let mut s = format!(
+        "{:<34} {:>7}  {:>22}  {:>12}  {:>18}\n",
+        "variant", "optimal", "WBDS cadence RMSE (rel)", "step RMSE m", "Winter cadence err"
+    );
     for v in summary["variants"].as_array().into_iter().flatten() {
-        let total = v["optimal_points"].as_u64().unwrap_or(0) + v["other_points"].as_array().map_or(0, |a| a.len() as u64);
+        let total =
+            v["optimal_points"].as_u64().unwrap_or(0) + v["other_points"].as_array().map_or(0, |a| a.len() as u64);
         let w = &v["against"]["wbds_young_treadmill"];
         let f = |x: &Value, p: usize| x.as_f64().map_or("-".to_string(), |y| format!("{y:.p$}"));
         s += &format!(

@@ -125,7 +125,11 @@ impl Body {
         let l = self.leg_length();
         check_com("body.stance_leg_com_from_hip_m", self.stance_leg_com_from_hip, l)?;
         check_com("body.thigh_com_from_hip_m", self.thigh_com_from_hip, self.thigh_length)?;
-        check_com("body.shank_com_from_knee_m", self.shank_com_from_knee, self.shank_length)?;
+        check_com(
+            "body.shank_com_from_knee_m",
+            self.shank_com_from_knee,
+            self.shank_length,
+        )?;
         check_range("body.stance_leg_inertia_kg_m2", self.stance_leg_inertia, 0.0, 1e3)?;
         check_range("body.thigh_inertia_kg_m2", self.thigh_inertia, 0.0, 1e3)?;
         check_range("body.shank_inertia_kg_m2", self.shank_inertia, 0.0, 1e3)?;

@@ -71,16 +71,29 @@ impl<const N: usize> Chain<N> {
         for (i, l) in links.iter().enumerate() {
             assert!(l.parent.is_none_or(|p| p < i), "link {i}: parent must come first");
         }
-        let mut chain = Chain { links, masses: Vec::new() };
+        let mut chain = Chain {
+            links,
+            masses: Vec::new(),
+        };
         for i in 0..N {
             let l = &chain.links[i];
             let (mass, inertia, com) = (l.mass, l.inertia, l.com);
             let a = chain.point(i, com);
-            chain.masses.push(Mass { link: i, mass, inertia, coefficients: a });
+            chain.masses.push(Mass {
+                link: i,
+                mass,
+                inertia,
+                coefficients: a,
+            });
         }
         for &(link, at, mass) in point_masses {
             let a = chain.point(link, at);
-            chain.masses.push(Mass { link, mass, inertia: 0.0, coefficients: a });
+            chain.masses.push(Mass {
+                link,
+                mass,
+                inertia: 0.0,
+                coefficients: a,
+            });
         }
         chain
     }
@@ -241,10 +254,6 @@ pub fn position<const N: usize>(a: &SVector<f64, N>, q: &SVector<f64, N>) -> Vec
 }
 
 /// Velocity (m/s) of the point of coefficients `a` at angles `q` and rates `v`.
-pub fn velocity<const N: usize>(
-    a: &SVector<f64, N>,
-    q: &SVector<f64, N>,
-    v: &SVector<f64, N>,
-) -> Vector2<f64> {
+pub fn velocity<const N: usize>(a: &SVector<f64, N>, q: &SVector<f64, N>, v: &SVector<f64, N>) -> Vector2<f64> {
     (0..N).fold(Vector2::zeros(), |p, j| p + a[j] * v[j] * link_direction_rate(q[j]))
 }

@@ -58,7 +58,13 @@ pub struct SwingState<const N: usize> {
 impl<const N: usize> SwingState<N> {
     /// The state at angles `q` and rates `v`, with zero friction and identity sensitivities.
     pub fn start(q: SVector<f64, N>, v: SVector<f64, N>) -> Self {
-        SwingState { q, v, friction: 0.0, dq: SMatrix::zeros(), dv: SMatrix::identity() }
+        SwingState {
+            q,
+            v,
+            friction: 0.0,
+            dq: SMatrix::zeros(),
+            dv: SMatrix::identity(),
+        }
     }
 }
 
@@ -103,12 +109,7 @@ impl<const N: usize> Differences<N> {
 impl<const N: usize> Swing<N> {
     /// The swing of `chain` under gravity `gravity` (m/s^2), anti-gravity factors `k` (each in
     /// [0, 1)) and `dampers` (coefficients >= 0). Fields are checked and named in errors.
-    pub fn new(
-        chain: &Chain<N>,
-        gravity: f64,
-        k: SVector<f64, N>,
-        dampers: Vec<Damper>,
-    ) -> Result<Self, ModelError> {
+    pub fn new(chain: &Chain<N>, gravity: f64, k: SVector<f64, N>, dampers: Vec<Damper>) -> Result<Self, ModelError> {
         check_range("gravity_m_s2", gravity, 0.0, 100.0)?;
         for &ki in k.iter() {
             if !(ki.is_finite() && (0.0..1.0).contains(&ki)) {
@@ -165,8 +166,7 @@ impl<const N: usize> Swing<N> {
     /// Energy under the effective gravity, `E_k = T + sum (1 - k_i) w_i cos q_i` (J); it falls by
     /// exactly the friction loss over a swing.
     pub fn effective_energy(&self, q: &SVector<f64, N>, v: &SVector<f64, N>) -> f64 {
-        self.kinetic_energy(q, v)
-            + (0..N).map(|i| (1.0 - self.k[i]) * self.w[i] * q[i].cos()).sum::<f64>()
+        self.kinetic_energy(q, v) + (0..N).map(|i| (1.0 - self.k[i]) * self.w[i] * q[i].cos()).sum::<f64>()
     }
 
     /// Mechanical energy under true gravity, `E = T + sum w_i cos q_i` (J), potential zero at

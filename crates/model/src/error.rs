@@ -63,7 +63,11 @@ pub enum ModelError {
 /// Checks that `value` is finite and within `[lo, hi]`, naming `field` otherwise.
 pub(crate) fn check_range(field: &'static str, value: f64, lo: f64, hi: f64) -> Result<(), ModelError> {
     if !value.is_finite() {
-        return Err(ModelError::InvalidInput { field, value, reason: "must be a finite number".into() });
+        return Err(ModelError::InvalidInput {
+            field,
+            value,
+            reason: "must be a finite number".into(),
+        });
     }
     if value < lo || value > hi {
         return Err(ModelError::InvalidInput {

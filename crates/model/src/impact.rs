@@ -66,7 +66,11 @@ pub fn plastic_impact<const M: usize, const C: usize>(
     let lambda = -gram_inv * (j * before);
     let after = before + winv_jt * lambda;
     let energy = |x: &SVector<f64, M>| 0.5 * x.dot(&(w * x));
-    Ok(Projection { after, impulse: lambda, loss: energy(before) - energy(&after) })
+    Ok(Projection {
+        after,
+        impulse: lambda,
+        loss: energy(before) - energy(&after),
+    })
 }
 
 /// One impact event of the walker.
@@ -103,7 +107,8 @@ impl Walker {
     pub fn knee_lock(&self, q: &Vector3<f64>, v: &Vector3<f64>) -> Result<ImpactEvent, ModelError> {
         let w = self.floating_mass_matrix(q);
         let mut j = SMatrix::<f64, 3, 5>::zeros();
-        j.fixed_view_mut::<2, 5>(0, 0).copy_from(&self.point_jacobian(&Vector3::zeros(), q));
+        j.fixed_view_mut::<2, 5>(0, 0)
+            .copy_from(&self.point_jacobian(&Vector3::zeros(), q));
         j[(2, 2 + THIGH)] = -1.0;
         j[(2, 2 + SHANK)] = 1.0;
         let before = self.floating_velocity(q, v);
@@ -112,7 +117,12 @@ impl Walker {
     }
 
     /// Heel strike at angles `q` with floating-base velocities `before`, by `model`.
-    pub fn heel_strike(&self, model: HeelStrike, q: &Vector3<f64>, before: &Vector5<f64>) -> Result<ImpactEvent, ModelError> {
+    pub fn heel_strike(
+        &self,
+        model: HeelStrike,
+        q: &Vector3<f64>,
+        before: &Vector5<f64>,
+    ) -> Result<ImpactEvent, ModelError> {
         let w = self.floating_mass_matrix(q);
         let sole = self.point_jacobian(&self.sole_point(), q);
         let ankle = self.point_jacobian(&Vector3::zeros(), q);
@@ -129,7 +139,11 @@ impl Walker {
                 let mut j = SMatrix::<f64, 4, 5>::zeros();
                 j.fixed_view_mut::<2, 5>(0, 0).copy_from(&ankle);
                 j.fixed_view_mut::<2, 5>(2, 0).copy_from(&sole);
-                let metric = if model == HeelStrike::DoubleSupport { w } else { SMatrix::identity() };
+                let metric = if model == HeelStrike::DoubleSupport {
+                    w
+                } else {
+                    SMatrix::identity()
+                };
                 let p = plastic_impact(&w, &metric, &j, before, "double-support heel strike")?;
                 (p.after, p.loss)
             }
@@ -139,6 +153,11 @@ impl Walker {
 
     fn event(&self, q: &Vector3<f64>, before: Vector5<f64>, after: Vector5<f64>, loss: f64) -> ImpactEvent {
         let ankle = self.point_jacobian(&Vector3::zeros(), q) * after;
-        ImpactEvent { before, after, loss, released_foot_vertical_velocity: ankle.y }
+        ImpactEvent {
+            before,
+            after,
+            loss,
+            released_foot_vertical_velocity: ankle.y,
+        }
     }
 }

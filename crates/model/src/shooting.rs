@@ -47,7 +47,11 @@ pub struct CreepSettings {
 
 impl Default for CreepSettings {
     fn default() -> Self {
-        CreepSettings { start_s: 0.25, step_s: 0.05, min_step_s: 5e-4 }
+        CreepSettings {
+            start_s: 0.25,
+            step_s: 0.05,
+            min_step_s: 5e-4,
+        }
     }
 }
 
@@ -129,10 +133,17 @@ fn fire<const N: usize>(
     let mut settings = *integrator;
     let mut used = 0.0;
     if let Some(tolerance) = integrator.method.tolerance() {
-        used = if residual > 1e-3 { tolerance.max(1e-6) } else { tolerance };
+        used = if residual > 1e-3 {
+            tolerance.max(1e-6)
+        } else {
+            tolerance
+        };
         settings.method = integrator.method.with_tolerance(used);
     }
-    let flow = Flow { swing, variational: true };
+    let flow = Flow {
+        swing,
+        variational: true,
+    };
     let r = integrate(&flow, &settings, 0.0, SwingState::start(b.start, *v0), b.duration, None)?;
     Ok((r.x, r.rhs_evaluations, used))
 }
@@ -157,13 +168,28 @@ pub fn shoot<const N: usize>(
     let (mut end, mut evals, mut used) = fire(swing, boundary, guess, &settings.integrator, f64::INFINITY)?;
     let mut v0 = *guess;
     let residual = |e: &SwingState<N>| (e.q - boundary.target).amax();
-    let mut log = vec![Iterate { initial_rates: v0, final_angles: end.q, residual: residual(&end), damping: 1.0 }];
+    let mut log = vec![Iterate {
+        initial_rates: v0,
+        final_angles: end.q,
+        residual: residual(&end),
+        damping: 1.0,
+    }];
     loop {
         let r = residual(&end);
         if r < settings.tolerance && used == full {
-            return Ok(Shot { boundary: *boundary, initial_rates: v0, end, log, rhs_evaluations: evals });
+            return Ok(Shot {
+                boundary: *boundary,
+                initial_rates: v0,
+                end,
+                log,
+                rhs_evaluations: evals,
+            });
         }
-        let failed = |reason: String| ModelError::ShootingFailed { iterations: log.len() - 1, residual_rad: r, reason };
+        let failed = |reason: String| ModelError::ShootingFailed {
+            iterations: log.len() - 1,
+            residual_rad: r,
+            reason,
+        };
         if log.len() > settings.max_iterations {
             return Err(failed("iteration budget exhausted".into()));
         }
@@ -183,7 +209,12 @@ pub fn shoot<const N: usize>(
                         v0 = trial;
                         end = e;
                         used = tol;
-                        log.push(Iterate { initial_rates: v0, final_angles: e.q, residual: rt, damping: lambda });
+                        log.push(Iterate {
+                            initial_rates: v0,
+                            final_angles: e.q,
+                            residual: rt,
+                            damping: lambda,
+                        });
                         break;
                     }
                 }
@@ -210,11 +241,26 @@ pub fn creep<const N: usize>(
 ) -> Result<(Shot<N>, Vec<CreepStep<N>>), ModelError> {
     let target = boundary.duration;
     let mut t = creep.start_s.min(target);
-    let first = shoot(swing, &Boundary { duration: t, ..*boundary }, guess, settings).map_err(|e| {
-        ModelError::CreepingFailed { reached_s: 0.0, target_s: target, reason: format!("at the start T = {t:.4} s: {e}") }
+    let first = shoot(
+        swing,
+        &Boundary {
+            duration: t,
+            ..*boundary
+        },
+        guess,
+        settings,
+    )
+    .map_err(|e| ModelError::CreepingFailed {
+        reached_s: 0.0,
+        target_s: target,
+        reason: format!("at the start T = {t:.4} s: {e}"),
     })?;
     let mut evals = first.rhs_evaluations;
-    let mut steps = vec![CreepStep { duration: t, initial_rates: first.initial_rates, newton_iterations: first.newton_iterations() }];
+    let mut steps = vec![CreepStep {
+        duration: t,
+        initial_rates: first.initial_rates,
+        newton_iterations: first.newton_iterations(),
+    }];
     let mut shot = first;
     let mut previous: Option<(f64, SVector<f64, N>)> = None;
     let mut h = creep.step_s;
@@ -225,18 +271,34 @@ pub fn creep<const N: usize>(
             Some((tp, vp)) => shot.initial_rates + (shot.initial_rates - vp) * ((next - t) / (t - tp)),
             None => shot.initial_rates,
         };
-        match shoot(swing, &Boundary { duration: next, ..*boundary }, &predicted, settings) {
+        match shoot(
+            swing,
+            &Boundary {
+                duration: next,
+                ..*boundary
+            },
+            &predicted,
+            settings,
+        ) {
             Ok(s) => {
                 evals += s.rhs_evaluations;
                 previous = Some((t, shot.initial_rates));
                 t = next;
-                steps.push(CreepStep { duration: t, initial_rates: s.initial_rates, newton_iterations: s.newton_iterations() });
+                steps.push(CreepStep {
+                    duration: t,
+                    initial_rates: s.initial_rates,
+                    newton_iterations: s.newton_iterations(),
+                });
                 shot = s;
             }
             Err(e) => {
                 h *= 0.5;
                 if h < creep.min_step_s {
-                    return Err(ModelError::CreepingFailed { reached_s: t, target_s: target, reason: e.to_string() });
+                    return Err(ModelError::CreepingFailed {
+                        reached_s: t,
+                        target_s: target,
+                        reason: e.to_string(),
+                    });
                 }
             }
         }
@@ -257,7 +319,11 @@ pub fn solve<const N: usize>(
     match shoot(swing, boundary, guess, settings) {
         Ok(s) => Ok((s, Vec::new())),
         Err(direct) => creep(swing, boundary, guess, settings, creep_settings).map_err(|c| match c {
-            ModelError::CreepingFailed { reached_s, target_s, reason } => ModelError::CreepingFailed {
+            ModelError::CreepingFailed {
+                reached_s,
+                target_s,
+                reason,
+            } => ModelError::CreepingFailed {
                 reached_s,
                 target_s,
                 reason: format!("{reason}; plain Newton: {direct}"),
@@ -286,9 +352,22 @@ impl<const N: usize> Trajectory<N> {
         integrator: &IntegratorSettings,
     ) -> Result<Self, ModelError> {
         let mut knots = Vec::new();
-        let flow = Flow { swing, variational: false };
-        let r = integrate(&flow, integrator, 0.0, SwingState::start(*start, *v0), duration, Some(&mut knots))?;
-        Ok(Trajectory { knots, rhs_evaluations: r.rhs_evaluations })
+        let flow = Flow {
+            swing,
+            variational: false,
+        };
+        let r = integrate(
+            &flow,
+            integrator,
+            0.0,
+            SwingState::start(*start, *v0),
+            duration,
+            Some(&mut knots),
+        )?;
+        Ok(Trajectory {
+            knots,
+            rhs_evaluations: r.rhs_evaluations,
+        })
     }
 
     /// The swing time, s.
@@ -315,7 +394,14 @@ impl<const N: usize> Trajectory<N> {
         let mut q = SVector::zeros();
         let mut v = SVector::zeros();
         for j in 0..N {
-            let (qj, vj) = hermite5(a.t, b.t, [a.x.q[j], b.x.q[j]], [a.x.v[j], b.x.v[j]], [a.dx.v[j], b.dx.v[j]], t);
+            let (qj, vj) = hermite5(
+                a.t,
+                b.t,
+                [a.x.q[j], b.x.q[j]],
+                [a.x.v[j], b.x.v[j]],
+                [a.dx.v[j], b.dx.v[j]],
+                t,
+            );
             q[j] = qj;
             v[j] = vj;
         }

@@ -4,7 +4,7 @@
 use crate::energy::Ledger;
 use crate::error::ModelError;
 use crate::impact::{HeelStrike, ImpactEvent};
-use crate::shooting::{solve, Boundary, CreepSettings, CreepStep, Shot, ShootingSettings, Trajectory};
+use crate::shooting::{solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot, Trajectory};
 use crate::walker::Walker;
 use nalgebra::Vector3;
 
@@ -51,11 +51,32 @@ pub fn complete_step(
     shooting: &ShootingSettings,
 ) -> Result<Step, ModelError> {
     let b = shot.boundary;
-    let trajectory = Trajectory::simulate(&walker.swing, &b.start, &shot.initial_rates, b.duration, &shooting.integrator)?;
+    let trajectory = Trajectory::simulate(
+        &walker.swing,
+        &b.start,
+        &shot.initial_rates,
+        b.duration,
+        &shooting.integrator,
+    )?;
     let (q1, v1) = (shot.end.q, shot.end.v);
     let knee_lock = walker.knee_lock(&q1, &v1)?;
     let heel_strike = walker.heel_strike(model, &q1, &knee_lock.after)?;
-    let ledger = Ledger::of_step(walker, (&b.start, &shot.initial_rates), (&q1, &v1), shot.end.friction, &knee_lock, &heel_strike);
+    let ledger = Ledger::of_step(
+        walker,
+        (&b.start, &shot.initial_rates),
+        (&q1, &v1),
+        shot.end.friction,
+        &knee_lock,
+        &heel_strike,
+    );
     let rhs_evaluations = shot.rhs_evaluations + trajectory.rhs_evaluations();
-    Ok(Step { shot, creep, trajectory, knee_lock, heel_strike, ledger, rhs_evaluations })
+    Ok(Step {
+        shot,
+        creep,
+        trajectory,
+        knee_lock,
+        heel_strike,
+        ledger,
+        rhs_evaluations,
+    })
 }

@@ -31,12 +31,22 @@ pub struct SwingParameters {
 impl SwingParameters {
     /// Mochon & McMahon's free ballistic swing: no muscle, no friction, g = 9.81 m/s^2.
     pub fn free() -> Self {
-        SwingParameters { anti_gravity: [0.0; 3], hip_friction: 0.0, knee_friction: 0.0, gravity: 9.81 }
+        SwingParameters {
+            anti_gravity: [0.0; 3],
+            hip_friction: 0.0,
+            knee_friction: 0.0,
+            gravity: 9.81,
+        }
     }
 
     /// The thesis's improved model of its Figure 14: k_thigh 0.2, k_shank 0.7, b 0.02, c 0.015.
     pub fn thesis_improved() -> Self {
-        SwingParameters { anti_gravity: [0.0, 0.2, 0.7], hip_friction: 0.02, knee_friction: 0.015, gravity: 9.81 }
+        SwingParameters {
+            anti_gravity: [0.0, 0.2, 0.7],
+            hip_friction: 0.02,
+            knee_friction: 0.015,
+            gravity: 9.81,
+        }
     }
 }
 
@@ -101,11 +111,29 @@ impl Walker {
         ];
         let chain = Chain::<3>::new(links, &[(STANCE, l, body.upper_body_mass)]);
         let dampers = vec![
-            Damper { from: None, to: THIGH, coefficient: parameters.hip_friction },
-            Damper { from: Some(THIGH), to: SHANK, coefficient: parameters.knee_friction },
+            Damper {
+                from: None,
+                to: THIGH,
+                coefficient: parameters.hip_friction,
+            },
+            Damper {
+                from: Some(THIGH),
+                to: SHANK,
+                coefficient: parameters.knee_friction,
+            },
         ];
-        let swing = Swing::new(&chain, parameters.gravity, Vector3::from(parameters.anti_gravity), dampers)?;
-        Ok(Walker { body, parameters, chain, swing })
+        let swing = Swing::new(
+            &chain,
+            parameters.gravity,
+            Vector3::from(parameters.anti_gravity),
+            dampers,
+        )?;
+        Ok(Walker {
+            body,
+            parameters,
+            chain,
+            swing,
+        })
     }
 
     /// Position coefficients of the hip.
@@ -193,19 +221,38 @@ mod tests {
     use super::*;
 
     fn walker() -> Walker {
-        Walker::new(Body::from_height_mass(1.75, 70.0).unwrap(), SwingParameters::thesis_improved()).unwrap()
+        Walker::new(
+            Body::from_height_mass(1.75, 70.0).unwrap(),
+            SwingParameters::thesis_improved(),
+        )
+        .unwrap()
     }
 
     #[test]
     fn chain_reproduces_the_thesis_coefficients() {
         let w = walker();
         let b = &w.body;
-        let (l, ml, mu, mt, ms) = (b.leg_length(), b.stance_leg_mass, b.upper_body_mass, b.thigh_mass, b.shank_mass);
-        let (zl, zt, zs, lt) = (b.stance_leg_com_from_hip, b.thigh_com_from_hip, b.shank_com_from_knee, b.thigh_length);
+        let (l, ml, mu, mt, ms) = (
+            b.leg_length(),
+            b.stance_leg_mass,
+            b.upper_body_mass,
+            b.thigh_mass,
+            b.shank_mass,
+        );
+        let (zl, zt, zs, lt) = (
+            b.stance_leg_com_from_hip,
+            b.thigh_com_from_hip,
+            b.shank_com_from_knee,
+            b.thigh_length,
+        );
         let total = ml + mu + mt + ms;
         let cb = w.chain.mass_coefficients();
         let expect = [
-            (0, 0, b.stance_leg_inertia + ml * (l - zl).powi(2) + (mu + mt + ms) * l * l),
+            (
+                0,
+                0,
+                b.stance_leg_inertia + ml * (l - zl).powi(2) + (mu + mt + ms) * l * l,
+            ),
             (0, 1, -l * (mt * zt + ms * lt)),
             (0, 2, -l * ms * zs),
             (1, 1, b.thigh_inertia + mt * zt * zt + ms * lt * lt),
@@ -213,7 +260,10 @@ mod tests {
             (2, 2, b.shank_inertia + ms * zs * zs),
         ];
         for (i, j, v) in expect {
-            assert!((cb[(i, j)] - v).abs() < 1e-12 && (cb[(j, i)] - v).abs() < 1e-12, "cb[{i}{j}]");
+            assert!(
+                (cb[(i, j)] - v).abs() < 1e-12 && (cb[(j, i)] - v).abs() < 1e-12,
+                "cb[{i}{j}]"
+            );
         }
         let g = 9.81;
         let wv = w.chain.gravity_coefficients(g);

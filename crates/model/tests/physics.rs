@@ -27,7 +27,10 @@ fn thesis_boundary(duration: f64) -> Boundary<3> {
 }
 
 fn tight(tolerance: f64) -> IntegratorSettings {
-    IntegratorSettings { method: Method::Adaptive { tolerance }, ..Default::default() }
+    IntegratorSettings {
+        method: Method::Adaptive { tolerance },
+        ..Default::default()
+    }
 }
 
 #[test]
@@ -35,10 +38,22 @@ fn frictionless_swing_conserves_energy() {
     let w = walker(SwingParameters::free());
     let q0 = Vector3::new(10.0, -9.4, -55.0) * DEG;
     let v0 = Vector3::new(-80.0, 180.0, 40.0) * DEG;
-    let flow = Flow { swing: &w.swing, variational: false };
-    let end = integrate(&flow, &tight(1e-12), 0.0, SwingState::start(q0, v0), 0.4, None).unwrap().x;
-    let (e0, e1) = (w.swing.mechanical_energy(&q0, &v0), w.swing.mechanical_energy(&end.q, &end.v));
-    assert!(((e1 - e0) / e0).abs() < 1e-9, "relative energy drift {}", (e1 - e0) / e0);
+    let flow = Flow {
+        swing: &w.swing,
+        variational: false,
+    };
+    let end = integrate(&flow, &tight(1e-12), 0.0, SwingState::start(q0, v0), 0.4, None)
+        .unwrap()
+        .x;
+    let (e0, e1) = (
+        w.swing.mechanical_energy(&q0, &v0),
+        w.swing.mechanical_energy(&end.q, &end.v),
+    );
+    assert!(
+        ((e1 - e0) / e0).abs() < 1e-9,
+        "relative energy drift {}",
+        (e1 - e0) / e0
+    );
     assert_eq!(end.friction, 0.0);
 }
 
@@ -46,21 +61,45 @@ fn frictionless_swing_conserves_energy() {
 fn ledger_closes_with_friction_and_muscles() {
     let w = walker(SwingParameters::thesis_improved());
     let b = thesis_boundary(0.40);
-    let step = solve_step(&w, &b, HeelStrike::Transfer, &b.straight_guess(), &ShootingSettings::default(), &CreepSettings::default()).unwrap();
+    let step = solve_step(
+        &w,
+        &b,
+        HeelStrike::Transfer,
+        &b.straight_guess(),
+        &ShootingSettings::default(),
+        &CreepSettings::default(),
+    )
+    .unwrap();
     let l = step.ledger;
     assert!(l.friction > 0.0);
     assert!(l.closure < 1e-8, "closure {} J", l.closure);
     // Muscle work is the anti-gravity potential change: an independent formula.
     let (q0, q1) = (b.start, step.shot.end.q);
-    let expected: f64 = (0..3).map(|i| w.swing.k[i] * w.swing.w[i] * (q1[i].cos() - q0[i].cos())).sum();
-    assert!((l.muscle_work - expected).abs() < 1e-8, "{} vs {expected}", l.muscle_work);
+    let expected: f64 = (0..3)
+        .map(|i| w.swing.k[i] * w.swing.w[i] * (q1[i].cos() - q0[i].cos()))
+        .sum();
+    assert!(
+        (l.muscle_work - expected).abs() < 1e-8,
+        "{} vs {expected}",
+        l.muscle_work
+    );
     assert!(l.knee_lock >= 0.0 && l.heel_strike >= 0.0);
 }
 
 /// A single compound pendulum: the generic chain reduced to one link.
 fn pendulum() -> (Chain<1>, f64, f64) {
     let (m, a, inertia, g) = (3.0, 0.4, 0.05, 9.81);
-    let chain = Chain::<1>::new(vec![Link { parent: None, upward: false, length: 0.9, mass: m, com: a, inertia }], &[]);
+    let chain = Chain::<1>::new(
+        vec![Link {
+            parent: None,
+            upward: false,
+            length: 0.9,
+            mass: m,
+            com: a,
+            inertia,
+        }],
+        &[],
+    );
     let period = 2.0 * std::f64::consts::PI * ((inertia + m * a * a) / (m * g * a)).sqrt();
     (chain, g, period)
 }
@@ -70,7 +109,14 @@ fn small_angle_pendulum_period() {
     let (chain, g, period) = pendulum();
     let swing = Swing::new(&chain, g, Vector1::new(0.0), vec![]).unwrap();
     let amplitude = 1e-4;
-    let traj = Trajectory::simulate(&swing, &Vector1::new(amplitude), &Vector1::zeros(), 0.75 * period, &tight(1e-13)).unwrap();
+    let traj = Trajectory::simulate(
+        &swing,
+        &Vector1::new(amplitude),
+        &Vector1::zeros(),
+        0.75 * period,
+        &tight(1e-13),
+    )
+    .unwrap();
     // The rate is negative on the first half swing and changes sign at half a period.
     let (mut lo, mut hi) = (0.25 * period, 0.75 * period);
     for _ in 0..80 {
@@ -82,7 +128,10 @@ fn small_angle_pendulum_period() {
         }
     }
     let measured = lo + hi;
-    assert!(((measured - period) / period).abs() < 1e-6, "period {measured} vs {period}");
+    assert!(
+        ((measured - period) / period).abs() < 1e-6,
+        "period {measured} vs {period}"
+    );
 }
 
 #[test]
@@ -92,7 +141,19 @@ fn shooting_jacobian_matches_finite_differences() {
     let v0 = Vector3::new(-78.0, 184.0, 30.0) * DEG;
     let s = tight(1e-13);
     let run = |v: Vector3<f64>, variational| {
-        integrate(&Flow { swing: &w.swing, variational }, &s, 0.0, SwingState::start(q0, v), 0.4, None).unwrap().x
+        integrate(
+            &Flow {
+                swing: &w.swing,
+                variational,
+            },
+            &s,
+            0.0,
+            SwingState::start(q0, v),
+            0.4,
+            None,
+        )
+        .unwrap()
+        .x
     };
     let exact = run(v0, true).dq;
     let h = 1e-5;
@@ -102,7 +163,12 @@ fn shooting_jacobian_matches_finite_differences() {
         let fd = (run(v0 + e, false).q - run(v0 - e, false).q) / (2.0 * h);
         for i in 0..3 {
             let err = (fd[i] - exact[(i, j)]).abs();
-            assert!(err < 1e-6 * (1.0 + exact[(i, j)].abs()), "d q{i}/d v{j}: {} vs {}", exact[(i, j)], fd[i]);
+            assert!(
+                err < 1e-6 * (1.0 + exact[(i, j)].abs()),
+                "d q{i}/d v{j}: {} vs {}",
+                exact[(i, j)],
+                fd[i]
+            );
         }
     }
 }
@@ -113,7 +179,17 @@ fn rigid_rod_impact_matches_the_hand_worked_loss() {
     // spin, its end pinned by the ground: angular momentum about the end is conserved, so
     // omega+ = -m a u sin q / (I + m a^2) and the loss is 1/2 m u^2 (1 - m a^2 sin^2 q / (I + m a^2)).
     let (m, a, inertia, u, q) = (2.0, 0.3, 0.04, 1.5, 0.7f64);
-    let chain = Chain::<1>::new(vec![Link { parent: None, upward: false, length: 1.0, mass: m, com: a, inertia }], &[]);
+    let chain = Chain::<1>::new(
+        vec![Link {
+            parent: None,
+            upward: false,
+            length: 1.0,
+            mass: m,
+            com: a,
+            inertia,
+        }],
+        &[],
+    );
     let base = SVector::<f64, 1>::zeros();
     let qv = Vector1::new(q);
     let w = chain.floating_mass_matrix::<3>(&base, &qv);
@@ -128,7 +204,9 @@ fn rigid_rod_impact_matches_the_hand_worked_loss() {
 
 /// A small deterministic generator, so the sampled cases are the same on every run.
 fn lcg(state: &mut u64) -> f64 {
-    *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *state = state
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     ((*state >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
 }
 
@@ -158,8 +236,14 @@ fn physical_impacts_lose_energy_and_the_euclidean_one_can_create_it() {
     let wm = w.floating_mass_matrix(&q);
     let ankle = w.chain.point(0, 0.0);
     let mut j = SMatrix::<f64, 4, 5>::zeros();
-    j.fixed_view_mut::<2, 5>(0, 0).copy_from(&Chain::<3>::floating_point_jacobian::<5>(&ankle, &w.hip_point(), &q));
-    j.fixed_view_mut::<2, 5>(2, 0).copy_from(&Chain::<3>::floating_point_jacobian::<5>(&w.sole_point(), &w.hip_point(), &q));
+    j.fixed_view_mut::<2, 5>(0, 0)
+        .copy_from(&Chain::<3>::floating_point_jacobian::<5>(&ankle, &w.hip_point(), &q));
+    j.fixed_view_mut::<2, 5>(2, 0)
+        .copy_from(&Chain::<3>::floating_point_jacobian::<5>(
+            &w.sole_point(),
+            &w.hip_point(),
+            &q,
+        ));
     let mut square = SMatrix::<f64, 5, 5>::zeros();
     square.fixed_view_mut::<4, 5>(0, 0).copy_from(&j);
     let v_t = square.svd(false, true).v_t.unwrap();
@@ -171,10 +255,17 @@ fn physical_impacts_lose_energy_and_the_euclidean_one_can_create_it() {
     let hs = w.heel_strike(HeelStrike::ThesisEuclidean, &q, &worst).unwrap();
     let gain = n.dot(&(wm * n)) * n.dot(&worst) / n.norm_squared().powi(2);
     assert!(gain > 1.0 + 1e-6, "n is an eigenvector here (gain {gain})");
-    assert!(hs.loss < 0.0, "the Euclidean projection should create energy: loss {}", hs.loss);
+    assert!(
+        hs.loss < 0.0,
+        "the Euclidean projection should create energy: loss {}",
+        hs.loss
+    );
     let ke = 0.5 * worst.dot(&(wm * worst));
-    assert!((-hs.loss / ke - (gain - 1.0)).abs() < 1e-9, "created {} of {ke} J, gain {gain}", -hs.loss);
-
+    assert!(
+        (-hs.loss / ke - (gain - 1.0)).abs() < 1e-9,
+        "created {} of {ke} J, gain {gain}",
+        -hs.loss
+    );
 }
 
 #[test]
@@ -183,7 +274,10 @@ fn knee_lock_equalises_knee_rates_and_keeps_the_ankle() {
     let q = thesis_boundary(0.4).target;
     let ev = w.knee_lock(&q, &Vector3::new(-1.2, 0.5, 3.0)).unwrap();
     assert!((ev.after[3] - ev.after[4]).abs() < 1e-12);
-    assert!(ev.released_foot_vertical_velocity.abs() < 1e-12, "the stance ankle stays pinned");
+    assert!(
+        ev.released_foot_vertical_velocity.abs() < 1e-12,
+        "the stance ankle stays pinned"
+    );
 }
 
 #[test]
@@ -192,9 +286,20 @@ fn shooting_solution_replays_to_its_target() {
     let b = thesis_boundary(0.40);
     let settings = ShootingSettings::default();
     let shot = shoot(&w.swing, &b, &b.straight_guess(), &settings).unwrap();
-    let traj = Trajectory::simulate(&w.swing, &b.start, &shot.initial_rates, b.duration, &settings.integrator).unwrap();
+    let traj = Trajectory::simulate(
+        &w.swing,
+        &b.start,
+        &shot.initial_rates,
+        b.duration,
+        &settings.integrator,
+    )
+    .unwrap();
     let (q, _, _) = traj.at(b.duration);
-    assert!((q - b.target).amax() < 1e-9, "replay misses by {}", (q - b.target).amax());
+    assert!(
+        (q - b.target).amax() < 1e-9,
+        "replay misses by {}",
+        (q - b.target).amax()
+    );
     assert!((traj.at(0.0).0 - b.start).amax() < 1e-15);
 }
 
@@ -204,7 +309,10 @@ fn creeping_reaches_the_thesis_swing_time_where_newton_fails() {
     let b = thesis_boundary(0.40);
     let guess = b.straight_guess();
     let settings = ShootingSettings::default();
-    assert!(shoot(&w.swing, &b, &guess, &settings).is_err(), "plain Newton was expected to fail here");
+    assert!(
+        shoot(&w.swing, &b, &guess, &settings).is_err(),
+        "plain Newton was expected to fail here"
+    );
     let (shot, steps) = creep(&w.swing, &b, &guess, &settings, &CreepSettings::default()).unwrap();
     assert!((shot.end.q - b.target).amax() < settings.tolerance);
     assert!((steps.last().unwrap().duration - 0.40).abs() < 1e-15 && steps.len() >= 3);
@@ -215,15 +323,41 @@ fn creeping_reaches_the_thesis_swing_time_where_newton_fails() {
 fn a_blow_up_is_an_error_value() {
     let w = walker(SwingParameters::free());
     let q0 = thesis_boundary(0.4).start;
-    let flow = Flow { swing: &w.swing, variational: true };
-    let r = integrate(&flow, &IntegratorSettings::default(), 0.0, SwingState::start(q0, Vector3::new(0.0, 900.0, -900.0)), 2.0, None);
+    let flow = Flow {
+        swing: &w.swing,
+        variational: true,
+    };
+    let r = integrate(
+        &flow,
+        &IntegratorSettings::default(),
+        0.0,
+        SwingState::start(q0, Vector3::new(0.0, 900.0, -900.0)),
+        2.0,
+        None,
+    );
     assert!(matches!(r, Err(ModelError::BlowUp { .. })), "{r:?}");
     // Shooting from an absurd guess ends in an error, never a panic or a NaN.
     let b = thesis_boundary(0.4);
-    let bad = shoot(&w.swing, &b, &Vector3::new(1e4, -1e4, 1e4), &ShootingSettings::default());
+    let bad = shoot(
+        &w.swing,
+        &b,
+        &Vector3::new(1e4, -1e4, 1e4),
+        &ShootingSettings::default(),
+    );
     assert!(bad.is_err());
-    let zero_time = shoot(&w.swing, &Boundary { duration: 0.0, ..b }, &Vector3::zeros(), &ShootingSettings::default());
-    assert!(matches!(zero_time, Err(ModelError::InvalidInput { field: "swing_time_s", .. })));
+    let zero_time = shoot(
+        &w.swing,
+        &Boundary { duration: 0.0, ..b },
+        &Vector3::zeros(),
+        &ShootingSettings::default(),
+    );
+    assert!(matches!(
+        zero_time,
+        Err(ModelError::InvalidInput {
+            field: "swing_time_s",
+            ..
+        })
+    ));
 }
 
 #[test]
@@ -231,7 +365,13 @@ fn rk4_agrees_with_the_adaptive_integrator() {
     let w = walker(SwingParameters::thesis_improved());
     let b = thesis_boundary(0.40);
     let adaptive = shoot(&w.swing, &b, &b.straight_guess(), &ShootingSettings::default()).unwrap();
-    let rk4 = ShootingSettings { integrator: IntegratorSettings { method: Method::Rk4 { step_s: 1e-3 }, ..Default::default() }, ..Default::default() };
+    let rk4 = ShootingSettings {
+        integrator: IntegratorSettings {
+            method: Method::Rk4 { step_s: 1e-3 },
+            ..Default::default()
+        },
+        ..Default::default()
+    };
     let fixed = shoot(&w.swing, &b, &b.straight_guess(), &rk4).unwrap();
     assert!((adaptive.initial_rates - fixed.initial_rates).amax() < 1e-6);
 }

@@ -21,7 +21,12 @@ pub enum CostTerm {
 
 impl CostTerm {
     /// Every term, in report order.
-    pub const ALL: [CostTerm; 4] = [CostTerm::HeelStrike, CostTerm::KneeLock, CostTerm::Friction, CostTerm::SwingLaunch];
+    pub const ALL: [CostTerm; 4] = [
+        CostTerm::HeelStrike,
+        CostTerm::KneeLock,
+        CostTerm::Friction,
+        CostTerm::SwingLaunch,
+    ];
 
     /// The thesis's cost: heel strike, knee lock and friction.
     pub const THESIS: [CostTerm; 3] = [CostTerm::HeelStrike, CostTerm::KneeLock, CostTerm::Friction];

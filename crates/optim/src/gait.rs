@@ -125,7 +125,11 @@ impl GaitProblem {
         shooting: ShootingSettings,
     ) -> Result<Self, OptimError> {
         if !(speed.is_finite() && speed > 0.0 && speed < 10.0) {
-            return Err(OptimError::InvalidInput { field: "speed_m_s", value: speed, reason: "must lie in (0, 10) m/s".into() });
+            return Err(OptimError::InvalidInput {
+                field: "speed_m_s",
+                value: speed,
+                reason: "must lie in (0, 10) m/s".into(),
+            });
         }
         if let Timing::FixedFraction { swing_fraction } = timing {
             if !(swing_fraction.is_finite() && swing_fraction > 0.0 && swing_fraction <= 1.0) {
@@ -137,7 +141,11 @@ impl GaitProblem {
             }
         }
         if cost.is_empty() {
-            return Err(OptimError::InvalidInput { field: "cost", value: 0.0, reason: "name at least one cost term".into() });
+            return Err(OptimError::InvalidInput {
+                field: "cost",
+                value: 0.0,
+                reason: "name at least one cost term".into(),
+            });
         }
         Ok(GaitProblem {
             walker,
@@ -177,7 +185,11 @@ impl GaitProblem {
                 let travel = 0.9 * d;
                 let s = (step / 2.0 - travel) / l;
                 if !(-1.0..=1.0).contains(&s) {
-                    return Err(OptimError::InvalidInput { field: "step_length_m", value: step, reason: "no stance angle gives the Mochon-McMahon double support".into() });
+                    return Err(OptimError::InvalidInput {
+                        field: "step_length_m",
+                        value: step,
+                        reason: "no stance angle gives the Mochon-McMahon double support".into(),
+                    });
                 }
                 (s.asin(), travel)
             }
@@ -193,7 +205,11 @@ impl GaitProblem {
             _ => travel / v,
         };
         if !(swing_time.is_finite() && swing_time > 0.02) {
-            return Err(OptimError::InvalidInput { field: "swing_time_s", value: swing_time, reason: "the gait's swing time must exceed 0.02 s".into() });
+            return Err(OptimError::InvalidInput {
+                field: "swing_time_s",
+                value: swing_time,
+                reason: "the gait's swing time must exceed 0.02 s".into(),
+            });
         }
         let start = self.walker.toe_off_angles(theta, step)?;
         let target = self.walker.heel_strike_angles(step)?;
@@ -202,7 +218,11 @@ impl GaitProblem {
             swing_time,
             double_support_time,
             double_support_travel: travel,
-            boundary: Boundary { start, target, duration: swing_time },
+            boundary: Boundary {
+                start,
+                target,
+                duration: swing_time,
+            },
         })
     }
 
@@ -221,7 +241,15 @@ impl GaitProblem {
         let terms: Vec<(CostTerm, f64)> = self.cost.iter().map(|&t| (t, t.per_step(&step.ledger))).collect();
         let cost_per_m = terms.iter().map(|t| t.1).sum::<f64>() / gait.step_length;
         let (margins, min_foot_height, path) = self.margins(&gait, &step);
-        Ok(Evaluation { gait, step, terms, cost_per_m, margins, min_foot_height, path })
+        Ok(Evaluation {
+            gait,
+            step,
+            terms,
+            cost_per_m,
+            margins,
+            min_foot_height,
+            path,
+        })
     }
 
     /// The constraint margins along the swing, and the path constraints sampled for the SQP.
@@ -243,7 +271,10 @@ impl GaitProblem {
         };
         let reaction = |t: f64| {
             let (q, v, _) = traj.at(t);
-            let a = w.swing.accelerations(&q, &v).unwrap_or_else(|| Vector3::repeat(f64::NAN));
+            let a = w
+                .swing
+                .accelerations(&q, &v)
+                .unwrap_or_else(|| Vector3::repeat(f64::NAN));
             w.ground_reaction(&q, &v, &a).y / weight
         };
         let height = |t: f64| {
@@ -260,10 +291,20 @@ impl GaitProblem {
             let values: Vec<f64> = times.iter().map(|&t| f(t)).collect();
             path.rows_mut(c * n, n).copy_from_slice(&values);
             let (value, time) = refine_minimum(*f, &values, t_end);
-            margins.push(Margin { name: PATH_CONSTRAINTS[c], value, time_s: Some(time), units: PATH_UNITS[c] });
+            margins.push(Margin {
+                name: PATH_CONSTRAINTS[c],
+                value,
+                time_s: Some(time),
+                units: PATH_UNITS[c],
+            });
         }
         path[PATH_CONSTRAINTS.len() * n] = gait.double_support_travel;
-        margins.push(Margin { name: "double_support", value: gait.double_support_travel, time_s: None, units: "m" });
+        margins.push(Margin {
+            name: "double_support",
+            value: gait.double_support_travel,
+            time_s: None,
+            units: "m",
+        });
         let heights: Vec<f64> = times.iter().map(|&t| height(t)).collect();
         let lowest = lowest_interior_minimum(&heights, t_end);
         (margins, lowest, path)
@@ -326,20 +367,29 @@ impl ConstrainedProblem for GaitProblem {
         let l = self.walker.body.leg_length();
         match self.timing {
             Timing::MochonMcmahon => (DVector::from_element(1, 0.15 * l), DVector::from_element(1, 1.6 * l)),
-            _ => (DVector::from_vec(vec![0.15 * l, -0.3]), DVector::from_vec(vec![1.6 * l, 0.8])),
+            _ => (
+                DVector::from_vec(vec![0.15 * l, -0.3]),
+                DVector::from_vec(vec![1.6 * l, 0.8]),
+            ),
         }
     }
 
     /// `name@k` for sample k of each path constraint, then `double_support`.
     fn constraint_names(&self) -> Vec<String> {
         let n = self.samples.max(8);
-        let mut names: Vec<String> = PATH_CONSTRAINTS.iter().flat_map(|c| (0..n).map(move |k| format!("{c}@{k}"))).collect();
+        let mut names: Vec<String> = PATH_CONSTRAINTS
+            .iter()
+            .flat_map(|c| (0..n).map(move |k| format!("{c}@{k}")))
+            .collect();
         names.push("double_support".into());
         names
     }
 
     fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
         let e = self.evaluate_gait(x)?;
-        Ok(Point { objective: e.cost_per_m, constraints: e.path })
+        Ok(Point {
+            objective: e.cost_per_m,
+            constraints: e.path,
+        })
     }
 }

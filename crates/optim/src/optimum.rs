@@ -151,10 +151,20 @@ pub fn optimize(problem: &GaitProblem, settings: &OptimizeSettings, extra_starts
                     o.margins = e.margins;
                     o
                 }
-                Err(err) => report(problem, None, format!("failed: the optimum could not be re-evaluated: {err}"), sol.evaluations + 1),
+                Err(err) => report(
+                    problem,
+                    None,
+                    format!("failed: the optimum could not be re-evaluated: {err}"),
+                    sol.evaluations + 1,
+                ),
             }
         }
-        Err(e) => report(problem, None, format!("infeasible: no gait could be evaluated ({e})"), starts.len()),
+        Err(e) => report(
+            problem,
+            None,
+            format!("infeasible: no gait could be evaluated ({e})"),
+            starts.len(),
+        ),
     }
 }
 

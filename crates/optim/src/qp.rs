@@ -64,34 +64,31 @@ pub fn solve(p: &Subproblem) -> Result<QpSolution, OptimError> {
     q[n..].iter_mut().for_each(|x| *x = p.penalty);
     // Rows, each as `row . z <= b`: -(A d + t) <= c; -t <= 0; d <= upper; -d <= -lower.
     let rows = m + m + n + n;
-    let (mut ai, mut aj, mut av) = (Vec::new(), Vec::new(), Vec::new());
-    let mut b = vec![0.0; rows];
+    let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
     for r in 0..m {
         for j in 0..n {
             if p.jacobian[(r, j)] != 0.0 {
-                ai.push(r);
-                aj.push(j);
-                av.push(-p.jacobian[(r, j)]);
+                triplets.push((r, j, -p.jacobian[(r, j)]));
             }
         }
-        ai.push(r);
-        aj.push(n + r);
-        av.push(-1.0);
-        b[r] = p.constraints[r];
-        ai.push(m + r);
-        aj.push(n + r);
-        av.push(-1.0);
+        triplets.push((r, n + r, -1.0));
+        triplets.push((m + r, n + r, -1.0));
     }
     for j in 0..n {
-        ai.push(2 * m + j);
-        aj.push(j);
-        av.push(1.0);
-        b[2 * m + j] = p.upper[j];
-        ai.push(2 * m + n + j);
-        aj.push(j);
-        av.push(-1.0);
-        b[2 * m + n + j] = -p.lower[j];
+        triplets.push((2 * m + j, j, 1.0));
+        triplets.push((2 * m + n + j, j, -1.0));
     }
+    let b: Vec<f64> = p
+        .constraints
+        .iter()
+        .copied()
+        .chain(std::iter::repeat_n(0.0, m))
+        .chain(p.upper.iter().copied())
+        .chain(p.lower.iter().map(|l| -l))
+        .collect();
+    let ai = triplets.iter().map(|t| t.0).collect();
+    let aj = triplets.iter().map(|t| t.1).collect();
+    let av = triplets.iter().map(|t| t.2).collect();
     let amat = CscMatrix::new_from_triplets(rows, nv, ai, aj, av);
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
@@ -140,8 +137,21 @@ mod tests {
         let a = DMatrix::from_row_slice(1, 2, &[-1.0, -1.0]);
         let lo = DVector::from_element(2, -10.0);
         let hi = DVector::from_element(2, 10.0);
-        let s = solve(&Subproblem { hessian: &h, gradient: &g, constraints: &c, jacobian: &a, penalty: 100.0, lower: &lo, upper: &hi }).unwrap();
-        assert!((s.step[0] - 0.5).abs() < 1e-7 && (s.step[1] - 0.5).abs() < 1e-7, "{}", s.step);
+        let s = solve(&Subproblem {
+            hessian: &h,
+            gradient: &g,
+            constraints: &c,
+            jacobian: &a,
+            penalty: 100.0,
+            lower: &lo,
+            upper: &hi,
+        })
+        .unwrap();
+        assert!(
+            (s.step[0] - 0.5).abs() < 1e-7 && (s.step[1] - 0.5).abs() < 1e-7,
+            "{}",
+            s.step
+        );
         assert!((s.multipliers[0] - 0.5).abs() < 1e-6 && s.slack[0] < 1e-7);
         // Stationarity: H d + g - A^T lambda = 0.
         let r = &h * &s.step + &g - a.transpose() * &s.multipliers;
@@ -157,7 +167,16 @@ mod tests {
         let a = DMatrix::from_row_slice(1, 1, &[1.0]);
         let lo = DVector::from_element(1, -1.0);
         let hi = DVector::from_element(1, 1.0);
-        let s = solve(&Subproblem { hessian: &h, gradient: &g, constraints: &c, jacobian: &a, penalty: 10.0, lower: &lo, upper: &hi }).unwrap();
+        let s = solve(&Subproblem {
+            hessian: &h,
+            gradient: &g,
+            constraints: &c,
+            jacobian: &a,
+            penalty: 10.0,
+            lower: &lo,
+            upper: &hi,
+        })
+        .unwrap();
         assert!((s.step[0] - 1.0).abs() < 1e-6 && (s.slack[0] - 4.0).abs() < 1e-5);
     }
 }

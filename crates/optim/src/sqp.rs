@@ -191,14 +191,24 @@ impl Sqp {
         p.objective + self.penalty * p.violation()
     }
 
-    fn evaluate<O: ConstrainedProblem>(&mut self, problem: &mut Problem<O>, x: &DVector<f64>) -> Result<Point, OptimError> {
+    fn evaluate<O: ConstrainedProblem>(
+        &mut self,
+        problem: &mut Problem<O>,
+        x: &DVector<f64>,
+    ) -> Result<Point, OptimError> {
         self.evaluations += 1;
-        let r = problem.problem("evaluation_count", |p| Ok(p.evaluate(x))).unwrap_or_else(|e| Err(OptimError::Qp(e.to_string())))?;
+        let r = problem
+            .problem("evaluation_count", |p| Ok(p.evaluate(x)))
+            .unwrap_or_else(|e| Err(OptimError::Qp(e.to_string())))?;
         if !r.objective.is_finite() {
-            return Err(OptimError::NonFinite { what: "objective".into() });
+            return Err(OptimError::NonFinite {
+                what: "objective".into(),
+            });
         }
         if let Some(i) = r.constraints.iter().position(|c| !c.is_finite()) {
-            return Err(OptimError::NonFinite { what: self.names.get(i).cloned().unwrap_or_default() });
+            return Err(OptimError::NonFinite {
+                what: self.names.get(i).cloned().unwrap_or_default(),
+            });
         }
         Ok(r)
     }
@@ -264,7 +274,10 @@ impl Sqp {
             )),
             Some(s) => s.clone(),
             None if feasible => Status::MaxIterations,
-            None => Status::Infeasible(format!("iteration budget ended with violation {:.3e}", point.violation())),
+            None => Status::Infeasible(format!(
+                "iteration budget ended with violation {:.3e}",
+                point.violation()
+            )),
         };
         Some(Solution {
             x: self.x.clone(),
@@ -294,9 +307,12 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
     }
 
     fn init(&mut self, problem: &mut Problem<O>, state: SqpState) -> Result<(SqpState, Option<KV>), ArgminError> {
-        let x0 = state.get_param().cloned().ok_or_else(|| argmin::core::ArgminError::NotInitialized {
-            text: "the SQP needs a starting point".into(),
-        })?;
+        let x0 = state
+            .get_param()
+            .cloned()
+            .ok_or_else(|| argmin::core::ArgminError::NotInitialized {
+                text: "the SQP needs a starting point".into(),
+            })?;
         let (lo, hi) = problem.problem("bounds_count", |p| Ok(p.bounds()))?;
         self.names = problem.problem("names_count", |p| Ok(p.constraint_names()))?;
         self.x = DVector::from_iterator(x0.len(), (0..x0.len()).map(|i| x0[i].clamp(lo[i], hi[i])));
@@ -336,7 +352,11 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
             };
             // A slack in use while the step is not held by the trust region: the penalty is too
             // small to make the linearised constraints worth meeting.
-            let held = s.step.iter().zip(lower.iter().zip(upper.iter())).any(|(d, (l, u))| (d - l).abs() < 1e-9 || (u - d).abs() < 1e-9);
+            let held = s
+                .step
+                .iter()
+                .zip(lower.iter().zip(upper.iter()))
+                .any(|(d, (l, u))| (d - l).abs() < 1e-9 || (u - d).abs() < 1e-9);
             let raise = s.slack.amax() > 1e-9 && !held && self.penalty < 1e9;
             sol = Some(s);
             if !raise {
@@ -348,7 +368,10 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         self.multipliers = s.multipliers.clone();
         // Only multipliers of constraints the step can meet measure the price of feasibility;
         // an elastic constraint's multiplier is the penalty itself.
-        let price = (0..s.slack.len()).filter(|&i| s.slack[i] <= 1e-9).map(|i| s.multipliers[i]).fold(0.0, f64::max);
+        let price = (0..s.slack.len())
+            .filter(|&i| s.slack[i] <= 1e-9)
+            .map(|i| s.multipliers[i])
+            .fold(0.0, f64::max);
         self.penalty = self.penalty.max(1.5 * price).min(1e9);
         // KKT residual: Lagrangian gradient with true-bound multipliers, violation, complementarity.
         let mut lg = self.lagrangian_gradient(&self.gradient, &self.jacobian);
@@ -376,13 +399,27 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         let predicted = -(self.gradient.dot(d) + 0.5 * d.dot(&(&self.hessian * d)))
             + self.penalty * (point.violation() - linear_violation);
         let stalled = d.amax() <= self.settings.step_tolerance || predicted <= 1e-14 * (1.0 + point.objective.abs());
-        if stalled || (!feasible && point.violation() - linear_violation <= 1e-12 * point.violation() && d.amax() < 0.5 * self.radius) {
+        if stalled
+            || (!feasible
+                && point.violation() - linear_violation <= 1e-12 * point.violation()
+                && d.amax() < 0.5 * self.radius)
+        {
             return self.stop(state, self.stalled_status(feasible, &point));
         }
         let trial_x = &self.x + d;
         let merit_now = self.merit(&point);
         if std::env::var("GAIT_DEBUG_SQP").is_ok() {
-            eprintln!("x {:?} f {} c {:?} g {:?} d {:?} radius {} kkt {} pen {}", self.x.as_slice(), point.objective, point.constraints.as_slice(), self.gradient.as_slice(), d.as_slice(), self.radius, self.kkt, self.penalty);
+            eprintln!(
+                "x {:?} f {} c {:?} g {:?} d {:?} radius {} kkt {} pen {}",
+                self.x.as_slice(),
+                point.objective,
+                point.constraints.as_slice(),
+                self.gradient.as_slice(),
+                d.as_slice(),
+                self.radius,
+                self.kkt,
+                self.penalty
+            );
         }
         match self.evaluate(problem, &trial_x) {
             Ok(trial) => {
@@ -434,7 +471,10 @@ impl Sqp {
         } else if self.kkt <= self.settings.acceptable_kkt {
             Status::Optimal
         } else {
-            Status::Failed(format!("stalled at a feasible point with KKT residual {:.2e}", self.kkt))
+            Status::Failed(format!(
+                "stalled at a feasible point with KKT residual {:.2e}",
+                self.kkt
+            ))
         }
     }
 
@@ -464,14 +504,21 @@ impl Sqp {
 }
 
 /// Runs the SQP from `start` through argmin's executor.
-pub fn run<O: ConstrainedProblem>(problem: O, start: DVector<f64>, settings: &SqpSettings) -> Result<Solution, OptimError> {
+pub fn run<O: ConstrainedProblem>(
+    problem: O,
+    start: DVector<f64>,
+    settings: &SqpSettings,
+) -> Result<Solution, OptimError> {
     let result = Executor::new(problem, Sqp::new(*settings))
         .configure(|s| s.param(start).max_iters(settings.max_iterations))
         .timer(false)
         .run()
         .map_err(|e| OptimError::Qp(format!("the SQP could not start: {e}")))?;
     let iterations = result.state().get_iter();
-    let mut sol = result.solver().solution().ok_or_else(|| OptimError::Qp("no point was evaluated".into()))?;
+    let mut sol = result
+        .solver()
+        .solution()
+        .ok_or_else(|| OptimError::Qp("no point was evaluated".into()))?;
     sol.iterations = iterations;
     Ok(sol)
 }
@@ -503,7 +550,10 @@ pub fn multistart<O: ConstrainedProblem>(
         match run(problem, candidates[i].clone(), settings) {
             Ok(sol) => {
                 evaluations += sol.evaluations;
-                if best.as_ref().is_none_or(|b| better(&sol, b, settings.feasibility_tolerance)) {
+                if best
+                    .as_ref()
+                    .is_none_or(|b| better(&sol, b, settings.feasibility_tolerance))
+                {
                     best = Some(sol);
                 }
             }
@@ -578,14 +628,26 @@ mod tests {
 
     #[test]
     fn constrained_rosenbrock() {
-        let s = run(&Rosenbrock, DVector::from_vec(vec![-1.2, 1.0]), &SqpSettings { max_iterations: 200, ..Default::default() }).unwrap();
+        let s = run(
+            &Rosenbrock,
+            DVector::from_vec(vec![-1.2, 1.0]),
+            &SqpSettings {
+                max_iterations: 200,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         assert_eq!(s.status, Status::Optimal, "{s:?}");
         // On the circle, the tangential derivative of f vanishes: check it independently.
         let (x, y) = (s.x[0], s.x[1]);
         assert!((x * x + y * y - 1.5).abs() < 1e-6);
         let gx = -2.0 * (1.0 - x) - 400.0 * x * (y - x * x);
         let gy = 200.0 * (y - x * x);
-        assert!((gx * (-y) + gy * x).abs() < 1e-4, "tangential gradient {}", gx * (-y) + gy * x);
+        assert!(
+            (gx * (-y) + gy * x).abs() < 1e-4,
+            "tangential gradient {}",
+            gx * (-y) + gy * x
+        );
         assert!((x - 0.9072).abs() < 1e-3 && (y - 0.8228).abs() < 1e-3, "{x} {y}");
     }
 
@@ -602,16 +664,30 @@ mod tests {
             if x[0] < 0.1 && x[1] > 0.9 {
                 return Err(OptimError::Qp("a hole in the domain".into()));
             }
-            Ok(Point { objective: -2.0 * x[0] - x[1], constraints: DVector::from_vec(vec![x[0] + 0.5 - x[1]]) })
+            Ok(Point {
+                objective: -2.0 * x[0] - x[1],
+                constraints: DVector::from_vec(vec![x[0] + 0.5 - x[1]]),
+            })
         }
     }
 
     #[test]
     fn optimum_on_a_bound_names_it() {
-        let s = multistart(&OnBound, &[DVector::from_vec(vec![0.2, 0.1]), DVector::from_vec(vec![0.05, 0.95])], 2, 10.0, &SqpSettings::default()).unwrap();
+        let s = multistart(
+            &OnBound,
+            &[DVector::from_vec(vec![0.2, 0.1]), DVector::from_vec(vec![0.05, 0.95])],
+            2,
+            10.0,
+            &SqpSettings::default(),
+        )
+        .unwrap();
         assert_eq!(s.status, Status::Optimal, "{s:?}");
         assert!((s.x[0] - 1.0).abs() < 1e-7 && (s.x[1] - 1.0).abs() < 1e-7, "{}", s.x);
-        assert!(s.active.contains(&"upper:0".to_string()) && s.active.contains(&"upper:1".to_string()), "{:?}", s.active);
+        assert!(
+            s.active.contains(&"upper:0".to_string()) && s.active.contains(&"upper:1".to_string()),
+            "{:?}",
+            s.active
+        );
         assert!(s.kkt_residual < 1e-5);
     }
 }

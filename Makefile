@@ -1,0 +1,27 @@
+# gaitopt: the two commands the README promises, and the rest of the experiments.
+# Everything builds with cargo from crates.io; nothing else is installed.
+
+CARGO ?= cargo
+GAIT := target/release/gait
+
+.PHONY: optimal-gait test bench thesis-example build clean-results
+
+build:
+	$(CARGO) build --release --locked --bin gait
+
+## The main job: the optimal gait from 0.6 to 2.0 m/s, compared with observed cadence.
+optimal-gait: build
+	$(GAIT) sweep experiments/optimal-gait.json --out results/optimal-gait
+	@echo "plots: results/optimal-gait/*.svg (open in a browser); summary: results/optimal-gait/summary.json"
+
+## Every test of the workspace (release build: the sweep tests run real optimisations).
+test:
+	$(CARGO) test --workspace --release --locked
+
+## Criterion benchmarks: the thesis example's shooting solve and one optimisation at 1.3 m/s.
+bench:
+	$(CARGO) bench --workspace --locked
+
+## The thesis's Table 1-3 example.
+thesis-example: build
+	$(GAIT) shoot experiments/thesis-example.json

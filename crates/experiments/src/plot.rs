@@ -1,0 +1,330 @@
+//! SVG figures: gait against speed beside observed data, cost by term, swing angles over time
+//! (the form of thesis Figure 4) and a stick-figure strip of one step. Text is measured with the
+//! bundled DejaVu Sans, so no system fonts are needed.
+
+use crate::error::GaitError;
+use crate::observed::DataSet;
+use gait_model::walker::Walker;
+use plotters::prelude::*;
+use serde_json::Value;
+use std::path::Path;
+
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// Twelve distinguishable colours (Tableau 10 and two more).
+const PALETTE: [RGBColor; 12] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+    RGBColor(0, 0, 128),
+    RGBColor(128, 0, 0),
+];
+
+fn init_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The font is compiled in and valid; registering it cannot fail at run time.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+fn err(path: &Path, e: impl std::fmt::Display) -> GaitError {
+    GaitError::Plot {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    }
+}
+
+/// A named curve: `(x, y)` runs, broken where points are missing.
+pub struct Curve {
+    /// Legend label.
+    pub label: String,
+    /// Consecutive runs of points.
+    pub runs: Vec<Vec<(f64, f64)>>,
+}
+
+/// Observed points drawn as dots.
+pub struct Scatter<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// `(x, y)` points.
+    pub points: Vec<(f64, f64)>,
+    /// Dot colour.
+    pub colour: RGBColor,
+}
+
+/// One swing's angles: a label and samples `(t in s, [theta, phi, sigma] in deg)`.
+pub type AngleSeries = (String, Vec<(f64, [f64; 3])>);
+
+/// Draws `curves` with observed `scatter` points on one chart.
+pub fn line_chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    curves: &[Curve],
+    scatter: &[Scatter],
+) -> Result<(), GaitError> {
+    init_font();
+    let all: Vec<(f64, f64)> = curves
+        .iter()
+        .flat_map(|c| c.runs.iter().flatten().copied())
+        .chain(scatter.iter().flat_map(|s| s.points.iter().copied()))
+        .collect();
+    if all.is_empty() {
+        return Err(err(path, "nothing to draw"));
+    }
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for (x, y) in &all {
+        x0 = x0.min(*x);
+        x1 = x1.max(*x);
+        y0 = y0.min(*y);
+        y1 = y1.max(*y);
+    }
+    let pad = |a: f64, b: f64| if b > a { 0.05 * (b - a) } else { 0.5 };
+    let (px, py) = (pad(x0, x1), pad(y0, y1));
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d((x0 - px)..(x1 + px), (y0 - py)..(y1 + py))
+        .map_err(|e| err(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    for Scatter {
+        label,
+        points: pts,
+        colour,
+    } in scatter
+    {
+        let c = *colour;
+        chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.mix(0.6).filled())))
+            .map_err(|e| err(path, e))?
+            .label(*label)
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+    }
+    for (i, c) in curves.iter().enumerate() {
+        let colour = PALETTE[i % PALETTE.len()];
+        let mut first = true;
+        for run in &c.runs {
+            let s = chart
+                .draw_series(LineSeries::new(run.iter().copied(), colour.stroke_width(2)))
+                .map_err(|e| err(path, e))?;
+            if first {
+                s.label(c.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+                first = false;
+            }
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 11))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
+}
+
+/// Runs of `(speed, field)` over the optimal points of `variant` in the sweep's `points`.
+pub fn runs(points: &[Value], variant: &str, field: &str) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for p in points.iter().filter(|p| p["variant"] == variant) {
+        match (p["status"].as_str(), p["speed_m_s"].as_f64(), p[field].as_f64()) {
+            (Some("optimal"), Some(x), Some(y)) => out.last_mut().expect("never empty").push((x, y)),
+            _ => {
+                if !out.last().is_some_and(Vec::is_empty) {
+                    out.push(Vec::new());
+                }
+            }
+        }
+    }
+    out.retain(|r| !r.is_empty());
+    out
+}
+
+/// Step length, cadence and swing time against speed for every variant, with the data sets.
+pub fn speed_figures(dir: &Path, summary: &Value, sets: &[DataSet]) -> Result<Vec<String>, GaitError> {
+    let points = summary["points"].as_array().cloned().unwrap_or_default();
+    let names: Vec<String> = summary["variants"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|v| v["name"].as_str().map(String::from))
+        .collect();
+    let mut written = Vec::new();
+    for (field, file, label, observed) in [
+        ("step_length_m", "step_length.svg", "step length (m)", 0usize),
+        ("cadence_steps_min", "cadence.svg", "cadence (steps/min)", 1),
+        ("swing_time_s", "swing_time.svg", "swing time (s)", 2),
+    ] {
+        let curves: Vec<Curve> = names
+            .iter()
+            .map(|n| Curve {
+                label: n.clone(),
+                runs: runs(&points, n, field),
+            })
+            .filter(|c| !c.runs.is_empty())
+            .collect();
+        let colours = [RGBColor(150, 150, 150), RGBColor(0, 0, 0)];
+        let scatter: Vec<Scatter> = sets
+            .iter()
+            .zip(colours)
+            .map(|(d, c)| {
+                let pts = d
+                    .observations
+                    .iter()
+                    .filter_map(|o| {
+                        let y = match observed {
+                            0 => Some(o.step_length_m),
+                            1 => Some(o.cadence_steps_min),
+                            _ => o.swing_time_s,
+                        };
+                        y.map(|y| (o.speed_m_s, y))
+                    })
+                    .collect();
+                Scatter {
+                    label: d.name,
+                    points: pts,
+                    colour: c,
+                }
+            })
+            .filter(|s| !s.points.is_empty())
+            .collect();
+        let path = dir.join(file);
+        line_chart(
+            &path,
+            &format!("Optimal {label} against speed"),
+            "speed (m/s)",
+            label,
+            &curves,
+            &scatter,
+        )?;
+        written.push(file.to_string());
+    }
+    Ok(written)
+}
+
+/// Cost per metre against speed, split by term, for one variant.
+pub fn cost_figure(path: &Path, summary: &Value, variant: &str) -> Result<(), GaitError> {
+    let points = summary["points"].as_array().cloned().unwrap_or_default();
+    let mut curves = vec![Curve {
+        label: "total (the cost)".into(),
+        runs: runs(&points, variant, "cost_J_per_m"),
+    }];
+    for term in ["heel_strike", "knee_lock", "friction", "swing_launch"] {
+        let mut rs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        for p in points.iter().filter(|p| p["variant"] == variant) {
+            match (
+                p["status"].as_str(),
+                p["speed_m_s"].as_f64(),
+                p["terms_J_per_m"][term].as_f64(),
+            ) {
+                (Some("optimal"), Some(x), Some(y)) => rs.last_mut().expect("never empty").push((x, y)),
+                _ => rs.push(Vec::new()),
+            }
+        }
+        rs.retain(|r| !r.is_empty());
+        curves.push(Curve {
+            label: format!("{term} (J/m)"),
+            runs: rs,
+        });
+    }
+    line_chart(
+        path,
+        &format!("Cost per metre by term: {variant}"),
+        "speed (m/s)",
+        "J/m",
+        &curves,
+        &[],
+    )
+}
+
+/// Swing angles over time (thesis Figure 4 form): `series` of (label, samples `(t, [theta, phi, sigma])` in deg).
+pub fn angle_figure(path: &Path, title: &str, series: &[AngleSeries]) -> Result<(), GaitError> {
+    let names = ["theta (stance)", "phi (thigh)", "sigma (shank)"];
+    let mut curves = Vec::new();
+    for (label, samples) in series {
+        for (j, n) in names.iter().enumerate() {
+            curves.push(Curve {
+                label: format!("{label}: {n}"),
+                runs: vec![samples.iter().map(|(t, q)| (*t, q[j])).collect()],
+            });
+        }
+    }
+    line_chart(
+        path,
+        title,
+        "time from toe-off (s)",
+        "angle from vertical (deg)",
+        &curves,
+        &[],
+    )
+}
+
+/// A stick-figure strip of one step: the walker at `frames` (angles in rad at times), each drawn
+/// at its hip's forward position so the strip reads left to right.
+pub fn stick_figure(
+    path: &Path,
+    title: &str,
+    walker: &Walker,
+    frames: &[(f64, nalgebra::Vector3<f64>)],
+) -> Result<(), GaitError> {
+    init_font();
+    let l = walker.body.leg_length();
+    let spread = 1.6 * l;
+    let width = spread * frames.len() as f64;
+    let root = SVGBackend::new(path, (1200, 360)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .build_cartesian_2d(-0.6 * l..width, -0.1..1.2 * l)
+        .map_err(|e| err(path, e))?;
+    chart
+        .draw_series(LineSeries::new(
+            vec![(-0.6 * l, 0.0), (width, 0.0)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(|e| err(path, e))?;
+    for (i, (t, q)) in frames.iter().enumerate() {
+        let x0 = i as f64 * spread;
+        let lm = walker.landmarks(q);
+        let p = |v: nalgebra::Vector2<f64>| (x0 + v.x, v.y);
+        let colour = PALETTE[i % PALETTE.len()];
+        let stance = vec![(x0, 0.0), p(lm.hip)];
+        let swing = vec![p(lm.hip), p(lm.knee), p(lm.sole), p(lm.toe)];
+        chart
+            .draw_series(LineSeries::new(stance, BLACK.stroke_width(3)))
+            .map_err(|e| err(path, e))?;
+        chart
+            .draw_series(LineSeries::new(swing, colour.stroke_width(3)))
+            .map_err(|e| err(path, e))?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("t = {t:.3} s"),
+                (x0 - 0.3 * l, 1.12 * l),
+                ("sans-serif", 12),
+            )))
+            .map_err(|e| err(path, e))?;
+    }
+    root.present().map_err(|e| err(path, e))
+}
