@@ -1,0 +1,172 @@
+//! The `gait` command line as a user meets it: real processes, real files.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn gait() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gait"))
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gaitopt-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn shoot_json_has_the_contract_fields_and_replays_the_target() {
+    let out = gait().current_dir(repo()).args(["shoot", "experiments/thesis-example.json", "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["converged"], true);
+    for k in ["initial_rates_deg_s", "final_angles_deg", "final_rates_deg_s", "rhs_evaluations", "newton_iterations"] {
+        assert!(!v[k].is_null(), "missing {k}");
+    }
+    for k in ["friction_J", "knee_lock_J", "heel_strike_J", "muscle_work_J", "closure_J", "initial_energy_J", "swing_leg_initial_kinetic_J"] {
+        assert!(v["ledger"][k].is_number(), "missing ledger.{k}");
+    }
+    let target = [-22.02, 22.02, 22.02];
+    for (i, t) in target.iter().enumerate() {
+        assert!((v["final_angles_deg"][i].as_f64().unwrap() - t).abs() < 1e-6);
+    }
+    // The thesis example needs creeping for the free swing, and its toe is below the ground.
+    assert!(!v["creeping"].as_array().unwrap().is_empty());
+    assert!(v["warnings"][0].as_str().unwrap().contains("below the ground"));
+    assert_eq!(v["provenance"]["run_file"], "experiments/thesis-example.json");
+    let text = gait().current_dir(repo()).args(["shoot", "experiments/thesis-example.json"]).output().unwrap();
+    let text = String::from_utf8(text.stdout).unwrap();
+    assert!(text.contains("Table 1") && text.contains("Table 2") && text.contains("Table 3"));
+}
+
+#[test]
+fn bad_run_files_fail_with_the_field_named() {
+    let dir = temp("bad");
+    let cases = [
+        (r#"{"body": {"height_m": 1.75, "mass_kg": 70}, "toe_off_deg": [10, -9.4, -55], "heel_strike_deg": [-22, 22, 22], "swing_time_s": 0.4, "knee_friction": -1}"#, "knee_friction"),
+        (r#"{"body": {"height_m": 1.75, "mass_kg": 70}, "speed": 1.3}"#, "speed"),
+        (r#"{"body": {"height_m": 1.75, "mass_kg": 70}, "anti_gravity": [0, 0, 1.5]}"#, "anti_gravity"),
+        (r#"{"body": {"height_m": 1.75}}"#, "mass_kg"),
+    ];
+    for (i, (text, field)) in cases.iter().enumerate() {
+        let path = dir.join(format!("bad{i}.json"));
+        std::fs::write(&path, text).unwrap();
+        let out = gait().args(["shoot", path.to_str().unwrap()]).output().unwrap();
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.starts_with("error: ") && err.contains(field), "case {i}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "one readable line: {err}");
+    }
+}
+
+#[test]
+fn optimize_reports_a_status_and_exits_zero_where_no_gait_exists() {
+    let dir = temp("opt");
+    let path = dir.join("run.json");
+    // With the Mochon-McMahon closure the free swing scuffs the ground at 1.3 m/s.
+    std::fs::write(&path, r#"{"body": {"height_m": 1.72, "mass_kg": 70.2}, "timing": {"closure": "mochon-mcmahon"}}"#).unwrap();
+    let out = gait().args(["optimize", path.to_str().unwrap(), "--speed", "1.3", "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["status"].as_str().unwrap().starts_with("infeasible"), "{}", v["status"]);
+    assert!(v["step_length_m"].is_null());
+    let out = gait().args(["optimize", path.to_str().unwrap(), "--speed=-1"]).output().unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("speed"));
+}
+
+const SMALL: &str = r#"{
+  "body": { "height_m": 1.72, "mass_kg": 70.2 },
+  "speeds_m_s": [0.05, 1.0, 1.2, 1.4],
+  "variants": [
+    {"name": "free", "timing": {"closure": "fixed-fraction", "swing_fraction": 0.8}},
+    {"name": "improved", "anti_gravity": [0, 0.2, 0.7], "hip_friction": 0.02, "knee_friction": 0.015}
+  ]
+}"#;
+
+fn sweep(dir: &Path, threads: &str, extra: &[&str]) -> std::process::Output {
+    let run = dir.join("run.json");
+    std::fs::write(&run, SMALL).unwrap();
+    gait()
+        .current_dir(dir)
+        .env("RAYON_NUM_THREADS", threads)
+        .args(["sweep", "run.json", "--out", "out"])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn outputs(dir: &Path) -> (Vec<u8>, Vec<u8>) {
+    (std::fs::read(dir.join("out/summary.json")).unwrap(), std::fs::read(dir.join("out/points.csv")).unwrap())
+}
+
+#[test]
+fn sweep_is_byte_identical_on_one_and_two_threads_and_keeps_failed_points() {
+    let (a, b) = (temp("t1"), temp("t2"));
+    assert!(sweep(&a, "1", &[]).status.success());
+    assert!(sweep(&b, "2", &[]).status.success());
+    assert_eq!(outputs(&a), outputs(&b), "thread count changed the output");
+    let v: Value = serde_json::from_slice(&outputs(&a).0).unwrap();
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 8, "every (variant, speed) point is recorded");
+    let slow = &points[0];
+    assert_eq!(slow["speed_m_s"], 0.05);
+    assert_ne!(slow["status"], "optimal", "{slow}");
+    assert!(slow["status"].as_str().unwrap().contains(':'), "a reason is given: {}", slow["status"]);
+    assert!(points.iter().filter(|p| p["status"] == "optimal").count() >= 5);
+    for k in ["cadence_rmse_steps_min", "cadence_rel_rmse", "step_length_rmse_m"] {
+        assert!(v["variants"][1]["against"]["wbds_young_treadmill"][k].is_number(), "{k}");
+    }
+    assert!(a.join("out/cadence.svg").exists() && a.join("out/stick_figure.svg").exists());
+}
+
+#[test]
+fn an_interrupted_sweep_resumes_to_the_same_result() {
+    let (clean, cut) = (temp("clean"), temp("cut"));
+    assert!(sweep(&clean, "2", &[]).status.success());
+    let stopped = sweep(&cut, "2", &["--stop-after", "3"]);
+    assert!(!stopped.status.success(), "the stopped run says it did not finish");
+    assert!(!cut.join("out/summary.json").exists());
+    assert!(sweep(&cut, "2", &[]).status.success());
+    assert_eq!(outputs(&clean), outputs(&cut));
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_result() {
+    let (clean, killed) = (temp("kclean"), temp("killed"));
+    assert!(sweep(&clean, "1", &[]).status.success());
+    let run = killed.join("run.json");
+    std::fs::write(&run, SMALL).unwrap();
+    let mut child = gait()
+        .current_dir(&killed)
+        .env("RAYON_NUM_THREADS", "1")
+        .args(["sweep", "run.json", "--out", "out"])
+        .spawn()
+        .unwrap();
+    // Kill it as soon as some points are on disk (a real SIGKILL, mid-run).
+    let points = killed.join("out/points");
+    let start = std::time::Instant::now();
+    loop {
+        let n = walk(&points);
+        if n >= 2 || start.elapsed().as_secs() > 60 {
+            break;
+        }
+        if let Ok(Some(_)) = child.try_wait() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(sweep(&killed, "1", &[]).status.success());
+    assert_eq!(outputs(&clean), outputs(&killed));
+}
+
+fn walk(dir: &Path) -> usize {
+    let Ok(rd) = std::fs::read_dir(dir) else { return 0 };
+    rd.flatten().map(|e| if e.path().is_dir() { walk(&e.path()) } else { 1 }).sum()
+}
