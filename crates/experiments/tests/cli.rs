@@ -21,14 +21,32 @@ fn temp(name: &str) -> PathBuf {
 
 #[test]
 fn shoot_json_has_the_contract_fields_and_replays_the_target() {
-    let out = gait().current_dir(repo()).args(["shoot", "experiments/thesis-example.json", "--json"]).output().unwrap();
+    let out = gait()
+        .current_dir(repo())
+        .args(["shoot", "experiments/thesis-example.json", "--json"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["converged"], true);
-    for k in ["initial_rates_deg_s", "final_angles_deg", "final_rates_deg_s", "rhs_evaluations", "newton_iterations"] {
+    for k in [
+        "initial_rates_deg_s",
+        "final_angles_deg",
+        "final_rates_deg_s",
+        "rhs_evaluations",
+        "newton_iterations",
+    ] {
         assert!(!v[k].is_null(), "missing {k}");
     }
-    for k in ["friction_J", "knee_lock_J", "heel_strike_J", "muscle_work_J", "closure_J", "initial_energy_J", "swing_leg_initial_kinetic_J"] {
+    for k in [
+        "friction_J",
+        "knee_lock_J",
+        "heel_strike_J",
+        "muscle_work_J",
+        "closure_J",
+        "initial_energy_J",
+        "swing_leg_initial_kinetic_J",
+    ] {
         assert!(v["ledger"][k].is_number(), "missing ledger.{k}");
     }
     let target = [-22.02, 22.02, 22.02];
@@ -39,7 +57,11 @@ fn shoot_json_has_the_contract_fields_and_replays_the_target() {
     assert!(!v["creeping"].as_array().unwrap().is_empty());
     assert!(v["warnings"][0].as_str().unwrap().contains("below the ground"));
     assert_eq!(v["provenance"]["run_file"], "experiments/thesis-example.json");
-    let text = gait().current_dir(repo()).args(["shoot", "experiments/thesis-example.json"]).output().unwrap();
+    let text = gait()
+        .current_dir(repo())
+        .args(["shoot", "experiments/thesis-example.json"])
+        .output()
+        .unwrap();
     let text = String::from_utf8(text.stdout).unwrap();
     assert!(text.contains("Table 1") && text.contains("Table 2") && text.contains("Table 3"));
 }
@@ -48,9 +70,15 @@ fn shoot_json_has_the_contract_fields_and_replays_the_target() {
 fn bad_run_files_fail_with_the_field_named() {
     let dir = temp("bad");
     let cases = [
-        (r#"{"body": {"height_m": 1.75, "mass_kg": 70}, "toe_off_deg": [10, -9.4, -55], "heel_strike_deg": [-22, 22, 22], "swing_time_s": 0.4, "knee_friction": -1}"#, "knee_friction"),
+        (
+            r#"{"body": {"height_m": 1.75, "mass_kg": 70}, "toe_off_deg": [10, -9.4, -55], "heel_strike_deg": [-22, 22, 22], "swing_time_s": 0.4, "knee_friction": -1}"#,
+            "knee_friction",
+        ),
         (r#"{"body": {"height_m": 1.75, "mass_kg": 70}, "speed": 1.3}"#, "speed"),
-        (r#"{"body": {"height_m": 1.75, "mass_kg": 70}, "anti_gravity": [0, 0, 1.5]}"#, "anti_gravity"),
+        (
+            r#"{"body": {"height_m": 1.75, "mass_kg": 70}, "anti_gravity": [0, 0, 1.5]}"#,
+            "anti_gravity",
+        ),
         (r#"{"body": {"height_m": 1.75}}"#, "mass_kg"),
     ];
     for (i, (text, field)) in cases.iter().enumerate() {
@@ -69,13 +97,27 @@ fn optimize_reports_a_status_and_exits_zero_where_no_gait_exists() {
     let dir = temp("opt");
     let path = dir.join("run.json");
     // With the Mochon-McMahon closure the free swing scuffs the ground at 1.3 m/s.
-    std::fs::write(&path, r#"{"body": {"height_m": 1.72, "mass_kg": 70.2}, "timing": {"closure": "mochon-mcmahon"}}"#).unwrap();
-    let out = gait().args(["optimize", path.to_str().unwrap(), "--speed", "1.3", "--json"]).output().unwrap();
+    std::fs::write(
+        &path,
+        r#"{"body": {"height_m": 1.72, "mass_kg": 70.2}, "timing": {"closure": "mochon-mcmahon"}}"#,
+    )
+    .unwrap();
+    let out = gait()
+        .args(["optimize", path.to_str().unwrap(), "--speed", "1.3", "--json"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert!(v["status"].as_str().unwrap().starts_with("infeasible"), "{}", v["status"]);
+    assert!(
+        v["status"].as_str().unwrap().starts_with("infeasible"),
+        "{}",
+        v["status"]
+    );
     assert!(v["step_length_m"].is_null());
-    let out = gait().args(["optimize", path.to_str().unwrap(), "--speed=-1"]).output().unwrap();
+    let out = gait()
+        .args(["optimize", path.to_str().unwrap(), "--speed=-1"])
+        .output()
+        .unwrap();
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("speed"));
 }
 
@@ -101,7 +143,10 @@ fn sweep(dir: &Path, threads: &str, extra: &[&str]) -> std::process::Output {
 }
 
 fn outputs(dir: &Path) -> (Vec<u8>, Vec<u8>) {
-    (std::fs::read(dir.join("out/summary.json")).unwrap(), std::fs::read(dir.join("out/points.csv")).unwrap())
+    (
+        std::fs::read(dir.join("out/summary.json")).unwrap(),
+        std::fs::read(dir.join("out/points.csv")).unwrap(),
+    )
 }
 
 #[test]
@@ -116,10 +161,17 @@ fn sweep_is_byte_identical_on_one_and_two_threads_and_keeps_failed_points() {
     let slow = &points[0];
     assert_eq!(slow["speed_m_s"], 0.05);
     assert_ne!(slow["status"], "optimal", "{slow}");
-    assert!(slow["status"].as_str().unwrap().contains(':'), "a reason is given: {}", slow["status"]);
+    assert!(
+        slow["status"].as_str().unwrap().contains(':'),
+        "a reason is given: {}",
+        slow["status"]
+    );
     assert!(points.iter().filter(|p| p["status"] == "optimal").count() >= 5);
     for k in ["cadence_rmse_steps_min", "cadence_rel_rmse", "step_length_rmse_m"] {
-        assert!(v["variants"][1]["against"]["wbds_young_treadmill"][k].is_number(), "{k}");
+        assert!(
+            v["variants"][1]["against"]["wbds_young_treadmill"][k].is_number(),
+            "{k}"
+        );
     }
     assert!(a.join("out/cadence.svg").exists() && a.join("out/stick_figure.svg").exists());
 }
@@ -168,5 +220,7 @@ fn a_killed_sweep_resumes_to_the_same_result() {
 
 fn walk(dir: &Path) -> usize {
     let Ok(rd) = std::fs::read_dir(dir) else { return 0 };
-    rd.flatten().map(|e| if e.path().is_dir() { walk(&e.path()) } else { 1 }).sum()
+    rd.flatten()
+        .map(|e| if e.path().is_dir() { walk(&e.path()) } else { 1 })
+        .sum()
 }

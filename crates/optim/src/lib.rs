@@ -1,4 +1,35 @@
-//! placeholder
+//! # gait-optim: the energy-optimal gait at a given speed
+//!
+//! Given a walker, a speed, a timing closure, a heel-strike model and a cost (a sum of named
+//! terms: heel strike, knee lock, friction, swing launch), find the step length and stance
+//! angle at toe-off that minimise the energy lost per metre under the gait constraints
+//! (MODEL.md sections 6 and 7), and report the active constraints and the KKT residual.
+//!
+//! - [`gait`]: design variables to boundary conditions and swing time, the step's evaluation,
+//!   constraints sampled along the dense swing.
+//! - [`cost`]: the named cost terms.
+//! - [`sqp`]: a trust-region Sl1QP method behind the [`sqp::ConstrainedProblem`] trait, run by
+//!   argmin's executor, and a screening multistart; [`qp`]: its QP subproblem on clarabel.
+//! - [`optimum`]: the whole optimisation and its report.
+//!
+//! The solver knows nothing of gaits: it is tested on textbook problems.
+//!
+//! ```
+//! use gait_model::{body::Body, impact::HeelStrike, shooting::ShootingSettings};
+//! use gait_model::walker::{SwingParameters, Walker};
+//! use gait_optim::{cost::CostTerm, gait::{GaitProblem, Timing}};
+//! use gait_optim::optimum::{optimize, OptimizeSettings};
+//!
+//! let walker = Walker::new(Body::from_height_mass(1.72, 70.2)?, SwingParameters::thesis_improved())?;
+//! let problem = GaitProblem::new(walker, 1.3, Timing::FixedFraction { swing_fraction: 0.8 },
+//!     HeelStrike::Transfer, CostTerm::THESIS.to_vec(), ShootingSettings::default())?;
+//! let best = optimize(&problem, &OptimizeSettings::default(), &[]);
+//! assert_eq!(best.status, "optimal");
+//! let cadence = best.cadence_steps_min.unwrap();
+//! assert!(cadence > 60.0 && cadence < 200.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
 pub mod cost;
 pub mod error;
 pub mod gait;

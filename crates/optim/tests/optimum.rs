@@ -1,0 +1,95 @@
+//! The optimiser on the gait problem, checked against an exhaustive grid over the same variables.
+
+use gait_model::body::Body;
+use gait_model::impact::HeelStrike;
+use gait_model::shooting::ShootingSettings;
+use gait_model::walker::{SwingParameters, Walker};
+use gait_optim::cost::CostTerm;
+use gait_optim::gait::{GaitProblem, Timing};
+use gait_optim::optimum::{optimize, OptimizeSettings};
+use gait_optim::sqp::ConstrainedProblem;
+use nalgebra::DVector;
+
+fn problem(speed: f64, timing: Timing) -> GaitProblem {
+    let walker = Walker::new(
+        Body::from_height_mass(1.72, 70.2).unwrap(),
+        SwingParameters::thesis_improved(),
+    )
+    .unwrap();
+    GaitProblem::new(
+        walker,
+        speed,
+        timing,
+        HeelStrike::Transfer,
+        CostTerm::THESIS.to_vec(),
+        ShootingSettings::default(),
+    )
+    .unwrap()
+}
+
+/// The best feasible point of a grid over step length and stance angle.
+fn grid_best(p: &GaitProblem) -> (f64, DVector<f64>) {
+    let l = p.walker.body.leg_length();
+    let mut best = (f64::INFINITY, DVector::zeros(2));
+    for i in 0..36 {
+        let s = (0.3 + 0.8 * i as f64 / 35.0) * l;
+        for j in 0..16 {
+            let theta = (-0.3 + 1.3 * j as f64 / 15.0) * (s / (2.0 * l)).asin();
+            let x = DVector::from_vec(vec![s, theta]);
+            if let Ok(pt) = p.evaluate(&x) {
+                if pt.violation() <= 1e-9 && pt.objective < best.0 {
+                    best = (pt.objective, x);
+                }
+            }
+        }
+    }
+    best
+}
+
+#[test]
+fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
+    for speed in [1.0, 1.4] {
+        let p = problem(speed, Timing::FixedFraction { swing_fraction: 0.8 });
+        let o = optimize(&p, &OptimizeSettings::default(), &[]);
+        assert_eq!(o.status, "optimal", "{speed} m/s: {}", o.status);
+        let cost = o.cost_per_m.unwrap();
+        let (grid, at) = grid_best(&problem(speed, Timing::FixedFraction { swing_fraction: 0.8 }));
+        assert!(grid.is_finite(), "the grid found no feasible gait");
+        assert!(
+            cost <= grid * (1.0 + 1e-9),
+            "{speed} m/s: optimum {cost} J/m worse than grid {grid} J/m at {at}"
+        );
+        assert!(o.kkt_residual.unwrap() < 1e-4, "KKT residual {:?}", o.kkt_residual);
+        // The reported gait is consistent with its own numbers.
+        let s = o.step_length_m.unwrap();
+        assert!((o.cadence_steps_min.unwrap() - 60.0 * speed / s).abs() < 1e-9);
+        assert!((o.swing_time_s.unwrap() - 0.8 * s / speed).abs() < 1e-12);
+        let terms: f64 = o.cost_terms.iter().map(|t| o.terms[t]).sum();
+        assert!((terms / s - cost).abs() < 1e-9 * cost);
+        // Every sampled path constraint holds at the optimum (the refined margins may dip by
+        // the sampling error between samples).
+        for m in &o.margins {
+            assert!(m.value > -2e-3, "{} margin {}", m.name, m.value);
+        }
+    }
+}
+
+#[test]
+fn an_optimum_on_a_constraint_names_it() {
+    // With hip-travel timing the thesis's cost favours the shortest step that clears the
+    // ground: the optimum sits on the foot clearance and the double-support bound.
+    let p = problem(1.3, Timing::HipTravel);
+    let o = optimize(&p, &OptimizeSettings::default(), &[]);
+    assert_eq!(o.status, "optimal", "{}", o.status);
+    assert!(
+        o.active_constraints.iter().any(|c| c == "foot_clearance"),
+        "{:?}",
+        o.active_constraints
+    );
+    let clearance = o.margins.iter().find(|m| m.name == "foot_clearance").unwrap();
+    assert!(
+        clearance.value.abs() < 2e-3,
+        "the active clearance sits at zero: {}",
+        clearance.value
+    );
+}
