@@ -557,8 +557,7 @@ mod tests {
                 .contains("euler")
         );
         assert!(
-            err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "toe_off_deg": [10, 60, 60]}"#)
-                .contains("toe_off_deg")
+            err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "toe_off_deg": [30, 0, 0]}"#).contains("toe_off_deg")
         );
         assert!(err(
             r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "variants": [{"name": "a", "hip_friction": -2}]}"#
