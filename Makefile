@@ -4,7 +4,7 @@
 CARGO ?= cargo
 GAIT := target/release/gait
 
-.PHONY: optimal-gait test bench thesis-example build clean-results
+.PHONY: optimal-gait test fuzz bench thesis-example build
 
 build:
 	$(CARGO) build --release --locked --bin gait
@@ -17,6 +17,11 @@ optimal-gait: build
 ## Every test of the workspace (release build: the sweep tests run real optimisations).
 test:
 	$(CARGO) test --workspace --release --locked
+
+## The property tests and the run-file fuzzer with many more cases than `make test` runs.
+fuzz:
+	PROPTEST_CASES=20000 $(CARGO) test --workspace --release --locked --test runfile_fuzz
+	PROPTEST_CASES=2000 $(CARGO) test --workspace --release --locked --test properties
 
 ## Criterion benchmarks: the thesis example's shooting solve and one optimisation at 1.3 m/s.
 bench:

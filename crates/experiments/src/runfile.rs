@@ -372,38 +372,37 @@ impl RunFile {
 
     /// Shooting settings: the tolerance is the shooting residual; an adaptive integrator runs
     /// at a tenth of it.
-    pub fn shooting_settings(&self) -> Result<ShootingSettings, gait_model::ModelError> {
+    pub fn shooting_settings(&self) -> Result<ShootingSettings, GaitError> {
         let tolerance = self.integrator.tolerance.unwrap_or(1e-10);
-        let method = match self.integrator.method.as_str() {
-            "adaptive" => {
-                if self.integrator.step_s.is_some() {
-                    return Err(invalid("integrator.step_s", 0.0, "only the rk4 method takes a step"));
-                }
-                Method::Adaptive {
-                    tolerance: 0.1 * tolerance,
-                }
-            }
-            "rk4" => Method::Rk4 {
-                step_s: self
-                    .integrator
-                    .step_s
-                    .ok_or_else(|| invalid("integrator.step_s", f64::NAN, "rk4 needs step_s"))?,
+        let step = self.integrator.step_s;
+        let method = match (self.integrator.method.as_str(), step) {
+            ("adaptive", None) => Method::Adaptive {
+                tolerance: 0.1 * tolerance,
             },
-            other => {
-                return Err(invalid(
+            ("dopri5", None) => Method::Dopri5 {
+                tolerance: 0.1 * tolerance,
+            },
+            ("adaptive" | "dopri5", Some(_)) => {
+                return Err(GaitError::field(
+                    "integrator.step_s",
+                    "only the rk4 method takes a step",
+                ));
+            }
+            ("rk4", Some(step_s)) => Method::Rk4 { step_s },
+            ("rk4", None) => return Err(GaitError::field("integrator.step_s", "the rk4 method needs step_s (s)")),
+            (other, _) => {
+                return Err(GaitError::field(
                     "integrator.method",
-                    f64::NAN,
-                    &format!("unknown method `{other}`: use `adaptive` or `rk4`"),
+                    format!("unknown method `{other}`: use `adaptive` (DOP853), `dopri5` or `rk4`"),
                 ));
             }
         };
-        if !(tolerance.is_finite() && (1e-13..=1e-3).contains(&tolerance)) {
-            return Err(invalid(
-                "integrator.tolerance",
-                tolerance,
-                "must lie in [1e-13, 1e-3] rad",
-            ));
-        }
+        check(
+            "integrator.tolerance",
+            tolerance,
+            (1e-13..=1e-3).contains(&tolerance),
+            "must lie in [1e-13, 1e-3] rad",
+        )?;
         let integrator = IntegratorSettings {
             method,
             ..Default::default()
@@ -414,14 +413,6 @@ impl RunFile {
             integrator,
             ..Default::default()
         })
-    }
-}
-
-fn invalid(field: &'static str, value: f64, reason: &str) -> gait_model::ModelError {
-    gait_model::ModelError::InvalidInput {
-        field,
-        value,
-        reason: reason.into(),
     }
 }
 

@@ -10,7 +10,7 @@ use gait_model::step::{complete_step, Step};
 use gait_model::walker::{Walker, SHANK, THIGH};
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 
 /// How the swing time follows from the step (run-file `timing.closure`). Every closure assumes
 /// the hip advances at the walking speed.
@@ -84,11 +84,12 @@ pub struct Evaluation {
     pub terms: Vec<(CostTerm, f64)>,
     /// Their sum divided by the step length, J/m.
     pub cost_per_m: f64,
-    /// Every constraint's tightest margin: the path constraints, then `double_support`.
+    /// Every constraint's tightest margin: the path constraints, `double_support`, the end rates.
     pub margins: Vec<Margin>,
     /// Lowest foot height in mid-swing, m, and when (s).
     pub min_foot_height: (f64, f64),
-    /// The constraints the SQP sees: each path constraint at every sample, then `double_support`.
+    /// The constraints the SQP sees: each path constraint at every sample, `double_support`, then
+    /// the end rates ([`END_CONSTRAINTS`]).
     pub path: DVector<f64>,
 }
 
@@ -109,8 +110,9 @@ pub struct GaitProblem {
     pub shooting: ShootingSettings,
     /// Creeping settings when Newton fails from the guess.
     pub creep: CreepSettings,
-    /// Samples of the swing for each path constraint (refined at the tightest one), default 32.
-    pub samples: usize,
+    /// Samples of the swing for each path constraint (refined at the tightest one), default 32;
+    /// the optimiser raises it when a constraint dips between samples.
+    samples: Cell<usize>,
     warm: RefCell<Option<Vector3<f64>>>,
 }
 
@@ -155,7 +157,7 @@ impl GaitProblem {
             cost,
             shooting,
             creep: CreepSettings::default(),
-            samples: 32,
+            samples: Cell::new(32),
             warm: RefCell::new(None),
         })
     }
@@ -167,6 +169,16 @@ impl GaitProblem {
             Timing::MochonMcmahon => 1,
             _ => 2,
         }
+    }
+
+    /// Samples per path constraint.
+    pub fn samples(&self) -> usize {
+        self.samples.get()
+    }
+
+    /// Sets the samples per path constraint (at least 8).
+    pub fn set_samples(&self, n: usize) {
+        self.samples.set(n.max(8));
     }
 
     /// Seeds the next swing's Newton guess (rad/s), e.g. from a neighbouring speed's optimum.
@@ -204,11 +216,11 @@ impl GaitProblem {
             Timing::FixedFraction { .. } => step / v - swing_time,
             _ => travel / v,
         };
-        if !(swing_time.is_finite() && swing_time > 0.02) {
+        if !(swing_time.is_finite() && swing_time > 0.02 && swing_time < 3.0) {
             return Err(OptimError::InvalidInput {
                 field: "swing_time_s",
                 value: swing_time,
-                reason: "the gait's swing time must exceed 0.02 s".into(),
+                reason: "the gait's swing time must lie in (0.02, 3) s: no walking gait swings outside it".into(),
             });
         }
         let start = self.walker.toe_off_angles(theta, step)?;
@@ -258,16 +270,18 @@ impl GaitProblem {
         let t_end = gait.swing_time;
         let traj = &step.trajectory;
         let weight = w.chain.total_mass() * w.parameters.gravity;
-        // Each margin is scaled so that it stays finite at the swing's ends, where the toe
-        // (t = 0) and the sole (t = T) touch the ground and the knee locks (t = T).
+        // Each margin is scaled so that it does not vanish at the swing's ends, where the toe
+        // (t = 0) and the sole (t = T) touch the ground and the knee locks (t = T): a foot that
+        // leaves or meets the ground from below shows as a negative margin there. The scale is
+        // capped (END) so that interpolation error near the ends is not amplified without bound.
         let clearance = |t: f64| {
             let (q, _, _) = traj.at(t);
             let lm = w.landmarks(&q);
-            lm.sole.y.min(lm.toe.y) * t_end * t_end / (4.0 * t * (t_end - t))
+            lm.sole.y.min(lm.toe.y) * t_end * t_end / (4.0 * (t * (t_end - t) + END * t_end * t_end))
         };
         let knee = |t: f64| {
             let (q, _, _) = traj.at(t);
-            (q[THIGH] - q[SHANK]) * t_end / (t_end - t)
+            (q[THIGH] - q[SHANK]) * t_end / (t_end - t + END * t_end)
         };
         let reaction = |t: f64| {
             let (q, v, _) = traj.at(t);
@@ -282,9 +296,10 @@ impl GaitProblem {
             let lm = w.landmarks(&q);
             lm.sole.y.min(lm.toe.y)
         };
-        let n = self.samples.max(8);
+        let n = self.samples.get().max(8);
         let times: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) * t_end / n as f64).collect();
-        let mut path = DVector::zeros(PATH_CONSTRAINTS.len() * n + 1);
+        let k = PATH_CONSTRAINTS.len();
+        let mut path = DVector::zeros(k * n + 1 + END_CONSTRAINTS.len());
         let mut margins = Vec::new();
         let functions: [&dyn Fn(f64) -> f64; 3] = [&clearance, &knee, &reaction];
         for (c, f) in functions.iter().enumerate() {
@@ -298,18 +313,44 @@ impl GaitProblem {
                 units: PATH_UNITS[c],
             });
         }
-        path[PATH_CONSTRAINTS.len() * n] = gait.double_support_travel;
+        path[k * n] = gait.double_support_travel;
         margins.push(Margin {
             name: "double_support",
             value: gait.double_support_travel,
             time_s: None,
             units: "m",
         });
+        // At the ends the margins above vanish; their rates decide: the toe must lift off, the
+        // sole must come down onto the ground and the knee must be extending into the lock.
+        let (q0, v0) = (gait.boundary.start, step.shot.initial_rates);
+        let (q1, v1) = (step.shot.end.q, step.shot.end.v);
+        let toe_lift = w.foot_vertical_velocities(&q0, &v0).1;
+        let heel_descent = -w.foot_vertical_velocities(&q1, &v1).0;
+        let knee_rate = v1[SHANK] - v1[THIGH];
+        for (i, (value, units)) in [(toe_lift, "m/s"), (heel_descent, "m/s"), (knee_rate, "rad/s")]
+            .into_iter()
+            .enumerate()
+        {
+            path[k * n + 1 + i] = value;
+            margins.push(Margin {
+                name: END_CONSTRAINTS[i],
+                value,
+                time_s: None,
+                units,
+            });
+        }
         let heights: Vec<f64> = times.iter().map(|&t| height(t)).collect();
         let lowest = lowest_interior_minimum(&heights, t_end);
         (margins, lowest, path)
     }
 }
+
+/// Constraints on the rates at the swing's ends: toe vertical velocity at toe-off, minus the
+/// sole's at heel strike, knee extension rate at the lock.
+pub const END_CONSTRAINTS: [&str; 3] = ["toe_lift_off", "heel_descent", "knee_lock_rate"];
+
+/// Caps the end scaling of the path margins at 1/END (see [`GaitProblem::evaluate_gait`]).
+const END: f64 = 1e-3;
 
 /// Path constraints, each sampled at the cell centres of the swing for the SQP.
 pub const PATH_CONSTRAINTS: [&str; 3] = ["foot_clearance", "knee_extension", "stance_reaction"];
@@ -374,14 +415,16 @@ impl ConstrainedProblem for GaitProblem {
         }
     }
 
-    /// `name@k` for sample k of each path constraint, then `double_support`.
+    /// `name@k` for sample k of each path constraint, `double_support`, then the end-rate
+    /// constraints.
     fn constraint_names(&self) -> Vec<String> {
-        let n = self.samples.max(8);
+        let n = self.samples.get().max(8);
         let mut names: Vec<String> = PATH_CONSTRAINTS
             .iter()
             .flat_map(|c| (0..n).map(move |k| format!("{c}@{k}")))
             .collect();
         names.push("double_support".into());
+        names.extend(END_CONSTRAINTS.iter().map(|c| c.to_string()));
         names
     }
 

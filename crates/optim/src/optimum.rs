@@ -3,7 +3,7 @@
 
 use crate::cost::CostTerm;
 use crate::gait::{Evaluation, GaitProblem, Margin};
-use crate::sqp::{multistart, SqpSettings, Status};
+use crate::sqp::{multistart, run, Solution, SqpSettings, Status};
 use nalgebra::DVector;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -126,46 +126,94 @@ pub fn candidates(problem: &GaitProblem, settings: &OptimizeSettings) -> Vec<DVe
     out
 }
 
+/// How far a path constraint may dip below zero between its samples (m of clearance, rad of
+/// knee flexion, body weights of reaction) before the optimisation is repeated with denser
+/// sampling.
+pub const DIP_TOLERANCE: f64 = 1e-4;
+
 /// Finds the optimal gait of `problem`, screening [`candidates`] plus `extra_starts` (e.g. a
 /// neighbouring speed's optimum). Never fails for a gait that does not exist: that is a status.
+///
+/// The path constraints are enforced at samples of the swing; if at the optimum one of them dips
+/// below `-DIP_TOLERANCE` between samples, the SQP is run again from there with four times the
+/// samples (twice at most), and the status says so if the dip remains.
 pub fn optimize(problem: &GaitProblem, settings: &OptimizeSettings, extra_starts: &[DVector<f64>]) -> Optimum {
     let mut starts: Vec<DVector<f64>> = extra_starts.to_vec();
     starts.extend(candidates(problem, settings));
     let keep = settings.keep + extra_starts.len();
     let penalty = 1e3;
-    match multistart(problem, &starts, keep, penalty, &settings.sqp) {
-        Ok(sol) => {
-            let feasible = matches!(sol.status, Status::Optimal | Status::MaxIterations);
-            // Re-evaluate the winner to report its step (a cheap, warm-started solve).
-            match problem.evaluate_gait(&sol.x) {
-                Ok(e) if feasible => {
-                    let mut o = report(problem, Some(&e), sol.status.label(), sol.evaluations + 1);
-                    o.active_constraints = active_names(&sol.active);
-                    o.kkt_residual = Some(sol.kkt_residual);
-                    o.design = Some(sol.x.iter().copied().collect());
-                    o.sqp_iterations = sol.iterations;
-                    o
-                }
-                Ok(e) => {
-                    let mut o = report(problem, None, sol.status.label(), sol.evaluations + 1);
-                    o.margins = e.margins;
-                    o
-                }
-                Err(err) => report(
-                    problem,
-                    None,
-                    format!("failed: the optimum could not be re-evaluated: {err}"),
-                    sol.evaluations + 1,
-                ),
+    let mut sol = match multistart(problem, &starts, keep, penalty, &settings.sqp) {
+        Ok(sol) => sol,
+        Err(e) => {
+            return report(
+                problem,
+                None,
+                format!("infeasible: no gait could be evaluated ({e})"),
+                starts.len(),
+            )
+        }
+    };
+    let mut evaluations = sol.evaluations;
+    let feasible = |s: &Solution| matches!(s.status, Status::Optimal | Status::MaxIterations);
+    let base_samples = problem.samples();
+    let mut evaluated = problem.evaluate_gait(&sol.x);
+    evaluations += 1;
+    for _ in 0..2 {
+        let dips = matches!(&evaluated, Ok(e) if worst_dip(e).is_some());
+        if !(feasible(&sol) && dips) {
+            break;
+        }
+        problem.set_samples(4 * problem.samples());
+        if let Ok(denser) = run(problem, sol.x.clone(), &settings.sqp) {
+            evaluations += denser.evaluations;
+            if feasible(&denser) {
+                sol = denser;
             }
         }
-        Err(e) => report(
+        evaluated = problem.evaluate_gait(&sol.x);
+        evaluations += 1;
+    }
+    problem.set_samples(base_samples);
+    sol.evaluations = evaluations;
+    match evaluated {
+        Ok(e) if feasible(&sol) => {
+            let status = match worst_dip(&e) {
+                Some(m) => format!(
+                    "failed: {} dips to {:.3e} {} between samples at t = {:.4} s even with denser sampling",
+                    m.name,
+                    m.value,
+                    m.units,
+                    m.time_s.unwrap_or(f64::NAN)
+                ),
+                None => sol.status.label(),
+            };
+            let mut o = report(problem, Some(&e), status, evaluations);
+            o.active_constraints = active_names(&sol.active);
+            o.kkt_residual = Some(sol.kkt_residual);
+            o.design = Some(sol.x.iter().copied().collect());
+            o.sqp_iterations = sol.iterations;
+            o
+        }
+        Ok(e) => {
+            let mut o = report(problem, None, sol.status.label(), evaluations);
+            o.margins = e.margins;
+            o
+        }
+        Err(err) => report(
             problem,
             None,
-            format!("infeasible: no gait could be evaluated ({e})"),
-            starts.len(),
+            format!("failed: the optimum could not be re-evaluated: {err}"),
+            evaluations,
         ),
     }
+}
+
+/// The path constraint that dips furthest below `-DIP_TOLERANCE`, if any.
+fn worst_dip(e: &Evaluation) -> Option<&Margin> {
+    e.margins
+        .iter()
+        .filter(|m| m.time_s.is_some() && m.value < -DIP_TOLERANCE)
+        .min_by(|a, b| a.value.total_cmp(&b.value))
 }
 
 /// The report of an evaluation (`None`: no feasible gait).

@@ -165,6 +165,9 @@ pub struct Sqp {
 
 type SqpState = IterState<DVector<f64>, (), (), (), (), f64>;
 
+/// The l1 penalty is never raised above this: beyond it the QP is too badly scaled to trust.
+const MAX_PENALTY: f64 = 1e6;
+
 impl Sqp {
     /// A solver with `settings`.
     pub fn new(settings: SqpSettings) -> Self {
@@ -335,7 +338,11 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         let point = self.point.clone().expect("initialised");
         let lower = DVector::from_fn(n, |i, _| (self.lower[i] - self.x[i]).max(-self.radius));
         let upper = DVector::from_fn(n, |i, _| (self.upper[i] - self.x[i]).min(self.radius));
-        let mut sol = None;
+        // Solve the QP; while slacks are in use and the step is not held by the trust region,
+        // the penalty may be too small to make the linearised constraints worth meeting: raise
+        // it, as long as that actually reduces the linearised violation (it cannot when the
+        // linearisations contradict each other).
+        let mut sol: Option<qp::QpSolution> = None;
         for _ in 0..4 {
             let sub = qp::Subproblem {
                 hessian: &self.hessian,
@@ -346,25 +353,35 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
                 lower: &lower,
                 upper: &upper,
             };
-            let s = match qp::solve(&sub) {
-                Ok(s) => s,
-                Err(e) => return self.stop(state, Status::Failed(e.to_string())),
+            let s = match (qp::solve(&sub), &sol) {
+                (Ok(s), _) => s,
+                (Err(_), Some(_)) => {
+                    self.penalty /= 10.0;
+                    break;
+                }
+                (Err(e), None) => return self.stop(state, Status::Failed(e.to_string())),
             };
-            // A slack in use while the step is not held by the trust region: the penalty is too
-            // small to make the linearised constraints worth meeting.
+            if let Some(prev) = &sol {
+                if s.slack.sum() > 0.9 * prev.slack.sum() {
+                    self.penalty /= 10.0;
+                    break;
+                }
+            }
             let held = s
                 .step
                 .iter()
                 .zip(lower.iter().zip(upper.iter()))
                 .any(|(d, (l, u))| (d - l).abs() < 1e-9 || (u - d).abs() < 1e-9);
-            let raise = s.slack.amax() > 1e-9 && !held && self.penalty < 1e9;
+            let raise = s.slack.amax() > 1e-9 && !held && self.penalty < MAX_PENALTY;
             sol = Some(s);
             if !raise {
                 break;
             }
             self.penalty *= 10.0;
         }
-        let s = sol.expect("at least one QP solved");
+        let Some(s) = sol else {
+            return self.stop(state, Status::Failed("no QP subproblem could be solved".into()));
+        };
         self.multipliers = s.multipliers.clone();
         // Only multipliers of constraints the step can meet measure the price of feasibility;
         // an elastic constraint's multiplier is the penalty itself.
@@ -372,7 +389,7 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
             .filter(|&i| s.slack[i] <= 1e-9)
             .map(|i| s.multipliers[i])
             .fold(0.0, f64::max);
-        self.penalty = self.penalty.max(1.5 * price).min(1e9);
+        self.penalty = self.penalty.max(1.5 * price).min(MAX_PENALTY);
         // KKT residual: Lagrangian gradient with true-bound multipliers, violation, complementarity.
         let mut lg = self.lagrangian_gradient(&self.gradient, &self.jacobian);
         for j in 0..n {

@@ -66,10 +66,15 @@ fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
         assert!((o.swing_time_s.unwrap() - 0.8 * s / speed).abs() < 1e-12);
         let terms: f64 = o.cost_terms.iter().map(|t| o.terms[t]).sum();
         assert!((terms / s - cost).abs() < 1e-9 * cost);
-        // Every sampled path constraint holds at the optimum (the refined margins may dip by
-        // the sampling error between samples).
+        // Every path constraint holds at the optimum, between the samples too (within the dip
+        // tolerance that triggers denser sampling).
         for m in &o.margins {
-            assert!(m.value > -2e-3, "{} margin {}", m.name, m.value);
+            assert!(
+                m.value > -gait_optim::optimum::DIP_TOLERANCE,
+                "{} margin {}",
+                m.name,
+                m.value
+            );
         }
     }
 }
@@ -88,7 +93,7 @@ fn an_optimum_on_a_constraint_names_it() {
     );
     let clearance = o.margins.iter().find(|m| m.name == "foot_clearance").unwrap();
     assert!(
-        clearance.value.abs() < 2e-3,
+        clearance.value.abs() < gait_optim::optimum::DIP_TOLERANCE,
         "the active clearance sits at zero: {}",
         clearance.value
     );

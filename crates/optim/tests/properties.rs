@@ -1,0 +1,61 @@
+//! Property tests: the optimiser on random bodies, parameters, speeds and closures returns a
+//! status, and an optimal point is finite, feasible and self-consistent.
+
+use gait_model::body::Body;
+use gait_model::impact::HeelStrike;
+use gait_model::shooting::ShootingSettings;
+use gait_model::walker::{SwingParameters, Walker};
+use gait_optim::cost::CostTerm;
+use gait_optim::gait::{GaitProblem, Timing};
+use gait_optim::optimum::{optimize, OptimizeSettings};
+use proptest::prelude::*;
+
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|c| c.parse::<u32>().ok())
+        .map_or(12, |c| (c / 8).max(1))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
+
+    #[test]
+    fn an_optimum_is_finite_and_feasible_or_a_status(
+        height in 1.0f64..2.2,
+        mass in 30.0f64..150.0,
+        k_thigh in 0.0f64..0.9,
+        k_shank in 0.0f64..0.9,
+        friction in 0.0f64..0.5,
+        speed in 0.1f64..3.5,
+        closure in 0usize..3,
+        launch in proptest::bool::ANY,
+    ) {
+        let body = Body::from_height_mass(height, mass).unwrap();
+        let params = SwingParameters { anti_gravity: [0.0, k_thigh, k_shank], hip_friction: friction, knee_friction: friction, gravity: 9.81 };
+        let walker = Walker::new(body, params).unwrap();
+        let timing = [Timing::MochonMcmahon, Timing::HipTravel, Timing::FixedFraction { swing_fraction: 0.8 }][closure];
+        let mut cost = CostTerm::THESIS.to_vec();
+        if launch {
+            cost.push(CostTerm::SwingLaunch);
+        }
+        let p = GaitProblem::new(walker, speed, timing, HeelStrike::Transfer, cost, ShootingSettings::default()).unwrap();
+        let clock = std::time::Instant::now();
+        let o = optimize(&p, &OptimizeSettings::default(), &[]);
+        if std::env::var("GAIT_PROPTEST_LOG").is_ok() {
+            eprintln!("{height:.3} {mass:.1} {k_thigh:.3} {k_shank:.3} {friction:.3} {speed:.3} {closure} {launch}: {} in {:?}, {} evaluations", o.status, clock.elapsed(), o.evaluations);
+        }
+        prop_assert!(!o.status.is_empty());
+        if o.status == "optimal" {
+            let numbers = [o.step_length_m, o.cadence_steps_min, o.swing_time_s, o.double_support_s, o.cost_per_m, o.cost_of_transport, o.kkt_residual];
+            prop_assert!(numbers.iter().all(|x| x.is_some_and(f64::is_finite)), "{o:?}");
+            prop_assert!(o.cost_per_m.unwrap() >= 0.0);
+            for m in &o.margins {
+                prop_assert!(m.value.is_finite() && m.value > -gait_optim::optimum::DIP_TOLERANCE, "{} = {}", m.name, m.value);
+            }
+            prop_assert!(o.terms.values().all(|t| t.is_finite()));
+        } else {
+            prop_assert!(o.status.contains(':') || o.status == "max-iterations", "a reason: {}", o.status);
+        }
+    }
+}
