@@ -18,10 +18,11 @@ optimal-gait: build
 test:
 	$(CARGO) test --workspace --release --locked
 
-## The property tests and the run-file fuzzer with many more cases than `make test` runs.
+## The property tests and the run-file fuzzer with many more cases than `make test` runs
+## (GAIT_CASES: 20000 run files x 3 generators, 2000 swings, 250 optimisations).
 fuzz:
-	PROPTEST_CASES=20000 $(CARGO) test --workspace --release --locked --test runfile_fuzz
-	PROPTEST_CASES=2000 $(CARGO) test --workspace --release --locked --test properties
+	GAIT_CASES=20000 $(CARGO) test --workspace --release --locked --test runfile_fuzz
+	GAIT_CASES=2000 $(CARGO) test --workspace --release --locked --test properties
 
 ## Criterion benchmarks: the thesis example's shooting solve and one optimisation at 1.3 m/s.
 bench:

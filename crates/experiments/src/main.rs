@@ -47,6 +47,10 @@ enum Command {
         /// Stop after computing this many new points (to test resumption).
         #[arg(long, hide = true)]
         stop_after: Option<usize>,
+        /// Wall-clock limit per point and pass, s: a point past it is recorded as failed (results
+        /// then depend on the machine's speed; by default there is no limit).
+        #[arg(long)]
+        point_time_limit: Option<f64>,
     },
 }
 
@@ -77,8 +81,25 @@ fn main() -> ExitCode {
                     Ok(optimize::render(&r.optimum))
                 }
             }),
-        Command::Sweep { run, out, stop_after } => runfile::load(&run).and_then(|l| {
-            let summary = sweep::run(&l, std::path::Path::new(&out), &sweep::SweepOptions { stop_after })?;
+        Command::Sweep {
+            run,
+            out,
+            stop_after,
+            point_time_limit,
+        } => runfile::load(&run).and_then(|l| {
+            if let Some(t) = point_time_limit {
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(GaitError::field(
+                        "--point-time-limit",
+                        format!("{t} must be a positive number of seconds"),
+                    ));
+                }
+            }
+            let options = sweep::SweepOptions {
+                stop_after,
+                point_time_limit_s: point_time_limit,
+            };
+            let summary = sweep::run(&l, std::path::Path::new(&out), &options)?;
             Ok(format!(
                 "{}\nwrote {out}/summary.json and {out}/points.csv",
                 sweep::render(&summary)

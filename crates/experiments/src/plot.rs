@@ -149,7 +149,7 @@ pub fn runs(points: &[Value], variant: &str, field: &str) -> Vec<Vec<(f64, f64)>
     let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
     for p in points.iter().filter(|p| p["variant"] == variant) {
         match (p["status"].as_str(), p["speed_m_s"].as_f64(), p[field].as_f64()) {
-            (Some("optimal"), Some(x), Some(y)) => out.last_mut().expect("never empty").push((x, y)),
+            (Some("optimal"), Some(x), Some(y)) => out.last_mut().into_iter().for_each(|r| r.push((x, y))),
             _ => {
                 if !out.last().is_some_and(Vec::is_empty) {
                     out.push(Vec::new());
@@ -238,7 +238,7 @@ pub fn cost_figure(path: &Path, summary: &Value, variant: &str) -> Result<(), Ga
                 p["speed_m_s"].as_f64(),
                 p["terms_J_per_m"][term].as_f64(),
             ) {
-                (Some("optimal"), Some(x), Some(y)) => rs.last_mut().expect("never empty").push((x, y)),
+                (Some("optimal"), Some(x), Some(y)) => rs.last_mut().into_iter().for_each(|r| r.push((x, y))),
                 _ => rs.push(Vec::new()),
             }
         }

@@ -95,13 +95,16 @@ fn rates(p: &Value) -> Option<Vector3<f64>> {
 
 /// Optimises one point; `neighbours` are optimal points of nearby speeds to start from (the
 /// continuation pass) or empty (the first pass, with the screening grid).
-fn solve(t: &Task, neighbours: &[&Value]) -> Value {
+fn solve(t: &Task, neighbours: &[&Value], time_limit_s: Option<f64>) -> Value {
     let mut point = match problem(&t.run, t.speed) {
         Err(e) => json!({"speed_m_s": t.speed, "status": format!("failed: {e}")}),
         Ok(p) => {
             let starts: Vec<DVector<f64>> = neighbours.iter().filter_map(|n| design(n)).collect();
             let settings = if neighbours.is_empty() {
-                OptimizeSettings::default()
+                OptimizeSettings {
+                    time_limit_s,
+                    ..Default::default()
+                }
             } else {
                 if let Some(r) = neighbours.iter().find_map(|n| rates(n)) {
                     p.warm_start(r);
@@ -143,6 +146,9 @@ pub struct VariantSummary {
 pub struct SweepOptions {
     /// Stop after this many newly computed points (testing resumption); `None`: run to the end.
     pub stop_after: Option<usize>,
+    /// Wall-clock limit per point and pass, s; a point past it is recorded as failed. `None`
+    /// (the default) keeps results independent of the machine's speed.
+    pub point_time_limit_s: Option<f64>,
 }
 
 /// Runs the sweep of `loaded` into `out`, returning the summary (also written to
@@ -203,7 +209,7 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Value,
                 let p = if n == 2 && nb.is_empty() {
                     Value::Null
                 } else {
-                    solve(t, &nb.iter().collect::<Vec<_>>())
+                    solve(t, &nb.iter().collect::<Vec<_>>(), options.point_time_limit_s)
                 };
                 store(&path, &key, &p)?;
                 bar.inc(1);

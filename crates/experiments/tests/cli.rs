@@ -218,6 +218,23 @@ fn a_killed_sweep_resumes_to_the_same_result() {
     assert_eq!(outputs(&clean), outputs(&killed));
 }
 
+#[test]
+fn a_point_past_its_time_limit_is_recorded_and_the_sweep_completes() {
+    let dir = temp("limit");
+    let out = sweep(&dir, "2", &["--point-time-limit", "1e-9"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&outputs(&dir).0).unwrap();
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 8);
+    for p in points {
+        assert!(
+            p["status"].as_str().unwrap().starts_with("failed: time limit"),
+            "{}",
+            p["status"]
+        );
+    }
+}
+
 fn walk(dir: &Path) -> usize {
     let Ok(rd) = std::fs::read_dir(dir) else { return 0 };
     rd.flatten()

@@ -8,7 +8,7 @@ use proptest::prelude::*;
 use serde_json::{json, Map, Value};
 
 fn cases() -> u32 {
-    std::env::var("PROPTEST_CASES")
+    std::env::var("GAIT_CASES")
         .ok()
         .and_then(|c| c.parse().ok())
         .unwrap_or(512)

@@ -13,7 +13,7 @@ use proptest::prelude::*;
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
 fn cases() -> u32 {
-    std::env::var("PROPTEST_CASES")
+    std::env::var("GAIT_CASES")
         .ok()
         .and_then(|c| c.parse().ok())
         .unwrap_or(48)

@@ -22,6 +22,12 @@ pub enum OptimError {
     /// The QP subproblem could not be solved.
     #[error("QP subproblem failed: {0}")]
     Qp(String),
+    /// The optimisation ran past its time limit.
+    #[error("time limit of {seconds} s exceeded")]
+    TimeLimit {
+        /// The limit, s.
+        seconds: f64,
+    },
     /// The problem reported a non-finite objective or constraint.
     #[error("non-finite {what} at the design point")]
     NonFinite {

@@ -11,6 +11,7 @@ use gait_model::walker::{Walker, SHANK, THIGH};
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::cell::{Cell, RefCell};
+use std::time::{Duration, Instant};
 
 /// How the swing time follows from the step (run-file `timing.closure`). Every closure assumes
 /// the hip advances at the walking speed.
@@ -113,6 +114,8 @@ pub struct GaitProblem {
     /// Samples of the swing for each path constraint (refined at the tightest one), default 32;
     /// the optimiser raises it when a constraint dips between samples.
     samples: Cell<usize>,
+    /// When set, evaluations after this instant fail with [`OptimError::TimeLimit`].
+    deadline: Cell<Option<(Instant, f64)>>,
     warm: RefCell<Option<Vector3<f64>>>,
 }
 
@@ -158,6 +161,7 @@ impl GaitProblem {
             shooting,
             creep: CreepSettings::default(),
             samples: Cell::new(32),
+            deadline: Cell::new(None),
             warm: RefCell::new(None),
         })
     }
@@ -169,6 +173,18 @@ impl GaitProblem {
             Timing::MochonMcmahon => 1,
             _ => 2,
         }
+    }
+
+    /// Starts a time limit of `seconds` for the evaluations from now on (`None`: no limit).
+    /// Results then depend on the machine's speed; sweeps set none unless asked.
+    pub fn set_time_limit(&self, seconds: Option<f64>) {
+        self.deadline
+            .set(seconds.map(|s| (Instant::now() + Duration::from_secs_f64(s.max(0.0)), s)));
+    }
+
+    /// Whether the time limit has passed.
+    pub fn timed_out(&self) -> bool {
+        self.deadline.get().is_some_and(|(d, _)| Instant::now() >= d)
     }
 
     /// Samples per path constraint.
@@ -240,6 +256,11 @@ impl GaitProblem {
 
     /// Solves the step of design point `x` and measures its cost and constraints.
     pub fn evaluate_gait(&self, x: &DVector<f64>) -> Result<Evaluation, OptimError> {
+        if let Some((deadline, seconds)) = self.deadline.get() {
+            if Instant::now() >= deadline {
+                return Err(OptimError::TimeLimit { seconds });
+            }
+        }
         let gait = self.gait(x)?;
         let b = gait.boundary;
         // Newton from the warm start if there is one, else from the straight guess with creeping.

@@ -20,6 +20,9 @@ pub struct OptimizeSettings {
     pub keep: usize,
     /// The SQP's settings.
     pub sqp: SqpSettings,
+    /// Wall-clock limit of the whole optimisation, s (`None`, the default: no limit, and
+    /// results independent of the machine's speed).
+    pub time_limit_s: Option<f64>,
 }
 
 impl Default for OptimizeSettings {
@@ -29,6 +32,7 @@ impl Default for OptimizeSettings {
             stance_fractions: vec![0.3, 0.6, 0.8, 0.95],
             keep: 2,
             sqp: SqpSettings::default(),
+            time_limit_s: None,
         }
     }
 }
@@ -138,6 +142,26 @@ pub const DIP_TOLERANCE: f64 = 1e-4;
 /// below `-DIP_TOLERANCE` between samples, the SQP is run again from there with four times the
 /// samples (twice at most), and the status says so if the dip remains.
 pub fn optimize(problem: &GaitProblem, settings: &OptimizeSettings, extra_starts: &[DVector<f64>]) -> Optimum {
+    problem.set_time_limit(settings.time_limit_s);
+    let o = optimize_within(problem, settings, extra_starts);
+    let timed_out = problem.timed_out();
+    problem.set_time_limit(None);
+    match (timed_out, settings.time_limit_s) {
+        (true, Some(limit)) => {
+            let mut failed = report(
+                problem,
+                None,
+                format!("failed: time limit of {limit} s exceeded"),
+                o.evaluations,
+            );
+            failed.margins = o.margins;
+            failed
+        }
+        _ => o,
+    }
+}
+
+fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_starts: &[DVector<f64>]) -> Optimum {
     let mut starts: Vec<DVector<f64>> = extra_starts.to_vec();
     starts.extend(candidates(problem, settings));
     let keep = settings.keep + extra_starts.len();

@@ -151,7 +151,8 @@ pub struct Sqp {
     lower: DVector<f64>,
     upper: DVector<f64>,
     x: DVector<f64>,
-    point: Option<Point>,
+    /// The current point (objective infinite until `init` has evaluated the start).
+    point: Point,
     gradient: DVector<f64>,
     jacobian: DMatrix<f64>,
     hessian: DMatrix<f64>,
@@ -177,7 +178,10 @@ impl Sqp {
             lower: DVector::zeros(0),
             upper: DVector::zeros(0),
             x: DVector::zeros(0),
-            point: None,
+            point: Point {
+                objective: f64::INFINITY,
+                constraints: DVector::zeros(0),
+            },
             gradient: DVector::zeros(0),
             jacobian: DMatrix::zeros(0, 0),
             hessian: DMatrix::zeros(0, 0),
@@ -220,7 +224,7 @@ impl Sqp {
     /// where the other side fails).
     fn differentiate<O: ConstrainedProblem>(&mut self, problem: &mut Problem<O>) -> Result<(), OptimError> {
         let n = self.x.len();
-        let base = self.point.clone().expect("differentiate after a successful evaluation");
+        let base = self.point.clone();
         let m = base.constraints.len();
         self.gradient = DVector::zeros(n);
         self.jacobian = DMatrix::zeros(m, n);
@@ -254,7 +258,7 @@ impl Sqp {
 
     /// The solution reached (call after the executor has run).
     pub fn solution(&self) -> Option<Solution> {
-        let point = self.point.clone()?;
+        let point = Some(self.point.clone()).filter(|p| p.objective.is_finite())?;
         let tol = self.settings.active_tolerance;
         let mut active: Vec<String> = (0..point.constraints.len())
             .filter(|&i| point.constraints[i].abs() <= tol || self.multipliers[i] > tol)
@@ -324,18 +328,18 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         let n = self.x.len();
         let point = self.evaluate(problem, &self.x.clone())?;
         self.multipliers = DVector::zeros(point.constraints.len());
-        self.point = Some(point);
+        self.point = point;
         self.differentiate(problem)?;
         // Start the Hessian model at a scale the gradient suggests.
         let scale = (self.gradient.amax() / self.settings.initial_radius.max(1e-12)).clamp(1e-3, 1e6);
         self.hessian = DMatrix::identity(n, n) * scale;
-        let merit = self.merit(self.point.as_ref().expect("set above"));
+        let merit = self.merit(&self.point);
         Ok((state.param(self.x.clone()).cost(merit), None))
     }
 
     fn next_iter(&mut self, problem: &mut Problem<O>, state: SqpState) -> Result<(SqpState, Option<KV>), ArgminError> {
         let n = self.x.len();
-        let point = self.point.clone().expect("initialised");
+        let point = self.point.clone();
         let lower = DVector::from_fn(n, |i, _| (self.lower[i] - self.x[i]).max(-self.radius));
         let upper = DVector::from_fn(n, |i, _| (self.upper[i] - self.x[i]).min(self.radius));
         // Solve the QP; while slacks are in use and the step is not held by the trust region,
@@ -443,13 +447,17 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
                 let ratio = (merit_now - self.merit(&trial)) / predicted;
                 if ratio >= 0.1 {
                     let old_gradient = self.lagrangian_gradient(&self.gradient, &self.jacobian);
-                    let old = (self.x.clone(), self.point.clone());
+                    let old = (
+                        self.x.clone(),
+                        self.point.clone(),
+                        self.gradient.clone(),
+                        self.jacobian.clone(),
+                    );
                     self.x = trial_x;
-                    self.point = Some(trial);
+                    self.point = trial;
                     if self.differentiate(problem).is_err() {
-                        // Keep the new point but no curvature information from it.
-                        self.x = old.0;
-                        self.point = old.1;
+                        // No derivatives at the new point: stay at the old one, with a smaller step.
+                        (self.x, self.point, self.gradient, self.jacobian) = old;
                         self.radius = 0.25 * d.amax();
                     } else {
                         let y0 = self.lagrangian_gradient(&self.gradient, &self.jacobian) - old_gradient;
@@ -465,11 +473,11 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
             Err(_) => self.radius = 0.25 * d.amax(),
         }
         if self.radius < self.settings.min_radius {
-            let point = self.point.clone().expect("set");
+            let point = self.point.clone();
             let status = self.stalled_status(point.violation() <= self.settings.feasibility_tolerance, &point);
             return self.stop(state, status);
         }
-        let merit = self.merit(self.point.as_ref().expect("set"));
+        let merit = self.merit(&self.point);
         Ok((state.param(self.x.clone()).cost(merit), None))
     }
 }

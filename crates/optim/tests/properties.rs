@@ -11,7 +11,7 @@ use gait_optim::optimum::{optimize, OptimizeSettings};
 use proptest::prelude::*;
 
 fn cases() -> u32 {
-    std::env::var("PROPTEST_CASES")
+    std::env::var("GAIT_CASES")
         .ok()
         .and_then(|c| c.parse::<u32>().ok())
         .map_or(12, |c| (c / 8).max(1))
