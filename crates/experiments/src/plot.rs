@@ -243,8 +243,14 @@ pub fn cost_figure(path: &Path, summary: &Value, variant: &str) -> Result<(), Ga
             }
         }
         rs.retain(|r| !r.is_empty());
+        let in_cost = points
+            .iter()
+            .find(|p| p["variant"] == variant)
+            .and_then(|p| p["cost_terms"].as_array())
+            .is_some_and(|c| c.iter().any(|t| t == term));
+        let note = if in_cost { "" } else { ", not in this cost" };
         curves.push(Curve {
-            label: format!("{term} (J/m)"),
+            label: format!("{term} (J/m{note})"),
             runs: rs,
         });
     }
