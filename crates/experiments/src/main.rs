@@ -51,7 +51,33 @@ enum Command {
         /// then depend on the machine's speed; by default there is no limit).
         #[arg(long)]
         point_time_limit: Option<f64>,
+        /// Run only slice K of N (`K/N`, 1-based) of the variants; join the slices with `gait merge`.
+        #[arg(long)]
+        shard: Option<String>,
     },
+    /// Join the summaries of sharded sweeps into one result set, as the unsharded sweep writes it.
+    Merge {
+        /// The shards' output folders.
+        #[arg(required = true)]
+        dirs: Vec<String>,
+        /// Output folder of the merged result.
+        #[arg(long)]
+        out: String,
+    },
+}
+
+/// Parses `K/N` with 1 <= K <= N.
+fn shard(text: &str) -> Result<(usize, usize), GaitError> {
+    let bad = || GaitError::field("--shard", format!("`{text}`: write K/N with 1 <= K <= N"));
+    let (k, n) = text.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
 }
 
 fn json<T: serde::Serialize>(value: &T) -> Result<String, GaitError> {
@@ -86,7 +112,9 @@ fn main() -> ExitCode {
             out,
             stop_after,
             point_time_limit,
+            shard: slice,
         } => runfile::load(&run).and_then(|l| {
+            let slice = slice.as_deref().map(shard).transpose()?;
             if let Some(t) = point_time_limit {
                 if !(t.is_finite() && t > 0.0) {
                     return Err(GaitError::field(
@@ -98,6 +126,7 @@ fn main() -> ExitCode {
             let options = sweep::SweepOptions {
                 stop_after,
                 point_time_limit_s: point_time_limit,
+                shard: slice,
             };
             let summary = sweep::run(&l, std::path::Path::new(&out), &options)?;
             Ok(format!(
@@ -105,6 +134,16 @@ fn main() -> ExitCode {
                 sweep::render(&summary)
             ))
         }),
+        Command::Merge { dirs, out } => {
+            let dirs: Vec<std::path::PathBuf> = dirs.iter().map(std::path::PathBuf::from).collect();
+            sweep::merge(&dirs, std::path::Path::new(&out)).map(|summary| {
+                format!(
+                    "{}\nmerged {} shards into {out}/summary.json",
+                    sweep::render(&summary),
+                    dirs.len()
+                )
+            })
+        }
     };
     match result {
         Ok(text) => {

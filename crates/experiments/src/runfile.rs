@@ -156,6 +156,11 @@ pub struct RunFile {
     /// Sweep variants: objects overriding fields of this file, each with a `name`.
     #[serde(default)]
     pub variants: Vec<Value>,
+    /// A parameter grid: field path (`knee_friction`, `anti_gravity[2]`, `body.height_m`,
+    /// `timing.swing_fraction`) to a list of values. The sweep runs the cartesian product, for
+    /// each variant; keys in alphabetical order, the last varying fastest.
+    #[serde(default)]
+    pub grid: Option<Map<String, Value>>,
 }
 
 fn default_gravity() -> f64 {
@@ -457,13 +462,72 @@ impl Loaded {
     /// The variants in file order: `(index, run)` with each variant's fields laid over the base.
     /// A file without variants has one, named `base`.
     pub fn variants(&self) -> Result<Vec<(usize, RunFile)>, GaitError> {
+        let combos = self.grid_combinations()?;
+        let mut out = Vec::new();
+        for (_, base) in self.declared_variants()? {
+            for (label, assignments) in &combos {
+                let mut merged = base.clone();
+                for (path, value) in assignments {
+                    set_path(&mut merged, path, value.clone())
+                        .map_err(|r| GaitError::field(format!("grid.{path}"), r))?;
+                }
+                let name = match (label.is_empty(), base.get("name").and_then(Value::as_str)) {
+                    (true, Some(n)) => n.to_string(),
+                    (true, None) => "base".to_string(),
+                    (false, Some(n)) if !self.run.variants.is_empty() => format!("{n}/{label}"),
+                    (false, _) => label.clone(),
+                };
+                merged.insert("name".into(), Value::String(name.clone()));
+                let run = from_value(&format!("{}: variant {name}", self.path), &Value::Object(merged))?;
+                out.push((out.len(), run));
+            }
+        }
+        Ok(out)
+    }
+
+    /// The grid's combinations in order: a label (`key=value,...`, empty without a grid) and the
+    /// assignments.
+    fn grid_combinations(&self) -> Result<Vec<(String, Vec<(String, Value)>)>, GaitError> {
+        let Some(grid) = &self.run.grid else {
+            return Ok(vec![(String::new(), Vec::new())]);
+        };
+        let mut combos: Vec<(String, Vec<(String, Value)>)> = vec![(String::new(), Vec::new())];
+        for (key, values) in grid {
+            let list = values
+                .as_array()
+                .filter(|l| !l.is_empty())
+                .ok_or_else(|| GaitError::field(format!("grid.{key}"), "must be a non-empty list of values"))?;
+            let mut next = Vec::new();
+            for (label, assignments) in &combos {
+                for v in list {
+                    let mut a = assignments.clone();
+                    a.push((key.clone(), v.clone()));
+                    let part = format!("{key}={v}");
+                    next.push((
+                        if label.is_empty() {
+                            part
+                        } else {
+                            format!("{label},{part}")
+                        },
+                        a,
+                    ));
+                }
+            }
+            combos = next;
+            if combos.len() > 1_000_000 {
+                return Err(GaitError::field("grid", "more than 1,000,000 combinations"));
+            }
+        }
+        Ok(combos)
+    }
+
+    /// The declared variants laid over the base, as JSON objects (the base alone if none).
+    fn declared_variants(&self) -> Result<Vec<(usize, Map<String, Value>)>, GaitError> {
         let mut base: Map<String, Value> = self.source.as_object().cloned().unwrap_or_default();
         base.remove("variants");
+        base.remove("grid");
         if self.run.variants.is_empty() {
-            let mut run = self.run.clone();
-            run.variants.clear();
-            run.name = Some(run.name.clone().unwrap_or_else(|| "base".into()));
-            return Ok(vec![(0, run)]);
+            return Ok(vec![(0, base)]);
         }
         let mut names = std::collections::BTreeSet::new();
         let mut out = Vec::new();
@@ -488,7 +552,7 @@ impl Loaded {
                     format!("`{name}` is used twice"),
                 ));
             }
-            for key in ["variants", "speeds_m_s"] {
+            for key in ["variants", "speeds_m_s", "grid"] {
                 if obj.contains_key(key) {
                     return Err(GaitError::field(format!("{field}.{key}"), "a variant may not set it"));
                 }
@@ -497,11 +561,59 @@ impl Loaded {
             for (k, val) in obj {
                 merged.insert(k.clone(), val.clone());
             }
-            let run = from_value(&format!("{}: {field} ({name})", self.path), &Value::Object(merged))?;
-            out.push((i, run));
+            from_value(
+                &format!("{}: {field} ({name})", self.path),
+                &Value::Object(merged.clone()),
+            )?;
+            out.push((i, merged));
         }
         Ok(out)
     }
+}
+
+/// Sets the field at `path` (`a.b`, `a[2]`, `a.b[0]`) of a run-file object to `value`.
+fn set_path(obj: &mut Map<String, Value>, path: &str, value: Value) -> Result<(), String> {
+    let mut parts = path.split('.').peekable();
+    let mut current: &mut Map<String, Value> = obj;
+    while let Some(part) = parts.next() {
+        let (name, index) = match part.split_once('[') {
+            Some((n, rest)) => {
+                let i: usize = rest
+                    .strip_suffix(']')
+                    .and_then(|x| x.parse().ok())
+                    .ok_or(format!("bad index in `{part}`"))?;
+                (n, Some(i))
+            }
+            None => (part, None),
+        };
+        let last = parts.peek().is_none();
+        match (index, last) {
+            (None, true) => {
+                current.insert(name.to_string(), value);
+                return Ok(());
+            }
+            (None, false) => {
+                current = current
+                    .entry(name.to_string())
+                    .or_insert_with(|| Value::Object(Map::new()))
+                    .as_object_mut()
+                    .ok_or(format!("`{name}` is not an object"))?;
+            }
+            (Some(i), true) => {
+                let slot = current
+                    .get_mut(name)
+                    .and_then(Value::as_array_mut)
+                    .and_then(|a| a.get_mut(i))
+                    .ok_or(format!(
+                        "`{name}` has no element {i} to set (state the whole list in the base file)"
+                    ))?;
+                *slot = value;
+                return Ok(());
+            }
+            (Some(_), false) => return Err(format!("`{part}`: only the last part of a path may be indexed")),
+        }
+    }
+    Err("empty field path".into())
 }
 
 #[cfg(test)]
@@ -559,6 +671,36 @@ mod tests {
                 .contains("twice")
         );
         assert!(err("{").contains("JSON"));
+    }
+
+    #[test]
+    fn grids_expand_in_a_stable_order() {
+        let l = parse(
+            "t.json",
+            r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "anti_gravity": [0, 0, 0],
+            "grid": {"knee_friction": [0.0, 0.5], "anti_gravity[2]": [0.1, 0.2, 0.3]},
+            "variants": [{"name": "a"}, {"name": "b", "hip_friction": 0.1}]}"#,
+        )
+        .unwrap();
+        let v = l.variants().unwrap();
+        assert_eq!(v.len(), 12);
+        // Keys alphabetical (anti_gravity[2] before knee_friction), the last fastest.
+        assert_eq!(v[0].1.name.as_deref(), Some("a/anti_gravity[2]=0.1,knee_friction=0.0"));
+        assert_eq!(v[1].1.knee_friction, 0.5);
+        assert_eq!(v[2].1.anti_gravity[2], 0.2);
+        assert_eq!(v[6].1.hip_friction, 0.1);
+        assert!(
+            err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "grid": {"anti_gravity[5]": [0.1]}}"#)
+                .contains("grid.anti_gravity[5]")
+        );
+        assert!(
+            err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "grid": {"knee_friction": []}}"#)
+                .contains("grid.knee_friction")
+        );
+        assert!(
+            err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "grid": {"knee_friction": [-1]}}"#)
+                .contains("knee_friction")
+        );
     }
 
     #[test]

@@ -49,10 +49,23 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<(), GaitError> {
     std::fs::rename(&tmp, path).map_err(|e| GaitError::io(path, e))
 }
 
+/// The folder of a variant's point files: its index and its name made file-safe.
+fn variant_dir(out: &Path, index: usize, name: &str) -> PathBuf {
+    let safe: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.+=".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    out.join("points").join(format!("{index:05}-{safe}"))
+}
+
 fn point_file(out: &Path, t: &Task, pass: u8) -> PathBuf {
-    out.join("points")
-        .join(&t.name)
-        .join(format!("{:.4}.pass{pass}.json", t.speed))
+    variant_dir(out, t.variant, &t.name).join(format!("{:.4}.pass{pass}.json", t.speed))
 }
 
 /// A finished point read back, if its file exists and carries `key`.
@@ -149,6 +162,9 @@ pub struct SweepOptions {
     /// Wall-clock limit per point and pass, s; a point past it is recorded as failed. `None`
     /// (the default) keeps results independent of the machine's speed.
     pub point_time_limit_s: Option<f64>,
+    /// `(K, N)`: run only the K-th (1-based) of N slices of the variants (variant index
+    /// `i` with `i % N == K - 1`); `gait merge` joins the slices.
+    pub shard: Option<(usize, usize)>,
 }
 
 /// Runs the sweep of `loaded` into `out`, returning the summary (also written to
@@ -160,12 +176,18 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Value,
         .as_ref()
         .ok_or_else(|| GaitError::field("speeds_m_s", "required by `gait sweep`"))?;
     let grid = speeds(spec).map_err(|r| GaitError::field("speeds_m_s", r))?;
-    let variants = loaded.variants()?;
+    let all = loaded.variants()?;
+    let (k, n) = options.shard.unwrap_or((1, 1));
+    if n == 0 || k == 0 || k > n {
+        return Err(GaitError::field("--shard", format!("{k}/{n}: K must lie in 1..=N")));
+    }
+    let variants: Vec<(usize, RunFile)> = all.into_iter().filter(|(i, _)| i % n == k - 1).collect();
     let mut tasks = Vec::new();
-    for (vi, (_, run)) in variants.iter().enumerate() {
+    for (vi, run) in &variants {
+        let vi = *vi;
         let name = run.name.clone().unwrap_or_else(|| format!("variant{vi}"));
         let canonical = serde_json::to_string(run).map_err(|e| GaitError::field("run", e.to_string()))?;
-        std::fs::create_dir_all(out.join("points").join(&name)).map_err(|e| GaitError::io(out, e))?;
+        std::fs::create_dir_all(variant_dir(out, vi, &name)).map_err(|e| GaitError::io(out, e))?;
         for &speed in &grid {
             let key = fnv1a(&format!("{TOOL}|{canonical}|{speed:.12}"));
             tasks.push(Task {
@@ -261,16 +283,108 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Value,
             chosen
         })
         .collect();
-    let summary = summarise(loaded, &variants, &tasks, &grid, &points)?;
-    write_atomic(&out.join("points.csv"), &csv(&points))?;
-    let figures = draw_figures(out, &variants, &summary)?;
-    let mut summary = summary;
+    finalise(
+        loaded,
+        &variants,
+        &grid,
+        &points,
+        out,
+        options.shard.filter(|s| s.1 > 1),
+    )
+}
+
+/// Writes `summary.json`, `points.csv` and the figures of `points` (in variant, then speed
+/// order) for `variants`; a shard's summary says which slice it is.
+fn finalise(
+    loaded: &Loaded,
+    variants: &[(usize, RunFile)],
+    grid: &[f64],
+    points: &[Value],
+    out: &Path,
+    shard: Option<(usize, usize)>,
+) -> Result<Value, GaitError> {
+    std::fs::create_dir_all(out).map_err(|e| GaitError::io(out, e))?;
+    let mut summary = summarise(loaded, variants, grid, points)?;
+    write_atomic(&out.join("points.csv"), &csv(points))?;
+    let figures = if shard.is_some() {
+        Vec::new()
+    } else {
+        draw_figures(out, variants, &summary)?
+    };
     summary["figures"] = json!(figures);
+    if let Some((k, n)) = shard {
+        summary["shard"] = json!({"index": k, "count": n});
+    }
     write_atomic(
         &out.join("summary.json"),
         &(serde_json::to_string_pretty(&summary).map_err(|e| GaitError::field("output", e.to_string()))? + "\n"),
     )?;
     Ok(summary)
+}
+
+/// `gait merge`: joins the shards' `summary.json` files into one result set in `out`,
+/// byte-identical to the unsharded sweep. Refuses shards of different run files or tool
+/// versions and names the variants no shard holds.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Value, GaitError> {
+    let mut shards = Vec::new();
+    for d in dirs {
+        let path = d.join("summary.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| GaitError::io(&path, e))?;
+        let v: Value = serde_json::from_str(&text).map_err(|e| GaitError::RunFile {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        shards.push((path, v));
+    }
+    let Some((first_path, first)) = shards.first() else {
+        return Err(GaitError::field("merge", "name at least one folder"));
+    };
+    for (path, v) in &shards {
+        for key in ["tool", "run_file", "run"] {
+            if v["provenance"][key] != first["provenance"][key] {
+                return Err(GaitError::field(
+                    format!("merge: {}", path.display()),
+                    format!(
+                        "its provenance.{key} differs from {}'s: shards of different sweeps",
+                        first_path.display()
+                    ),
+                ));
+            }
+        }
+    }
+    let run_file = first["provenance"]["run_file"].as_str().unwrap_or_default().to_string();
+    let text =
+        serde_json::to_string(&first["provenance"]["run"]).map_err(|e| GaitError::field("merge", e.to_string()))?;
+    let loaded = crate::runfile::parse(&run_file, &text)?;
+    let variants = loaded.variants()?;
+    let grid: Vec<f64> = first["speeds_m_s"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(Value::as_f64)
+        .collect();
+    let mut points = Vec::new();
+    let mut missing = Vec::new();
+    for (_, run) in &variants {
+        let name = run.name.clone().unwrap_or_default();
+        let mine: Vec<Value> = shards
+            .iter()
+            .flat_map(|(_, v)| v["points"].as_array().cloned().unwrap_or_default())
+            .filter(|p| p["variant"] == name.as_str())
+            .collect();
+        if mine.len() != grid.len() {
+            missing.push(name);
+            continue;
+        }
+        points.extend(mine);
+    }
+    if !missing.is_empty() {
+        return Err(GaitError::field(
+            "merge",
+            format!("no shard holds every point of: {}", missing.join(", ")),
+        ));
+    }
+    finalise(&loaded, &variants, &grid, &points, out, None)
 }
 
 /// The variant whose cadence is closest to the first data set's (lowest RMSE), first on ties.
@@ -390,19 +504,14 @@ fn re_evaluate(run: &RunFile, p: &Value) -> Option<gait_optim::gait::Evaluation>
 fn summarise(
     loaded: &Loaded,
     variants: &[(usize, RunFile)],
-    tasks: &[Task],
     grid: &[f64],
     points: &[Value],
 ) -> Result<Value, GaitError> {
     let sets = data_sets();
     let mut summaries = Vec::new();
-    for (vi, (_, run)) in variants.iter().enumerate() {
-        let mine: Vec<&Value> = tasks
-            .iter()
-            .zip(points)
-            .filter(|(t, _)| t.variant == vi)
-            .map(|(_, p)| p)
-            .collect();
+    for (_, run) in variants {
+        let name = run.name.clone().unwrap_or_default();
+        let mine: Vec<&Value> = points.iter().filter(|p| p["variant"] == name.as_str()).collect();
         let curve: Vec<CurvePoint> = mine
             .iter()
             .map(|p| {

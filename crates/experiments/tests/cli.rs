@@ -235,6 +235,72 @@ fn a_point_past_its_time_limit_is_recorded_and_the_sweep_completes() {
     }
 }
 
+const GRID: &str = r#"{
+  "body": { "height_m": 1.72, "mass_kg": 70.2 },
+  "anti_gravity": [0.0, 0.2, 0.0],
+  "speeds_m_s": [1.0, 1.3],
+  "grid": { "anti_gravity[2]": [0.0, 0.7], "knee_friction": [0.0, 0.03] }
+}"#;
+
+#[test]
+fn three_shards_merge_to_the_unsharded_sweep_byte_for_byte() {
+    let dir = temp("shards");
+    std::fs::write(dir.join("grid.json"), GRID).unwrap();
+    let run = |args: &[&str]| {
+        let out = gait().current_dir(&dir).args(args).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&["sweep", "grid.json", "--out", "whole"]);
+    for k in 1..=3 {
+        run(&[
+            "sweep",
+            "grid.json",
+            "--out",
+            &format!("shard{k}"),
+            "--shard",
+            &format!("{k}/3"),
+        ]);
+    }
+    run(&["merge", "shard1", "shard2", "shard3", "--out", "merged"]);
+    for file in ["summary.json", "points.csv"] {
+        let a = std::fs::read(dir.join("whole").join(file)).unwrap();
+        let b = std::fs::read(dir.join("merged").join(file)).unwrap();
+        assert!(a == b, "{file} differs between the unsharded and the merged sweep");
+    }
+    let v: Value = serde_json::from_slice(&std::fs::read(dir.join("whole/summary.json")).unwrap()).unwrap();
+    assert_eq!(v["variants"].as_array().unwrap().len(), 4);
+    assert_eq!(v["variants"][1]["name"], "anti_gravity[2]=0.0,knee_friction=0.03");
+    // A missing shard is named, and shards of another run file are refused.
+    let out = gait()
+        .current_dir(&dir)
+        .args(["merge", "shard1", "shard3", "--out", "bad"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("anti_gravity[2]=0.0,knee_friction=0.03"),
+        "{err}"
+    );
+    std::fs::write(dir.join("other.json"), GRID.replace("1.3]", "1.4]")).unwrap();
+    run(&["sweep", "other.json", "--out", "other", "--shard", "2/3"]);
+    let out = gait()
+        .current_dir(&dir)
+        .args(["merge", "shard1", "other", "shard3", "--out", "bad"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("different sweeps"));
+    let out = gait()
+        .current_dir(&dir)
+        .args(["sweep", "grid.json", "--out", "x", "--shard", "4/3"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--shard"));
+}
+
 fn walk(dir: &Path) -> usize {
     let Ok(rd) = std::fs::read_dir(dir) else { return 0 };
     rd.flatten()
