@@ -464,7 +464,7 @@ impl Loaded {
     pub fn variants(&self) -> Result<Vec<(usize, RunFile)>, GaitError> {
         let combos = self.grid_combinations()?;
         let mut out = Vec::new();
-        for (_, base) in self.declared_variants()? {
+        for base in self.declared_variants()? {
             for (label, assignments) in &combos {
                 let mut merged = base.clone();
                 for (path, value) in assignments {
@@ -487,11 +487,11 @@ impl Loaded {
 
     /// The grid's combinations in order: a label (`key=value,...`, empty without a grid) and the
     /// assignments.
-    fn grid_combinations(&self) -> Result<Vec<(String, Vec<(String, Value)>)>, GaitError> {
+    fn grid_combinations(&self) -> Result<Vec<Combination>, GaitError> {
         let Some(grid) = &self.run.grid else {
             return Ok(vec![(String::new(), Vec::new())]);
         };
-        let mut combos: Vec<(String, Vec<(String, Value)>)> = vec![(String::new(), Vec::new())];
+        let mut combos: Vec<Combination> = vec![(String::new(), Vec::new())];
         for (key, values) in grid {
             let list = values
                 .as_array()
@@ -522,12 +522,12 @@ impl Loaded {
     }
 
     /// The declared variants laid over the base, as JSON objects (the base alone if none).
-    fn declared_variants(&self) -> Result<Vec<(usize, Map<String, Value>)>, GaitError> {
+    fn declared_variants(&self) -> Result<Vec<Map<String, Value>>, GaitError> {
         let mut base: Map<String, Value> = self.source.as_object().cloned().unwrap_or_default();
         base.remove("variants");
         base.remove("grid");
         if self.run.variants.is_empty() {
-            return Ok(vec![(0, base)]);
+            return Ok(vec![base]);
         }
         let mut names = std::collections::BTreeSet::new();
         let mut out = Vec::new();
@@ -565,11 +565,14 @@ impl Loaded {
                 &format!("{}: {field} ({name})", self.path),
                 &Value::Object(merged.clone()),
             )?;
-            out.push((i, merged));
+            out.push(merged);
         }
         Ok(out)
     }
 }
+
+/// One grid combination: its label (`key=value,...`) and the field assignments.
+type Combination = (String, Vec<(String, Value)>);
 
 /// Sets the field at `path` (`a.b`, `a[2]`, `a.b[0]`) of a run-file object to `value`.
 fn set_path(obj: &mut Map<String, Value>, path: &str, value: Value) -> Result<(), String> {
