@@ -4,7 +4,7 @@
 CARGO ?= cargo
 GAIT := target/release/gait
 
-.PHONY: optimal-gait test fuzz bench thesis-example build
+.PHONY: optimal-gait parameter-study test fuzz bench thesis-example build
 
 build:
 	$(CARGO) build --release --locked --bin gait
@@ -13,6 +13,11 @@ build:
 optimal-gait: build
 	$(GAIT) sweep experiments/optimal-gait.json --out results/optimal-gait
 	@echo "plots: results/optimal-gait/*.svg (open in a browser); summary: results/optimal-gait/summary.json"
+
+## Optimal cadence at 1.3 m/s over k_shank x knee friction (results/parameter-study/study.svg).
+parameter-study: build
+	$(GAIT) sweep experiments/parameter-study.json --out results/parameter-study
+	@echo "plot: results/parameter-study/study.svg"
 
 ## Every test of the workspace (release build: the sweep tests run real optimisations).
 test:

@@ -309,7 +309,9 @@ fn finalise(
     let figures = if shard.is_some() {
         Vec::new()
     } else {
-        draw_figures(out, variants, &summary)?
+        let mut files = draw_figures(out, variants, &summary)?;
+        files.extend(study_figure(out, loaded, grid, &summary)?);
+        files
     };
     summary["figures"] = json!(figures);
     if let Some((k, n)) = shard {
@@ -401,10 +403,55 @@ fn featured(summary: &Value) -> Option<(usize, String)> {
     best.map(|(_, i)| (i, variants[i]["name"].as_str().unwrap_or_default().to_string()))
 }
 
+/// For a single-speed grid over two fields: cadence against the first field, one line per
+/// value of the second (`study.svg`).
+fn study_figure(out: &Path, loaded: &Loaded, speeds: &[f64], summary: &Value) -> Result<Option<String>, GaitError> {
+    let Some(grid) = &loaded.run.grid else { return Ok(None) };
+    if grid.len() != 2 || speeds.len() != 1 || !loaded.run.variants.is_empty() {
+        return Ok(None);
+    }
+    let keys: Vec<&String> = grid.keys().collect();
+    let values: Vec<Vec<f64>> = grid
+        .values()
+        .map(|v| v.as_array().into_iter().flatten().filter_map(Value::as_f64).collect())
+        .collect();
+    let points = summary["points"].as_array().cloned().unwrap_or_default();
+    if values[0].len() * values[1].len() != points.len() {
+        return Ok(None);
+    }
+    let mut curves = Vec::new();
+    for (j, second) in values[1].iter().enumerate() {
+        let mut run = Vec::new();
+        for (i, first) in values[0].iter().enumerate() {
+            let p = &points[i * values[1].len() + j];
+            if let (Some("optimal"), Some(c)) = (p["status"].as_str(), p["cadence_steps_min"].as_f64()) {
+                run.push((*first, c));
+            }
+        }
+        curves.push(plot::Curve {
+            label: format!("{} = {second}", keys[1]),
+            runs: vec![run],
+        });
+    }
+    let file = "study.svg".to_string();
+    plot::line_chart(
+        &out.join(&file),
+        &format!("Optimal cadence at {} m/s", speeds[0]),
+        keys[0],
+        "cadence (steps/min)",
+        &curves,
+        &[],
+    )?;
+    Ok(Some(file))
+}
+
 /// Every figure of a sweep; returns their file names.
 fn draw_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) -> Result<Vec<String>, GaitError> {
-    let mut files = plot::speed_figures(out, summary, &data_sets())?;
-    for (_, run) in variants {
+    // Curves against speed need two speeds at least; a figure per variant, a readable number.
+    let speeds = summary["speeds_m_s"].as_array().map_or(0, Vec::len);
+    let mut files = if speeds > 1 { plot::speed_figures(out, summary, &data_sets())? } else { Vec::new() };
+    let per_variant: &[(usize, RunFile)] = if speeds > 1 && variants.len() <= 16 { variants } else { &[] };
+    for (_, run) in per_variant {
         let name = run.name.clone().unwrap_or_default();
         let file = format!("cost_{name}.svg");
         if plot::runs(
