@@ -4,7 +4,7 @@
 CARGO ?= cargo
 GAIT := target/release/gait
 
-.PHONY: optimal-gait parameter-study test fuzz bench thesis-example build
+.PHONY: optimal-gait parameter-study thesis test fuzz bench thesis-example build
 
 build:
 	$(CARGO) build --release --locked --bin gait
@@ -18,6 +18,10 @@ optimal-gait: build
 parameter-study: build
 	$(GAIT) sweep experiments/parameter-study.json --out results/parameter-study
 	@echo "plot: results/parameter-study/study.svg"
+
+## The thesis's tables and figures with REPORT.md (results/thesis/).
+thesis: build
+	$(GAIT) thesis --out results/thesis
 
 ## Every test of the workspace (release build: the sweep tests run real optimisations).
 test:

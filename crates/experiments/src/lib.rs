@@ -28,3 +28,4 @@ pub mod provenance;
 pub mod runfile;
 pub mod shoot;
 pub mod sweep;
+pub mod thesis;

@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use gait_experiments::error::GaitError;
-use gait_experiments::{optimize, runfile, shoot, sweep};
+use gait_experiments::{optimize, runfile, shoot, sweep, thesis};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -54,6 +54,18 @@ enum Command {
         /// Run only slice K of N (`K/N`, 1-based) of the variants; join the slices with `gait merge`.
         #[arg(long)]
         shard: Option<String>,
+    },
+    /// Rebuild the thesis's tables and figures and write REPORT.md beside them.
+    Thesis {
+        /// The free-pendulum run file (the thesis's example swing).
+        #[arg(long, default_value = "experiments/thesis/free.json")]
+        free: String,
+        /// The improved-model run file (the same swing).
+        #[arg(long, default_value = "experiments/thesis/improved.json")]
+        improved: String,
+        /// Output folder.
+        #[arg(long, default_value = "results/thesis")]
+        out: String,
     },
     /// Join the summaries of sharded sweeps into one result set, as the unsharded sweep writes it.
     Merge {
@@ -132,6 +144,20 @@ fn main() -> ExitCode {
             Ok(format!(
                 "{}\nwrote {out}/summary.json and {out}/points.csv",
                 sweep::render(&summary)
+            ))
+        }),
+        Command::Thesis { free, improved, out } => runfile::load(&free).and_then(|f| {
+            let i = runfile::load(&improved)?;
+            let r = thesis::run(&f, &i, std::path::Path::new(&out))?;
+            let verdicts: Vec<String> = r
+                .claims
+                .iter()
+                .map(|c| format!("  {:<22} {}", c.key, if c.holds { "holds" } else { "does not hold" }))
+                .collect();
+            Ok(format!(
+                "{}\nwrote {out}/REPORT.md and {} figures",
+                verdicts.join("\n"),
+                r.figures.len()
             ))
         }),
         Command::Merge { dirs, out } => {

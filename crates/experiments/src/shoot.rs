@@ -4,7 +4,7 @@ use crate::error::GaitError;
 use crate::provenance::{ModelRecord, Provenance};
 use crate::runfile::{deg_vec, Loaded};
 use gait_model::energy::Ledger;
-use gait_model::shooting::{Boundary, CreepSettings};
+use gait_model::shooting::{Boundary, CreepSettings, Shot};
 use gait_model::step::{solve_step, Step};
 use nalgebra::Vector3;
 use serde::Serialize;
@@ -137,19 +137,7 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
         final_rates_deg_s: deg(&step.shot.end.v),
         rhs_evaluations: step.rhs_evaluations,
         newton_iterations: step.shot.newton_iterations(),
-        iterations: step
-            .shot
-            .log
-            .iter()
-            .enumerate()
-            .map(|(i, it)| ShotRow {
-                shot: i,
-                initial_rates_deg_s: deg(&it.initial_rates),
-                final_angles_deg: deg(&it.final_angles),
-                residual_rad: it.residual,
-                damping: it.damping,
-            })
-            .collect(),
+        iterations: rows(&step.shot),
         creeping: step
             .creep
             .iter()
@@ -168,17 +156,28 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
     })
 }
 
-/// The report as text tables (thesis Tables 1, 2 and 3).
-pub fn render(rep: &ShootReport) -> String {
-    let mut s = String::new();
+/// The Newton log of a shot as Table 1 rows.
+pub fn rows(shot: &Shot<3>) -> Vec<ShotRow> {
+    shot.log
+        .iter()
+        .enumerate()
+        .map(|(i, it)| ShotRow {
+            shot: i,
+            initial_rates_deg_s: deg(&it.initial_rates),
+            final_angles_deg: deg(&it.final_angles),
+            residual_rad: it.residual,
+            damping: it.damping,
+        })
+        .collect()
+}
+
+/// Thesis Table 1: one line per shot.
+pub fn table1(rows: &[ShotRow]) -> String {
     let f3 = |a: &[f64; 3]| format!("{:>9.3} {:>9.3} {:>9.3}", a[0], a[1], a[2]);
-    for w in &rep.warnings {
-        s += &format!("warning: {w}\n");
-    }
-    s += "Table 1: shooting iterations\n";
-    s += "shot   initial rates (deg/s)            final angles (deg)              residual (rad)  step\n";
+    let mut s =
+        String::from("shot   initial rates (deg/s)            final angles (deg)              residual (rad)  step\n");
     s += "       theta'    phi'      sigma'      theta     phi       sigma\n";
-    for r in &rep.iterations {
+    for r in rows {
         s += &format!(
             "{:>4}   {}   {}   {:>12.3e}  {:.3}\n",
             r.shot,
@@ -188,6 +187,18 @@ pub fn render(rep: &ShootReport) -> String {
             r.damping
         );
     }
+    s
+}
+
+/// The report as text tables (thesis Tables 1, 2 and 3).
+pub fn render(rep: &ShootReport) -> String {
+    let mut s = String::new();
+    let f3 = |a: &[f64; 3]| format!("{:>9.3} {:>9.3} {:>9.3}", a[0], a[1], a[2]);
+    for w in &rep.warnings {
+        s += &format!("warning: {w}\n");
+    }
+    s += "Table 1: shooting iterations\n";
+    s += &table1(&rep.iterations);
     if !rep.creeping.is_empty() {
         s += "\nTable 2: creeping in swing time\n";
         s += "T (s)    initial rates (deg/s)            Newton iterations\n";

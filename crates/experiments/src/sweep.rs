@@ -449,8 +449,16 @@ fn study_figure(out: &Path, loaded: &Loaded, speeds: &[f64], summary: &Value) ->
 fn draw_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) -> Result<Vec<String>, GaitError> {
     // Curves against speed need two speeds at least; a figure per variant, a readable number.
     let speeds = summary["speeds_m_s"].as_array().map_or(0, Vec::len);
-    let mut files = if speeds > 1 { plot::speed_figures(out, summary, &data_sets())? } else { Vec::new() };
-    let per_variant: &[(usize, RunFile)] = if speeds > 1 && variants.len() <= 16 { variants } else { &[] };
+    let mut files = if speeds > 1 {
+        plot::speed_figures(out, summary, &data_sets())?
+    } else {
+        Vec::new()
+    };
+    let per_variant: &[(usize, RunFile)] = if speeds > 1 && variants.len() <= 16 {
+        variants
+    } else {
+        &[]
+    };
     for (_, run) in per_variant {
         let name = run.name.clone().unwrap_or_default();
         let file = format!("cost_{name}.svg");

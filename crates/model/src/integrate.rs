@@ -145,11 +145,17 @@ pub fn integrate<S: OdeSystem>(
     t1: f64,
     mut knots: Option<&mut Vec<Knot<S::State>>>,
 ) -> Result<Integration<S::State>, ModelError> {
-    let mut f0 = system.derivative(t0, &x0);
-    system.check(&f0).map_err(|_| ModelError::BlowUp {
+    system.check(&x0).map_err(|reason| ModelError::BlowUp {
         time_s: t0,
-        reason: "the initial derivative is non-finite (singular mass matrix?)".into(),
+        reason: format!("at the start: {reason}"),
     })?;
+    let mut f0 = system.derivative(t0, &x0);
+    if !system.error_norm(&f0, &x0, &x0, 1.0).is_finite() {
+        return Err(ModelError::BlowUp {
+            time_s: t0,
+            reason: "the initial derivative is non-finite (singular mass matrix?)".into(),
+        });
+    }
     if let Some(k) = knots.as_deref_mut() {
         k.push(Knot { t: t0, x: x0, dx: f0 });
     }
