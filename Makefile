@@ -4,7 +4,7 @@
 CARGO ?= cargo
 GAIT := target/release/gait
 
-.PHONY: optimal-gait parameter-study thesis test fuzz bench thesis-example build
+.PHONY: optimal-gait parameter-study thesis fit test fuzz bench thesis-example build
 
 build:
 	$(CARGO) build --release --locked --bin gait
@@ -22,6 +22,10 @@ parameter-study: build
 ## The thesis's tables and figures with REPORT.md (results/thesis/).
 thesis: build
 	$(GAIT) thesis --out results/thesis
+
+## k_thigh, k_shank, b, c fitted to Winter's measured swing (results/fit/).
+fit: build
+	$(GAIT) fit experiments/fit-winter.json --out results/fit
 
 ## Every test of the workspace (release build: the sweep tests run real optimisations).
 test:

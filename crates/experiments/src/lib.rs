@@ -21,6 +21,7 @@
 //! ```
 
 pub mod error;
+pub mod fit;
 pub mod observed;
 pub mod optimize;
 pub mod plot;

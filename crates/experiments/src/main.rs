@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use gait_experiments::error::GaitError;
-use gait_experiments::{optimize, runfile, shoot, sweep, thesis};
+use gait_experiments::{fit, optimize, runfile, shoot, sweep, thesis};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -65,6 +65,17 @@ enum Command {
         improved: String,
         /// Output folder.
         #[arg(long, default_value = "results/thesis")]
+        out: String,
+    },
+    /// Identify k, b, c from a measured swing (the run file's `fit` block).
+    Fit {
+        /// The run file (JSON) with a `fit` block.
+        run: String,
+        /// The measured swing CSV (default: the fit block's `swing`).
+        #[arg(long)]
+        swing: Option<String>,
+        /// Output folder (fit.json, fit.svg).
+        #[arg(long, default_value = "results/fit")]
         out: String,
     },
     /// Join the summaries of sharded sweeps into one result set, as the unsharded sweep writes it.
@@ -160,6 +171,9 @@ fn main() -> ExitCode {
                 r.figures.len()
             ))
         }),
+        Command::Fit { run, swing, out } => runfile::load(&run)
+            .and_then(|l| fit::run(&l, swing.as_deref(), std::path::Path::new(&out)))
+            .and_then(|r| json(&r)),
         Command::Merge { dirs, out } => {
             let dirs: Vec<std::path::PathBuf> = dirs.iter().map(std::path::PathBuf::from).collect();
             sweep::merge(&dirs, std::path::Path::new(&out)).map(|summary| {

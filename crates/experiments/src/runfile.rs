@@ -161,6 +161,9 @@ pub struct RunFile {
     /// each variant; keys in alphabetical order, the last varying fastest.
     #[serde(default)]
     pub grid: Option<Map<String, Value>>,
+    /// Parameter identification from a measured swing (`gait fit`).
+    #[serde(default)]
+    pub fit: Option<crate::fit::FitSpec>,
 }
 
 fn default_gravity() -> f64 {

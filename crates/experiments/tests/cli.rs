@@ -301,6 +301,32 @@ fn three_shards_merge_to_the_unsharded_sweep_byte_for_byte() {
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--shard"));
 }
 
+#[test]
+fn fitting_winters_swing_beats_the_free_pendulum() {
+    let out = temp("fit");
+    let run = gait()
+        .current_dir(repo())
+        .args(["fit", "experiments/fit-winter.json", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let v: Value = serde_json::from_slice(&std::fs::read(out.join("fit.json")).unwrap()).unwrap();
+    let (fitted, free) = (
+        v["residual_rms_deg"].as_f64().unwrap(),
+        v["free_pendulum_rms_deg"].as_f64().unwrap(),
+    );
+    assert!(
+        fitted.is_finite() && fitted < free,
+        "fitted {fitted} deg vs free {free} deg"
+    );
+    for (name, p) in v["parameters"].as_object().unwrap() {
+        let x = p["value"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&x), "{name} = {x} outside its bounds");
+    }
+    assert!(out.join("fit.svg").exists());
+}
+
 fn walk(dir: &Path) -> usize {
     let Ok(rd) = std::fs::read_dir(dir) else { return 0 };
     rd.flatten()

@@ -52,11 +52,7 @@ proptest! {
         let creep = CreepSettings { min_step_s: 5e-3, ..Default::default() };
         let settings = ShootingSettings { max_iterations: 20, ..Default::default() };
         let guess = if duration > 0.0 { boundary.straight_guess() } else { Vector3::zeros() };
-        let result = solve_step(&walker, &boundary, model, &guess, &settings, &creep);
-        if std::env::var("GAIT_PROPTEST_LOG").is_ok() {
-            eprintln!("{}", if result.is_ok() { "solved" } else { "error" });
-        }
-        if let Ok(step) = result {
+        if let Ok(step) = solve_step(&walker, &boundary, model, &guess, &settings, &creep) {
             let l = step.ledger;
             let all = [l.friction, l.knee_lock, l.heel_strike, l.muscle_work, l.closure, l.initial_energy,
                 l.initial_kinetic, l.final_energy, l.swing_leg_initial_kinetic, l.swing_launch, l.total_loss];

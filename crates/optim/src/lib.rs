@@ -11,6 +11,7 @@
 //! - [`sqp`]: a trust-region Sl1QP method behind the [`sqp::ConstrainedProblem`] trait, run by
 //!   argmin's executor, and a screening multistart; [`qp`]: its QP subproblem on clarabel.
 //! - [`optimum`]: the whole optimisation and its report.
+//! - [`fit`]: identification of k, b and c from a measured swing (bounded Levenberg-Marquardt).
 //!
 //! The solver knows nothing of gaits: it is tested on textbook problems.
 //!
@@ -32,6 +33,7 @@
 
 pub mod cost;
 pub mod error;
+pub mod fit;
 pub mod gait;
 pub mod optimum;
 pub mod qp;

@@ -102,12 +102,7 @@ pub fn solve(p: &Subproblem) -> Result<QpSolution, OptimError> {
     let sol = &solver.solution;
     match sol.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        other => {
-            if std::env::var("GAIT_DEBUG_QP").is_ok() {
-                eprintln!("QP {other:?}: {p:?}");
-            }
-            return Err(OptimError::Qp(format!("clarabel status {other:?}")));
-        }
+        other => return Err(OptimError::Qp(format!("clarabel status {other:?}"))),
     }
     if sol.x.iter().chain(sol.z.iter()).any(|v| !v.is_finite()) {
         return Err(OptimError::Qp("non-finite solution".into()));

@@ -429,19 +429,6 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         }
         let trial_x = &self.x + d;
         let merit_now = self.merit(&point);
-        if std::env::var("GAIT_DEBUG_SQP").is_ok() {
-            eprintln!(
-                "x {:?} f {} c {:?} g {:?} d {:?} radius {} kkt {} pen {}",
-                self.x.as_slice(),
-                point.objective,
-                point.constraints.as_slice(),
-                self.gradient.as_slice(),
-                d.as_slice(),
-                self.radius,
-                self.kkt,
-                self.penalty
-            );
-        }
         match self.evaluate(problem, &trial_x) {
             Ok(trial) => {
                 let ratio = (merit_now - self.merit(&trial)) / predicted;

@@ -40,11 +40,7 @@ proptest! {
             cost.push(CostTerm::SwingLaunch);
         }
         let p = GaitProblem::new(walker, speed, timing, HeelStrike::Transfer, cost, ShootingSettings::default()).unwrap();
-        let clock = std::time::Instant::now();
         let o = optimize(&p, &OptimizeSettings::default(), &[]);
-        if std::env::var("GAIT_PROPTEST_LOG").is_ok() {
-            eprintln!("{height:.3} {mass:.1} {k_thigh:.3} {k_shank:.3} {friction:.3} {speed:.3} {closure} {launch}: {} in {:?}, {} evaluations", o.status, clock.elapsed(), o.evaluations);
-        }
         prop_assert!(!o.status.is_empty());
         if o.status == "optimal" {
             let numbers = [o.step_length_m, o.cadence_steps_min, o.swing_time_s, o.double_support_s, o.cost_per_m, o.cost_of_transport, o.kkt_residual];

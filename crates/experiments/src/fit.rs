@@ -1,0 +1,204 @@
+//! `gait fit`: the swing's muscle and friction parameters identified from a measured swing
+//! (the run file's `fit` block), reported with uncertainties, beside the free pendulum's residual.
+
+use crate::error::GaitError;
+use crate::plot::{self, Curve, Scatter};
+use crate::provenance::Provenance;
+use crate::runfile::Loaded;
+use crate::sweep::write_atomic;
+use gait_model::walker::{SwingParameters, SHANK, THIGH};
+use gait_optim::fit::{fit, FitSettings, MeasuredSwing, Parameter, SwingFit};
+use plotters::style::RGBColor;
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+use std::path::Path;
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// The run file's `fit` block.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FitSpec {
+    /// The measured swing: CSV with `pct_swing`, `thigh_deg`, `shank_deg` (path relative to the
+    /// working folder); `--swing` overrides it.
+    pub swing: String,
+    /// Fitted parameters: any of `anti_gravity[0..2]`, `hip_friction`, `knee_friction`.
+    pub parameters: Vec<String>,
+    /// Lower bounds, one per parameter.
+    pub lower: Vec<f64>,
+    /// Upper bounds, one per parameter.
+    pub upper: Vec<f64>,
+}
+
+/// Reads a swing CSV: `pct_swing`, `thigh_deg`, `shank_deg` columns, `#` comments.
+pub fn read_swing(path: &str, duration: f64) -> Result<MeasuredSwing, GaitError> {
+    let text = std::fs::read_to_string(path).map_err(|e| GaitError::io(path, e))?;
+    let bad = |reason: String| GaitError::RunFile {
+        path: path.into(),
+        reason,
+    };
+    let mut lines = text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty());
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| bad("empty file".into()))?
+        .split(',')
+        .collect();
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| h.trim() == n)
+            .ok_or_else(|| bad(format!("no `{n}` column")))
+    };
+    let (p, t, s) = (col("pct_swing")?, col("thigh_deg")?, col("shank_deg")?);
+    let mut data = MeasuredSwing {
+        times: Vec::new(),
+        thigh: Vec::new(),
+        shank: Vec::new(),
+    };
+    for (i, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        let num = |k: usize| {
+            cells
+                .get(k)
+                .and_then(|c| c.trim().parse::<f64>().ok())
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| bad(format!("row {}: not a number in column {k}", i + 1)))
+        };
+        data.times.push(num(p)? / 100.0 * duration);
+        data.thigh.push(num(t)? / DEG);
+        data.shank.push(num(s)? / DEG);
+    }
+    if data.times.windows(2).any(|w| w[1] <= w[0]) || data.times.first() != Some(&0.0) {
+        return Err(bad("pct_swing must start at 0 and increase".into()));
+    }
+    Ok(data)
+}
+
+/// Fits the run file's swing and writes `fit.json` and `fit.svg` into `out`.
+pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<serde_json::Value, GaitError> {
+    let r = &loaded.run;
+    let spec = r
+        .fit
+        .clone()
+        .ok_or_else(|| GaitError::field("fit", "required by `gait fit`"))?;
+    let parameters: Vec<Parameter> = spec
+        .parameters
+        .iter()
+        .map(|n| {
+            Parameter::parse(n).ok_or_else(|| {
+                GaitError::field(
+                    "fit.parameters",
+                    format!("`{n}`: use anti_gravity[0..2], hip_friction or knee_friction"),
+                )
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    if spec.lower.len() != parameters.len()
+        || spec.upper.len() != parameters.len()
+        || spec
+            .lower
+            .iter()
+            .zip(&spec.upper)
+            .any(|(l, u)| !(l.is_finite() && u.is_finite() && l <= u))
+    {
+        return Err(GaitError::field(
+            "fit.lower/upper",
+            "one finite bound pair, lower <= upper, per parameter",
+        ));
+    }
+    let duration = r
+        .swing_time_s
+        .ok_or_else(|| GaitError::field("swing_time_s", "required by `gait fit`"))?;
+    let stance = (
+        r.toe_off_deg
+            .ok_or_else(|| GaitError::field("toe_off_deg", "its first angle is the stance angle at toe-off"))?[0]
+            / DEG,
+        r.heel_strike_deg
+            .ok_or_else(|| GaitError::field("heel_strike_deg", "its first angle is the stance angle at heel strike"))?
+            [0]
+            / DEG,
+    );
+    let path = swing.unwrap_or(&spec.swing).to_string();
+    let data = read_swing(&path, duration)?;
+    let base = SwingParameters {
+        anti_gravity: [0.0; 3],
+        hip_friction: 0.0,
+        knee_friction: 0.0,
+        gravity: r.gravity_m_s2,
+    };
+    let problem = SwingFit::new(
+        r.body()?,
+        base,
+        parameters,
+        stance,
+        data.clone(),
+        r.shooting_settings()?,
+    )?;
+    let free_rms = problem
+        .residuals(&vec![0.0; spec.parameters.len()])
+        .map(|res| (res.norm_squared() / res.len() as f64).sqrt() * DEG)?;
+    let free_traj = problem.simulate(&vec![0.0; spec.parameters.len()])?;
+    let start: Vec<f64> = spec.lower.iter().zip(&spec.upper).map(|(l, u)| 0.5 * (l + u)).collect();
+    let result = fit(&problem, &start, &spec.lower, &spec.upper, &FitSettings::default())?;
+    let fitted = problem.simulate(&result.values)?;
+    std::fs::create_dir_all(out).map_err(|e| GaitError::io(out, e))?;
+    let curve = |label: &str, traj: &gait_model::shooting::Trajectory<3>, j: usize| Curve {
+        label: label.into(),
+        runs: vec![(0..=100)
+            .map(|k| {
+                let t = duration * k as f64 / 100.0;
+                (t, traj.at(t).0[j] * DEG)
+            })
+            .collect()],
+    };
+    let measured = |j: &[f64]| data.times.iter().zip(j).map(|(t, a)| (*t, a * DEG)).collect::<Vec<_>>();
+    plot::line_chart(
+        &out.join("fit.svg"),
+        "Measured swing against the fitted model and the free pendulum",
+        "time from toe-off (s)",
+        "angle from vertical (deg)",
+        &[
+            curve("fitted thigh", &fitted, THIGH),
+            curve("fitted shank", &fitted, SHANK),
+            curve("free thigh", &free_traj, THIGH),
+            curve("free shank", &free_traj, SHANK),
+        ],
+        &[
+            Scatter {
+                label: "measured thigh",
+                points: measured(&data.thigh),
+                colour: RGBColor(0, 0, 0),
+            },
+            Scatter {
+                label: "measured shank",
+                points: measured(&data.shank),
+                colour: RGBColor(120, 120, 120),
+            },
+        ],
+    )?;
+    let params: serde_json::Map<String, serde_json::Value> = spec
+        .parameters
+        .iter()
+        .zip(result.values.iter().zip(&result.uncertainty))
+        .zip(spec.lower.iter().zip(&spec.upper))
+        .map(|((n, (v, u)), (lo, hi))| {
+            // At a bound the Jacobian's uncertainty does not describe the fit: flag it.
+            let at_bound = (v - lo).abs() < 1e-9 || (hi - v).abs() < 1e-9;
+            (n.clone(), json!({"value": v, "uncertainty": u, "at_bound": at_bound}))
+        })
+        .collect();
+    let report = json!({
+        "parameters": params,
+        "residual_rms_deg": result.rms * DEG,
+        "free_pendulum_rms_deg": free_rms,
+        "iterations": result.iterations,
+        "evaluations": result.evaluations,
+        "swing": path,
+        "provenance": Provenance::new("fit", loaded),
+    });
+    write_atomic(
+        &out.join("fit.json"),
+        &(serde_json::to_string_pretty(&report).map_err(|e| GaitError::field("output", e.to_string()))? + "\n"),
+    )?;
+    Ok(report)
+}

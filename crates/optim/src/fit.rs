@@ -1,0 +1,379 @@
+//! Identification of the swing's muscle and friction parameters from a measured swing: a
+//! bounded Levenberg-Marquardt least-squares fit of the simulated thigh and shank angles to the
+//! measured ones, with the boundary angles and swing time taken from the measurement.
+
+use crate::error::OptimError;
+use gait_model::body::Body;
+use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, ShootingSettings, Trajectory};
+use gait_model::walker::{SwingParameters, Walker, SHANK, THIGH};
+use nalgebra::{DMatrix, DVector, Vector3};
+use std::cell::RefCell;
+
+/// A fitted parameter of the swing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Parameter {
+    /// `k` of link 0 (stance), 1 (thigh) or 2 (shank).
+    AntiGravity(usize),
+    /// Hip friction b.
+    HipFriction,
+    /// Knee friction c.
+    KneeFriction,
+}
+
+impl Parameter {
+    /// Parses a run-file name: `anti_gravity[i]`, `hip_friction`, `knee_friction`.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "hip_friction" => Some(Parameter::HipFriction),
+            "knee_friction" => Some(Parameter::KneeFriction),
+            "anti_gravity[0]" => Some(Parameter::AntiGravity(0)),
+            "anti_gravity[1]" => Some(Parameter::AntiGravity(1)),
+            "anti_gravity[2]" => Some(Parameter::AntiGravity(2)),
+            _ => None,
+        }
+    }
+
+    fn set(self, p: &mut SwingParameters, value: f64) {
+        match self {
+            Parameter::AntiGravity(i) => p.anti_gravity[i] = value,
+            Parameter::HipFriction => p.hip_friction = value,
+            Parameter::KneeFriction => p.knee_friction = value,
+        }
+    }
+}
+
+/// A measured swing: times from toe-off (s) and thigh and shank angles (rad); the first and
+/// last samples are the boundary conditions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeasuredSwing {
+    /// s, increasing, first 0.
+    pub times: Vec<f64>,
+    /// Thigh angle `phi`, rad.
+    pub thigh: Vec<f64>,
+    /// Shank angle `sigma`, rad.
+    pub shank: Vec<f64>,
+}
+
+/// The least-squares problem of one swing.
+#[derive(Debug)]
+pub struct SwingFit {
+    /// Segment data.
+    pub body: Body,
+    /// Parameters not fitted keep these values.
+    pub base: SwingParameters,
+    /// What is fitted.
+    pub parameters: Vec<Parameter>,
+    /// Stance angles at toe-off and heel strike, rad (not measured on the swing leg).
+    pub stance: (f64, f64),
+    /// The measurement.
+    pub data: MeasuredSwing,
+    /// Shooting settings.
+    pub shooting: ShootingSettings,
+    warm: RefCell<Option<Vector3<f64>>>,
+}
+
+impl SwingFit {
+    /// The problem; `data` needs at least three samples.
+    pub fn new(
+        body: Body,
+        base: SwingParameters,
+        parameters: Vec<Parameter>,
+        stance: (f64, f64),
+        data: MeasuredSwing,
+        shooting: ShootingSettings,
+    ) -> Result<Self, OptimError> {
+        if data.times.len() < 3 || data.thigh.len() != data.times.len() || data.shank.len() != data.times.len() {
+            return Err(OptimError::InvalidInput {
+                field: "swing",
+                value: data.times.len() as f64,
+                reason: "needs at least three samples of time, thigh and shank".into(),
+            });
+        }
+        Ok(SwingFit {
+            body,
+            base,
+            parameters,
+            stance,
+            data,
+            shooting,
+            warm: RefCell::new(None),
+        })
+    }
+
+    fn boundary(&self) -> Boundary<3> {
+        let n = self.data.times.len() - 1;
+        Boundary {
+            start: Vector3::new(self.stance.0, self.data.thigh[0], self.data.shank[0]),
+            target: Vector3::new(self.stance.1, self.data.thigh[n], self.data.shank[n]),
+            duration: self.data.times[n] - self.data.times[0],
+        }
+    }
+
+    /// The simulated swing with parameter values `p`.
+    pub fn simulate(&self, p: &[f64]) -> Result<Trajectory<3>, OptimError> {
+        let mut params = self.base;
+        for (par, v) in self.parameters.iter().zip(p) {
+            par.set(&mut params, *v);
+        }
+        let walker = Walker::new(self.body.clone(), params)?;
+        let b = self.boundary();
+        let warm = *self.warm.borrow();
+        let shot = match warm.map(|w| shoot(&walker.swing, &b, &w, &self.shooting)) {
+            Some(Ok(s)) => s,
+            _ => {
+                solve(
+                    &walker.swing,
+                    &b,
+                    &b.straight_guess(),
+                    &self.shooting,
+                    &CreepSettings::default(),
+                )?
+                .0
+            }
+        };
+        *self.warm.borrow_mut() = Some(shot.initial_rates);
+        Ok(Trajectory::simulate(
+            &walker.swing,
+            &b.start,
+            &shot.initial_rates,
+            b.duration,
+            &self.shooting.integrator,
+        )?)
+    }
+
+    /// Residuals (rad): simulated minus measured thigh and shank at the interior samples.
+    pub fn residuals(&self, p: &[f64]) -> Result<DVector<f64>, OptimError> {
+        let traj = self.simulate(p)?;
+        let n = self.data.times.len();
+        let mut r = DVector::zeros(2 * (n - 2));
+        for i in 1..n - 1 {
+            let q = traj.at(self.data.times[i] - self.data.times[0]).0;
+            r[2 * (i - 1)] = q[THIGH] - self.data.thigh[i];
+            r[2 * (i - 1) + 1] = q[SHANK] - self.data.shank[i];
+        }
+        Ok(r)
+    }
+}
+
+/// Levenberg-Marquardt settings. Defaults: 50 iterations, relative cost change 1e-12,
+/// central differences with step 1e-5.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitSettings {
+    /// Iteration budget.
+    pub max_iterations: usize,
+    /// Stop when the cost falls by less than this fraction.
+    pub tolerance: f64,
+    /// Finite-difference step of the Jacobian, in parameter units.
+    pub difference_step: f64,
+}
+
+impl Default for FitSettings {
+    fn default() -> Self {
+        FitSettings {
+            max_iterations: 50,
+            tolerance: 1e-12,
+            difference_step: 1e-5,
+        }
+    }
+}
+
+/// A fit's outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fit {
+    /// Fitted values.
+    pub values: Vec<f64>,
+    /// One-standard-deviation uncertainties from `s^2 (J^T J)^-1`, `s^2 = RSS / (m - n)`.
+    pub uncertainty: Vec<f64>,
+    /// Root mean square residual, rad.
+    pub rms: f64,
+    /// Iterations taken.
+    pub iterations: usize,
+    /// Residual evaluations.
+    pub evaluations: usize,
+}
+
+fn jacobian(
+    f: &SwingFit,
+    p: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    h: f64,
+    evals: &mut usize,
+) -> Result<DMatrix<f64>, OptimError> {
+    let r0 = f.residuals(p)?;
+    let mut j = DMatrix::zeros(r0.len(), p.len());
+    for k in 0..p.len() {
+        let (mut a, mut b) = (p.to_vec(), p.to_vec());
+        a[k] = (p[k] + h).min(hi[k]);
+        b[k] = (p[k] - h).max(lo[k]);
+        let (ra, rb) = (f.residuals(&a)?, f.residuals(&b)?);
+        *evals += 2;
+        j.set_column(k, &((ra - rb) / (a[k] - b[k])));
+    }
+    Ok(j)
+}
+
+/// Fits `problem` from `start` within `[lower, upper]` by bounded Levenberg-Marquardt.
+pub fn fit(
+    problem: &SwingFit,
+    start: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    settings: &FitSettings,
+) -> Result<Fit, OptimError> {
+    let n = start.len();
+    let clamp = |p: &[f64]| -> Vec<f64> { (0..n).map(|i| p[i].clamp(lower[i], upper[i])).collect() };
+    let mut p = clamp(start);
+    let mut r = problem.residuals(&p)?;
+    let mut evals = 1;
+    let mut cost = r.norm_squared();
+    let mut lambda = 1e-3;
+    let mut iterations = 0;
+    let mut j = jacobian(problem, &p, lower, upper, settings.difference_step, &mut evals)?;
+    while iterations < settings.max_iterations {
+        iterations += 1;
+        let jtj = j.transpose() * &j;
+        let g = j.transpose() * &r;
+        let mut improved = false;
+        for _ in 0..12 {
+            let mut a = jtj.clone();
+            for i in 0..n {
+                a[(i, i)] += lambda * jtj[(i, i)].max(1e-12);
+            }
+            let Some(step) = a.lu().solve(&(-&g)) else { break };
+            let trial = clamp(&(0..n).map(|i| p[i] + step[i]).collect::<Vec<_>>());
+            evals += 1;
+            match problem.residuals(&trial) {
+                Ok(rt) if rt.norm_squared() < cost => {
+                    let drop = (cost - rt.norm_squared()) / cost.max(1e-300);
+                    p = trial;
+                    r = rt;
+                    cost = r.norm_squared();
+                    lambda = (lambda / 3.0).max(1e-12);
+                    improved = true;
+                    if drop < settings.tolerance {
+                        iterations = settings.max_iterations;
+                    }
+                    break;
+                }
+                _ => lambda *= 4.0,
+            }
+        }
+        if !improved {
+            break;
+        }
+        j = jacobian(problem, &p, lower, upper, settings.difference_step, &mut evals)?;
+    }
+    let m = r.len();
+    let dof = (m as f64 - n as f64).max(1.0);
+    let s2 = cost / dof;
+    let cov = (j.transpose() * &j).try_inverse().map(|c| c * s2);
+    let uncertainty = (0..n)
+        .map(|i| cov.as_ref().map_or(f64::INFINITY, |c| c[(i, i)].max(0.0).sqrt()))
+        .collect();
+    Ok(Fit {
+        values: p,
+        uncertainty,
+        rms: (cost / m as f64).sqrt(),
+        iterations,
+        evaluations: evals,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Synthetic swing generated by the model with known k_thigh, k_shank, c, plus noise.
+    #[test]
+    fn recovers_known_parameters_within_their_uncertainty() {
+        let deg = std::f64::consts::PI / 180.0;
+        let body = Body::from_height_mass(1.72, 70.2).unwrap();
+        let truth = [0.3, 0.6, 0.02];
+        let params = SwingParameters {
+            anti_gravity: [0.0, truth[0], truth[1]],
+            hip_friction: 0.0,
+            knee_friction: truth[2],
+            gravity: 9.81,
+        };
+        let walker = Walker::new(body.clone(), params).unwrap();
+        let b = Boundary {
+            start: Vector3::new(12.0, -8.0, -52.0) * deg,
+            target: Vector3::new(-24.0, 22.0, 20.0) * deg,
+            duration: 0.39,
+        };
+        let settings = ShootingSettings::default();
+        let shot = solve(
+            &walker.swing,
+            &b,
+            &b.straight_guess(),
+            &settings,
+            &CreepSettings::default(),
+        )
+        .unwrap()
+        .0;
+        let traj = Trajectory::simulate(
+            &walker.swing,
+            &b.start,
+            &shot.initial_rates,
+            b.duration,
+            &settings.integrator,
+        )
+        .unwrap();
+        let mut seed = 11u64;
+        let mut noise = || {
+            // Sum of uniforms, about normal, standard deviation 0.2 deg.
+            let mut s = 0.0;
+            for _ in 0..12 {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                s += (seed >> 11) as f64 / (1u64 << 53) as f64;
+            }
+            (s - 6.0) * 0.2 * deg
+        };
+        let n = 41;
+        let times: Vec<f64> = (0..n).map(|i| b.duration * i as f64 / (n - 1) as f64).collect();
+        let mut thigh = Vec::new();
+        let mut shank = Vec::new();
+        for (i, &t) in times.iter().enumerate() {
+            let q = traj.at(t).0;
+            let interior = i > 0 && i < n - 1;
+            thigh.push(q[THIGH] + if interior { noise() } else { 0.0 });
+            shank.push(q[SHANK] + if interior { noise() } else { 0.0 });
+        }
+        let data = MeasuredSwing { times, thigh, shank };
+        let problem = SwingFit::new(
+            body,
+            SwingParameters::free(),
+            vec![
+                Parameter::AntiGravity(1),
+                Parameter::AntiGravity(2),
+                Parameter::KneeFriction,
+            ],
+            (b.start[0], b.target[0]),
+            data,
+            settings,
+        )
+        .unwrap();
+        let f = fit(
+            &problem,
+            &[0.0, 0.0, 0.0],
+            &[0.0, 0.0, 0.0],
+            &[0.95, 0.95, 1.0],
+            &FitSettings::default(),
+        )
+        .unwrap();
+        for (i, (value, sd)) in f.values.iter().zip(&f.uncertainty).enumerate() {
+            assert!(
+                (value - truth[i]).abs() < 3.0 * sd,
+                "parameter {i}: {value} +- {sd} vs {}",
+                truth[i]
+            );
+            assert!(*sd > 0.0 && *sd < 0.2);
+        }
+        assert!(
+            (f.rms / deg - 0.2).abs() < 0.06,
+            "residual {} deg for 0.2 deg noise",
+            f.rms / deg
+        );
+    }
+}
