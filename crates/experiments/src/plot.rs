@@ -334,3 +334,26 @@ pub fn stick_figure(
     }
     root.present().map_err(|e| err(path, e))
 }
+
+/// Pie charts side by side: each `(title, shares, labels)`; shares need not sum to one.
+pub fn pie_figure(path: &Path, title: &str, pies: &[(String, Vec<f64>, Vec<String>)]) -> Result<(), GaitError> {
+    init_font();
+    let root = SVGBackend::new(path, (500 * pies.len().max(1) as u32, 480)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let root = root.titled(title, ("sans-serif", 20)).map_err(|e| err(path, e))?;
+    for (area, (name, sizes, labels)) in root.split_evenly((1, pies.len().max(1))).iter().zip(pies) {
+        let area = area.titled(name, ("sans-serif", 16)).map_err(|e| err(path, e))?;
+        let (w, h) = area.dim_in_pixel();
+        // The pie is placed in the backend's pixels, so offset it to its own panel.
+        let (x0, y0) = area.get_base_pixel();
+        let center = (x0 + w as i32 / 2, y0 + h as i32 / 2);
+        let radius = 0.33 * w.min(h) as f64;
+        let colours: Vec<RGBColor> = (0..sizes.len()).map(|i| PALETTE[i % PALETTE.len()]).collect();
+        let mut pie = Pie::new(&center, &radius, sizes, &colours, labels);
+        pie.start_angle(-90.0);
+        pie.label_style(("sans-serif", 13).into_font().color(&BLACK));
+        pie.percentages(("sans-serif", 12).into_font().color(&WHITE));
+        area.draw(&pie).map_err(|e| err(path, e))?;
+    }
+    root.present().map_err(|e| err(path, e))
+}

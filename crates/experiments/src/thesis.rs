@@ -354,6 +354,33 @@ pub fn run(free: &Loaded, improved: &Loaded, out: &Path) -> Result<ThesisResults
         &curves,
     )?;
 
+    // Figure 15: where the energy goes, as pie charts of the losses.
+    let pie = |l: &Ledger| {
+        (
+            vec![l.heel_strike, l.knee_lock, l.friction],
+            vec![
+                "heel strike".to_string(),
+                "knee lock".to_string(),
+                "friction".to_string(),
+            ],
+        )
+    };
+    let (fs, fl) = pie(&free_step.ledger);
+    let (is, il) = (pie(&improved_step.ledger).0, pie(&improved_step.ledger).1);
+    plot::pie_figure(
+        &out.join("fig15_losses.svg"),
+        "Figure 15: the losses of one step",
+        &[
+            (format!("free pendulum, {:.1} J", free_step.ledger.total_loss), fs, fl),
+            (
+                format!("improved model, {:.1} J", improved_step.ledger.total_loss),
+                is,
+                il,
+            ),
+        ],
+    )?;
+    figures.push("fig15_losses.svg".to_string());
+
     // The heel-strike models on both swings.
     let mut heel_strike_models = Vec::new();
     for (name, w, step) in [("free", &walker, &free_step), ("improved", &iw, &improved_step)] {
@@ -556,7 +583,7 @@ fn render(r: &ThesisResults, table1: &str, free: &shoot::ShootReport, lowest: f6
             .collect(),
     );
     s += "\n![Figure 10](fig10_knee_friction.svg)\n\n![Figure 11](fig11_hip_friction.svg)\n\n";
-    s += "## Figures 13, 14, Table 3 and Figure 15: free pendulum against the improved model\n\n![Figures 13 and 14](fig13_14_free_vs_improved.svg)\n\nTable 3 (J; Figure 15's pie charts are these losses as shares of the total):\n\n| energy | free | improved |\n|---|---|---|\n";
+    s += "## Figures 13, 14, Table 3 and Figure 15: free pendulum against the improved model\n\n![Figures 13 and 14](fig13_14_free_vs_improved.svg)\n\nTable 3 (J):\n\n| energy | free | improved |\n|---|---|---|\n";
     let (f, i) = (&r.ledger_free, &r.ledger_improved);
     for (name, a, b) in [
         (
@@ -589,7 +616,7 @@ fn render(r: &ThesisResults, table1: &str, free: &shoot::ShootReport, lowest: f6
             100.0 * l.friction / t
         );
     }
-    s += "\n\n## The three heel-strike models on the same swings\n\n| swing | model | loss (J) | hip speed after (m/s) |\n|---|---|---|---|\n";
+    s += "\n\n![Figure 15](fig15_losses.svg)\n\n## The three heel-strike models on the same swings\n\n| swing | model | loss (J) | hip speed after (m/s) |\n|---|---|---|---|\n";
     for (swing, model, loss, hip) in &r.heel_strike_models {
         s += &format!("| {swing} | {model} | {loss:.3} | {hip:.4} |\n");
     }
