@@ -144,11 +144,13 @@ pub fn line_chart(
     root.present().map_err(|e| err(path, e))
 }
 
-/// Runs of `(speed, field)` over the optimal points of `variant` in the sweep's `points`.
+/// Runs of `(speed, field)` over the optimal points of `variant` in the sweep's `points`;
+/// `field` may be nested (`terms_J_per_m/heel_strike`).
 pub fn runs(points: &[Value], variant: &str, field: &str) -> Vec<Vec<(f64, f64)>> {
     let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
     for p in points.iter().filter(|p| p["variant"] == variant) {
-        match (p["status"].as_str(), p["speed_m_s"].as_f64(), p[field].as_f64()) {
+        let y = p.pointer(&format!("/{field}")).and_then(Value::as_f64);
+        match (p["status"].as_str(), p["speed_m_s"].as_f64(), y) {
             (Some("optimal"), Some(x), Some(y)) => out.last_mut().into_iter().for_each(|r| r.push((x, y))),
             _ => {
                 if !out.last().is_some_and(Vec::is_empty) {
@@ -231,18 +233,7 @@ pub fn cost_figure(path: &Path, summary: &Value, variant: &str) -> Result<(), Ga
         runs: runs(&points, variant, "cost_J_per_m"),
     }];
     for term in ["heel_strike", "knee_lock", "friction", "swing_launch"] {
-        let mut rs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
-        for p in points.iter().filter(|p| p["variant"] == variant) {
-            match (
-                p["status"].as_str(),
-                p["speed_m_s"].as_f64(),
-                p["terms_J_per_m"][term].as_f64(),
-            ) {
-                (Some("optimal"), Some(x), Some(y)) => rs.last_mut().into_iter().for_each(|r| r.push((x, y))),
-                _ => rs.push(Vec::new()),
-            }
-        }
-        rs.retain(|r| !r.is_empty());
+        let rs = runs(&points, variant, &format!("terms_J_per_m/{term}"));
         let in_cost = points
             .iter()
             .find(|p| p["variant"] == variant)

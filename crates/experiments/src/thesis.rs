@@ -366,7 +366,7 @@ pub fn run(free: &Loaded, improved: &Loaded, out: &Path) -> Result<ThesisResults
         )
     };
     let (fs, fl) = pie(&free_step.ledger);
-    let (is, il) = (pie(&improved_step.ledger).0, pie(&improved_step.ledger).1);
+    let (is, il) = pie(&improved_step.ledger);
     plot::pie_figure(
         &out.join("fig15_losses.svg"),
         "Figure 15: the losses of one step",

@@ -295,11 +295,12 @@ impl GaitProblem {
         // (t = 0) and the sole (t = T) touch the ground and the knee locks (t = T): a foot that
         // leaves or meets the ground from below shows as a negative margin there. The scale is
         // capped (END) so that interpolation error near the ends is not amplified without bound.
-        let clearance = |t: f64| {
+        let height = |t: f64| {
             let (q, _, _) = traj.at(t);
             let lm = w.landmarks(&q);
-            lm.sole.y.min(lm.toe.y) * t_end * t_end / (4.0 * (t * (t_end - t) + END * t_end * t_end))
+            lm.sole.y.min(lm.toe.y)
         };
+        let clearance = |t: f64| height(t) * t_end * t_end / (4.0 * (t * (t_end - t) + END * t_end * t_end));
         let knee = |t: f64| {
             let (q, _, _) = traj.at(t);
             (q[THIGH] - q[SHANK]) * t_end / (t_end - t + END * t_end)
@@ -311,11 +312,6 @@ impl GaitProblem {
                 .accelerations(&q, &v)
                 .unwrap_or_else(|| Vector3::repeat(f64::NAN));
             w.ground_reaction(&q, &v, &a).y / weight
-        };
-        let height = |t: f64| {
-            let (q, _, _) = traj.at(t);
-            let lm = w.landmarks(&q);
-            lm.sole.y.min(lm.toe.y)
         };
         let n = self.samples.get().max(8);
         let times: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) * t_end / n as f64).collect();
