@@ -121,15 +121,16 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
             -step.ledger.heel_strike
         ));
     }
-    if step.heel_strike.released_foot_vertical_velocity < 0.0
-        && r.heel_strike == gait_model::impact::HeelStrike::Transfer
-    {
+    let heel_strike = *step
+        .heel_strike()
+        .ok_or_else(|| GaitError::field("timing.closure", "a single swing ends with a section-5 heel strike"))?;
+    if heel_strike.released_foot_vertical_velocity < 0.0 && r.heel_strike == gait_model::impact::HeelStrike::Transfer {
         warnings.push(format!(
             "the released foot moves down at {:.4} m/s after heel strike: the transfer model's assumption fails",
-            -step.heel_strike.released_foot_vertical_velocity
+            -heel_strike.released_foot_vertical_velocity
         ));
     }
-    let a = step.heel_strike.after;
+    let a = heel_strike.after;
     Ok(ShootReport {
         converged: true,
         initial_rates_deg_s: deg(&step.shot.initial_rates),
@@ -148,7 +149,7 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
             })
             .collect(),
         ledger: step.ledger,
-        released_foot_vertical_velocity_m_s: step.heel_strike.released_foot_vertical_velocity,
+        released_foot_vertical_velocity_m_s: heel_strike.released_foot_vertical_velocity,
         after_heel_strike: [a[0], a[1], a[2] * DEG, a[3] * DEG, a[4] * DEG],
         warnings,
         model: ModelRecord::of(r)?,

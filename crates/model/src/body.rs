@@ -137,6 +137,45 @@ impl Body {
     }
 }
 
+impl Body {
+    /// The same body with the stance leg made of the straight thigh and shank(+foot): mass
+    /// `Mt + Ms`, centre of mass `(Mt Zt + Ms (Lt + Zs)) / (Mt + Ms)` from the hip, inertia about it
+    /// by the parallel-axis theorem. The periodic step needs it (MODEL.md section 9: both legs are
+    /// the same leg), since each leg is the stance leg in turn.
+    pub fn with_stance_leg_from_thigh_and_shank(&self) -> Body {
+        let (mass, com, inertia) = self.thigh_and_shank_as_one();
+        Body {
+            stance_leg_mass: mass,
+            stance_leg_com_from_hip: com,
+            stance_leg_inertia: inertia,
+            ..self.clone()
+        }
+    }
+
+    /// The first stance-leg field (run-file name) that differs from the straight thigh + shank
+    /// by more than 1e-9 relative, with its value and the value it should have.
+    pub fn stance_leg_mismatch(&self) -> Option<(&'static str, f64, f64)> {
+        let (mass, com, inertia) = self.thigh_and_shank_as_one();
+        [
+            ("body.stance_leg_mass_kg", self.stance_leg_mass, mass),
+            ("body.stance_leg_com_from_hip_m", self.stance_leg_com_from_hip, com),
+            ("body.stance_leg_inertia_kg_m2", self.stance_leg_inertia, inertia),
+        ]
+        .into_iter()
+        .find(|(_, value, expected)| (value - expected).abs() > 1e-9 * expected.abs().max(1e-9))
+    }
+
+    /// `(mass kg, COM from the hip m, inertia about the COM kg m^2)` of the straight thigh + shank.
+    fn thigh_and_shank_as_one(&self) -> (f64, f64, f64) {
+        let (mt, ms) = (self.thigh_mass, self.shank_mass);
+        let (zt, zs) = (self.thigh_com_from_hip, self.thigh_length + self.shank_com_from_knee);
+        let mass = mt + ms;
+        let com = (mt * zt + ms * zs) / mass;
+        let inertia = self.thigh_inertia + mt * (zt - com).powi(2) + self.shank_inertia + ms * (zs - com).powi(2);
+        (mass, com, inertia)
+    }
+}
+
 fn check_com(field: &'static str, value: f64, length: f64) -> Result<(), ModelError> {
     if !value.is_finite() || value < 0.0 || value > length {
         return Err(ModelError::InvalidInput {

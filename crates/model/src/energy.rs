@@ -60,15 +60,15 @@ pub struct Ledger {
 
 impl Ledger {
     /// The ledger of a swing from `(q0, v0)` to `(q1, v1)` with friction integral `friction`
-    /// and anti-gravity positive work `positive_work` (both J), followed by the knee-lock and
-    /// heel-strike events.
+    /// and anti-gravity positive work `positive_work` (both J), followed by the knee-lock event
+    /// and a heel strike that loses `heel_strike_loss` J.
     pub fn of_step(
         walker: &Walker,
         start: (&Vector3<f64>, &Vector3<f64>),
         end: (&Vector3<f64>, &Vector3<f64>),
         (friction, positive_work): (f64, f64),
         knee_lock: &ImpactEvent,
-        heel_strike: &ImpactEvent,
+        heel_strike_loss: f64,
     ) -> Ledger {
         let s = &walker.swing;
         let (q0, v0) = start;
@@ -81,7 +81,7 @@ impl Ledger {
         Ledger {
             friction,
             knee_lock: knee_lock.loss,
-            heel_strike: heel_strike.loss,
+            heel_strike: heel_strike_loss,
             muscle_work: e1 - e0 + friction,
             anti_gravity_positive_work: positive_work,
             closure,
@@ -92,7 +92,71 @@ impl Ledger {
             swing_launch: walker.chain.kinetic_energy_of(&leg, q0, v0, Some(&hip)),
             swing_leg_initial_potential: walker.chain.potential_energy_of(&leg, q0, walker.parameters.gravity),
             swing_leg_final_kinetic: walker.chain.kinetic_energy_of(&leg, q1, v1, None),
-            total_loss: friction + knee_lock.loss + heel_strike.loss,
+            total_loss: friction + knee_lock.loss + heel_strike_loss,
+        }
+    }
+}
+
+/// The energies of a whole periodic step (MODEL.md section 9), J, beyond the swing's [`Ledger`]
+/// (whose `heel_strike_J` is then the heel strike onto double support). Over one period, with
+/// true gravity, `W_push + W_launch + W_k = E_heelstrike + E_kneelock + friction_swing +
+/// friction_ds`: `balance_residual_J` is the difference, computed from independently obtained
+/// parts (the impact projection, the integrated double-support friction and muscle work, the
+/// launch's kinetic-energy jump), so it tests them.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PeriodicLedger {
+    /// Push-off work `W_push = tau (theta_i - s+)`, signed (positive: the push accelerates the
+    /// body forward).
+    #[serde(rename = "push_off_J")]
+    pub push_off: f64,
+    /// Launch work at toe-off `W_launch`: the kinetic energy of the swing's start minus that of
+    /// the double-support motion arriving there, signed.
+    #[serde(rename = "toe_off_launch_J")]
+    pub toe_off_launch: f64,
+    /// Friction over double support.
+    #[serde(rename = "friction_double_support_J")]
+    pub friction_double_support: f64,
+    /// Friction over the whole step, swing and double support.
+    #[serde(rename = "friction_step_J")]
+    pub friction_step: f64,
+    /// Net work of the anti-gravity forces over double support.
+    #[serde(rename = "anti_gravity_double_support_J")]
+    pub anti_gravity_double_support: f64,
+    /// Net work of the anti-gravity forces over the step, `W_k` (0 when every k is equal).
+    #[serde(rename = "anti_gravity_step_J")]
+    pub anti_gravity_step: f64,
+    /// `W_push + W_launch + W_k`.
+    #[serde(rename = "supplied_J")]
+    pub supplied: f64,
+    /// `E_heelstrike + E_kneelock + friction_swing + friction_ds`.
+    #[serde(rename = "dissipated_J")]
+    pub dissipated: f64,
+    /// `supplied - dissipated`: zero to the solvers' tolerance for a periodic step.
+    #[serde(rename = "balance_residual_J")]
+    pub balance_residual: f64,
+    /// Double support's own energy closure, `|E_end - E_start - (W_push + W_k,ds - friction_ds)|`.
+    #[serde(rename = "double_support_closure_J")]
+    pub double_support_closure: f64,
+}
+
+impl PeriodicLedger {
+    /// The balance of a step whose swing has ledger `swing` (heel strike onto double support
+    /// included), followed by double support `phase` and a launch of `launch` J.
+    pub fn of_step(swing: &Ledger, phase: &crate::double_support::DoubleSupportPhase, launch: f64) -> Self {
+        let anti_gravity_step = swing.muscle_work + phase.anti_gravity_work;
+        let supplied = phase.push_off_work + launch + anti_gravity_step;
+        let dissipated = swing.heel_strike + swing.knee_lock + swing.friction + phase.friction;
+        PeriodicLedger {
+            push_off: phase.push_off_work,
+            toe_off_launch: launch,
+            friction_double_support: phase.friction,
+            friction_step: swing.friction + phase.friction,
+            anti_gravity_double_support: phase.anti_gravity_work,
+            anti_gravity_step,
+            supplied,
+            dissipated,
+            balance_residual: supplied - dissipated,
+            double_support_closure: phase.closure,
         }
     }
 }

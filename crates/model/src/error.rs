@@ -52,6 +52,12 @@ pub enum ModelError {
         /// The failure at the step that could not be taken.
         reason: String,
     },
+    /// The double-support phase of a periodic step cannot be completed (MODEL.md section 9).
+    #[error("double support: {reason}")]
+    DoubleSupport {
+        /// What failed: a rebound at heel strike, a stall before toe-off, a loop that cannot close.
+        reason: String,
+    },
     /// A linear system in an impact or a Newton step is singular.
     #[error("singular matrix in {stage}")]
     Singular {

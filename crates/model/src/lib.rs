@@ -10,6 +10,8 @@
 //! - [`dynamics`]: the swing equations and their exact Jacobian (variational equations).
 //! - [`integrate`]: fixed-step RK4 and adaptive Dormand-Prince 8(5,3) and 5(4), dense output.
 //! - [`shooting`]: damped Newton shooting with an iteration log, creeping in swing time.
+//! - [`double_support`]: the periodic step's heel strike onto double support, its 1-dof
+//!   motion with a push-off force, the feet's reactions and the toe-off launch.
 //! - [`impact`]: the floating-base plastic impact: knee lock and three heel-strike models.
 //! - [`energy`]: the energy ledger of a step, with the anti-gravity muscles' positive work;
 //!   [`step`]: a whole step, swing and impacts.
@@ -39,6 +41,7 @@
 
 pub mod body;
 pub mod chain;
+pub mod double_support;
 pub mod dynamics;
 pub mod energy;
 pub mod error;

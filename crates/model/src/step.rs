@@ -1,12 +1,35 @@
 //! One complete step of the walker: the swing solved by shooting, then the knee lock and the
-//! heel strike, with the energy ledger.
+//! heel strike (MODEL.md section 5), or, for the periodic step, the heel strike onto double
+//! support and the double-support phase up to the next toe-off (section 9), with the energy
+//! ledger.
 
-use crate::energy::{anti_gravity_positive_work, Ledger};
+use crate::double_support::{self, DoubleSupportPhase, RearLegPath};
+use crate::energy::{anti_gravity_positive_work, Ledger, PeriodicLedger};
 use crate::error::ModelError;
 use crate::impact::{HeelStrike, ImpactEvent};
+use crate::integrate::IntegratorSettings;
 use crate::shooting::{solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
-use crate::walker::Walker;
+use crate::walker::{Walker, STANCE};
 use nalgebra::Vector3;
+
+/// How a step ends after the knee lock.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Landing {
+    /// A heel strike of MODEL.md section 5 (the timing closures).
+    Impact(ImpactEvent),
+    /// The heel strike onto double support and the double-support phase to the next toe-off
+    /// (the periodic step, section 9), with the energy balance of the whole step.
+    DoubleSupport(Box<PeriodicEnd>),
+}
+
+/// The end of a periodic step: double support and the step's energy balance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PeriodicEnd {
+    /// The double-support phase (its heel strike included).
+    pub phase: DoubleSupportPhase,
+    /// The energies of the whole step.
+    pub ledger: PeriodicLedger,
+}
 
 /// A solved step.
 #[derive(Clone, Debug, PartialEq)]
@@ -18,8 +41,8 @@ pub struct Step {
     pub creep: Vec<CreepStep<3>>,
     /// The knee-lock impact at the end of the swing.
     pub knee_lock: ImpactEvent,
-    /// The heel-strike impact that follows it.
-    pub heel_strike: ImpactEvent,
+    /// What follows it: a heel strike, or double support for the periodic step.
+    pub landing: Landing,
     /// The energies of the step.
     pub ledger: Ledger,
 }
@@ -46,26 +69,89 @@ pub fn complete_step(
     creep: Vec<CreepStep<3>>,
     model: HeelStrike,
 ) -> Result<Step, ModelError> {
-    let b = shot.boundary;
     let (q1, v1) = (shot.end.q, shot.end.v);
     let knee_lock = walker.knee_lock(&q1, &v1)?;
     let heel_strike = walker.heel_strike(model, &q1, &knee_lock.after)?;
-    let ledger = Ledger::of_step(
-        walker,
-        (&b.start, &shot.initial_rates),
-        (&q1, &v1),
-        (
-            shot.end.friction,
-            anti_gravity_positive_work(&walker.swing, &shot.trajectory),
-        ),
-        &knee_lock,
-        &heel_strike,
-    );
+    let ledger = swing_ledger(walker, &shot, &knee_lock, heel_strike.loss);
     Ok(Step {
         shot,
         creep,
         knee_lock,
-        heel_strike,
+        landing: Landing::Impact(heel_strike),
         ledger,
     })
+}
+
+/// Completes a converged swing of a step of length `step_m` (m) into a periodic step: the knee
+/// lock, the heel strike onto double support, and double support with the push-off force that
+/// makes it end at the swing's own stance rate at toe-off (integrated by `integrator`). The
+/// walker's stance leg must be its straight thigh + shank (MODEL.md section 9).
+pub fn complete_periodic_step(
+    walker: &Walker,
+    shot: Shot<3>,
+    creep: Vec<CreepStep<3>>,
+    step_m: f64,
+    integrator: &IntegratorSettings,
+) -> Result<Step, ModelError> {
+    if let Some((field, value, expected)) = walker.body.stance_leg_mismatch() {
+        return Err(ModelError::InvalidInput {
+            field,
+            value,
+            reason: format!(
+                "the periodic step needs the stance leg to be the straight thigh + shank ({expected:.6}): both legs are the same leg"
+            ),
+        });
+    }
+    let b = shot.boundary;
+    let (q1, v1) = (shot.end.q, shot.end.v);
+    let path = RearLegPath::new(&walker.body, step_m, &b.start)?;
+    let knee_lock = walker.knee_lock(&q1, &v1)?;
+    let landing = double_support::land(walker, &path, &knee_lock.after)?;
+    let phase = double_support::solve(walker, &path, landing, shot.initial_rates[STANCE], integrator)?;
+    let ledger = swing_ledger(walker, &shot, &knee_lock, landing.loss);
+    let launch = phase.launch_work(walker, &b.start, &shot.initial_rates)?;
+    let periodic = PeriodicLedger::of_step(&ledger, &phase, launch);
+    Ok(Step {
+        shot,
+        creep,
+        knee_lock,
+        landing: Landing::DoubleSupport(Box::new(PeriodicEnd {
+            phase,
+            ledger: periodic,
+        })),
+        ledger,
+    })
+}
+
+/// The swing's ledger: the shot, its knee lock and a heel strike losing `heel_strike_loss` J.
+fn swing_ledger(walker: &Walker, shot: &Shot<3>, knee_lock: &ImpactEvent, heel_strike_loss: f64) -> Ledger {
+    Ledger::of_step(
+        walker,
+        (&shot.boundary.start, &shot.initial_rates),
+        (&shot.end.q, &shot.end.v),
+        (
+            shot.end.friction,
+            anti_gravity_positive_work(&walker.swing, &shot.trajectory),
+        ),
+        knee_lock,
+        heel_strike_loss,
+    )
+}
+
+impl Step {
+    /// The section-5 heel strike, if the step ends with one.
+    pub fn heel_strike(&self) -> Option<&ImpactEvent> {
+        match &self.landing {
+            Landing::Impact(e) => Some(e),
+            Landing::DoubleSupport(_) => None,
+        }
+    }
+
+    /// The double-support end of a periodic step, if it is one.
+    pub fn periodic(&self) -> Option<&PeriodicEnd> {
+        match &self.landing {
+            Landing::Impact(_) => None,
+            Landing::DoubleSupport(p) => Some(p),
+        }
+    }
 }

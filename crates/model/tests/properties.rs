@@ -68,7 +68,7 @@ proptest! {
             prop_assert!(l.closure < 1e-7 * scale, "closure {} of {scale}", l.closure);
             // Each link's positive part bounds its net work, so their sum bounds the net muscle work.
             prop_assert!(l.anti_gravity_positive_work >= l.muscle_work.max(0.0) - 1e-6 * scale, "{l:?}");
-            for x in step.heel_strike.after.iter().chain(step.knee_lock.after.iter()) {
+            for x in step.heel_strike().expect("a section-5 heel strike").after.iter().chain(step.knee_lock.after.iter()) {
                 prop_assert!(x.is_finite());
             }
         }

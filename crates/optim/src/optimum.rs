@@ -295,7 +295,7 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, eva
     o.initial_rates_deg_s = Some(arr(e.step.shot.initial_rates));
     o.margins = e.margins.clone();
     o.min_foot_height_m = Some(e.min_foot_height.0);
-    o.released_foot_vertical_velocity_m_s = Some(e.step.heel_strike.released_foot_vertical_velocity);
+    o.released_foot_vertical_velocity_m_s = e.step.heel_strike().map(|h| h.released_foot_vertical_velocity);
     o.ledger = Some(e.step.ledger);
     o
 }

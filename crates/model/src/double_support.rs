@@ -1,0 +1,803 @@
+//! The double-support phase of the periodic step (MODEL.md section 9): the heel strike onto it,
+//! its one-degree-of-freedom motion with a constant push-off force, the ground reactions of both
+//! feet and the toe-off launch into the next swing.
+//!
+//! Labels as in MODEL.md: B is the leg that has just landed (the new stance leg, angle `s`), A the
+//! rear leg, whose toe stays pinned one step behind while its knee flexes. The motion uses the
+//! walker's own 3-link coordinates with B in the stance role and A in the swing role, so
+//! `q(s) = (s, phi_A(s), sigma_A(s))` and the swing's mass matrix, gravity, anti-gravity factors
+//! and friction apply unchanged. That needs the stance leg to be the straight thigh + shank
+//! ([`crate::body::Body::with_stance_leg_from_thigh_and_shank`]).
+//!
+//! The motion is integrated in `u = s+ - s` (it grows from 0 as the hip moves forward), with the
+//! state `e = s'^2 / 2`: the end `s = theta_i` is then a fixed end of the integration, and a stall
+//! (`s' -> 0`) shows as `e -> 0`.
+
+use crate::body::Body;
+use crate::chain::{link_direction, link_direction_rate, position, Chain, Link};
+use crate::dynamics::Swing;
+use crate::error::ModelError;
+use crate::integrate::{integrate, IntegratorSettings, Knot, OdeState, OdeSystem};
+use crate::walker::{Walker, SHANK, STANCE, THIGH};
+use nalgebra::{SMatrix, Vector2, Vector3, Vector4, Vector5, Vector6};
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// A value with its first and second derivatives along the path (forward-mode, second order):
+/// the loop closure evaluated on jets gives `q(s)`, `dq/ds` and `d2q/ds2` exactly.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Jet {
+    v: f64,
+    d: f64,
+    dd: f64,
+}
+
+impl Jet {
+    fn constant(v: f64) -> Jet {
+        Jet { v, d: 0.0, dd: 0.0 }
+    }
+    /// The chain rule for `f(self)` with `f`, `f'`, `f''` at `self.v`.
+    fn chain(self, f: f64, f1: f64, f2: f64) -> Jet {
+        Jet {
+            v: f,
+            d: f1 * self.d,
+            dd: f1 * self.dd + f2 * self.d * self.d,
+        }
+    }
+    fn sin(self) -> Jet {
+        let (s, c) = self.v.sin_cos();
+        self.chain(s, c, -s)
+    }
+    fn cos(self) -> Jet {
+        let (s, c) = self.v.sin_cos();
+        self.chain(c, -s, -c)
+    }
+    fn sqrt(self) -> Jet {
+        let r = self.v.sqrt();
+        self.chain(r, 0.5 / r, -0.25 / (r * r * r))
+    }
+    fn acos(self) -> Jet {
+        let w = 1.0 - self.v * self.v;
+        self.chain(self.v.acos(), -1.0 / w.sqrt(), -self.v / (w * w.sqrt()))
+    }
+    /// `atan2(y, x)` on jets.
+    fn atan2(y: Jet, x: Jet) -> Jet {
+        let r2 = x.v * x.v + y.v * y.v;
+        let n = x.v * y.d - y.v * x.d;
+        let n1 = x.v * y.dd - y.v * x.dd;
+        let r21 = 2.0 * (x.v * x.d + y.v * y.d);
+        Jet {
+            v: y.v.atan2(x.v),
+            d: n / r2,
+            dd: (n1 * r2 - n * r21) / (r2 * r2),
+        }
+    }
+}
+
+impl Add for Jet {
+    type Output = Jet;
+    fn add(self, o: Jet) -> Jet {
+        Jet {
+            v: self.v + o.v,
+            d: self.d + o.d,
+            dd: self.dd + o.dd,
+        }
+    }
+}
+impl Sub for Jet {
+    type Output = Jet;
+    fn sub(self, o: Jet) -> Jet {
+        Jet {
+            v: self.v - o.v,
+            d: self.d - o.d,
+            dd: self.dd - o.dd,
+        }
+    }
+}
+impl Neg for Jet {
+    type Output = Jet;
+    fn neg(self) -> Jet {
+        Jet {
+            v: -self.v,
+            d: -self.d,
+            dd: -self.dd,
+        }
+    }
+}
+impl Mul for Jet {
+    type Output = Jet;
+    fn mul(self, o: Jet) -> Jet {
+        Jet {
+            v: self.v * o.v,
+            d: self.d * o.v + self.v * o.d,
+            dd: self.dd * o.v + 2.0 * self.d * o.d + self.v * o.dd,
+        }
+    }
+}
+impl Mul<Jet> for f64 {
+    type Output = Jet;
+    fn mul(self, o: Jet) -> Jet {
+        Jet {
+            v: self * o.v,
+            d: self * o.d,
+            dd: self * o.dd,
+        }
+    }
+}
+impl Div for Jet {
+    type Output = Jet;
+    fn div(self, o: Jet) -> Jet {
+        let q = self.v / o.v;
+        let q1 = (self.d - q * o.d) / o.v;
+        Jet {
+            v: q,
+            d: q1,
+            dd: (self.dd - 2.0 * q1 * o.d - q * o.dd) / o.v,
+        }
+    }
+}
+
+/// The rear leg's toe-pinned path of one step (MODEL.md section 9): B's sole at the origin, A's
+/// toe pinned at `x = d - S` on the ground, A's knee flexion linear in the stance angle `s`, from
+/// 0 at the landing angle `s+ = asin(S / 2L)` to the toe-off flexion `phi_i - sigma_i` at
+/// `s = theta_i`. A's foot angle is free: it is flat at `s+` and perpendicular to the shank at
+/// toe-off.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RearLegPath {
+    /// Thigh length `Lt`, m.
+    pub thigh_length: f64,
+    /// Shank length (knee to sole) `Ls`, m.
+    pub shank_length: f64,
+    /// Foot length `d`, m.
+    pub foot_length: f64,
+    /// Step length `S`, m.
+    pub step_length: f64,
+    /// `s+ = asin(S / 2L)`, rad: the new stance leg's angle at heel strike (hip behind it).
+    pub landing_angle: f64,
+    /// `theta_i`, rad: the stance angle at toe-off, where double support ends.
+    pub toe_off_angle: f64,
+    /// `phi_i - sigma_i`, rad: the rear knee's flexion at toe-off.
+    pub toe_off_flexion: f64,
+}
+
+/// The path at one stance angle: configuration, its derivatives along the path and the rear
+/// foot's state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathPoint {
+    /// `q = (s, phi_A, sigma_A)`, rad.
+    pub q: Vector3<f64>,
+    /// `G = dq/ds`.
+    pub g: Vector3<f64>,
+    /// `H = d2q/ds2`, 1/rad.
+    pub h: Vector3<f64>,
+    /// A's foot angle from the horizontal, rad (0 flat, negative with the heel raised): the toe
+    /// sits at `ankle + d (cos, sin)` of it.
+    pub foot_angle: f64,
+    /// Height of A's ankle (heel) above the ground, m (>= 0: the foot does not enter the floor).
+    pub rear_heel_height: f64,
+    /// `1 - |cos|` of the loop's closing angle: > 0 while the loop closes, 0 where it just does.
+    pub closure_margin: f64,
+}
+
+impl RearLegPath {
+    /// The path of a step of length `step_m` (m) ending at the toe-off angles `toe_off` (rad,
+    /// MODEL.md section 6) for `body`. Fails, naming the field, when the step has no double
+    /// support (`theta_i >= s+`), the foot has no length, or the knee is hyperextended at toe-off.
+    pub fn new(body: &Body, step_m: f64, toe_off: &Vector3<f64>) -> Result<Self, ModelError> {
+        let l = body.leg_length();
+        let landing = (step_m / (2.0 * l)).asin();
+        if !(landing.is_finite() && toe_off[STANCE] < landing) {
+            return Err(ModelError::InvalidInput {
+                field: "toe_off",
+                value: toe_off[STANCE],
+                reason: format!(
+                    "the stance angle at toe-off must be below the landing angle asin(S/2L) = {landing:.4} rad: the periodic step needs a double-support phase"
+                ),
+            });
+        }
+        if body.foot_length < 1e-3 {
+            return Err(ModelError::InvalidInput {
+                field: "body.foot_length_m",
+                value: body.foot_length,
+                reason: "the periodic step pins the rear toe: the foot needs a length of at least 1 mm".into(),
+            });
+        }
+        let flexion = toe_off[THIGH] - toe_off[SHANK];
+        if flexion.is_nan() || flexion < 0.0 {
+            return Err(ModelError::InvalidInput {
+                field: "toe_off",
+                value: flexion,
+                reason: "the rear knee is hyperextended at toe-off".into(),
+            });
+        }
+        Ok(RearLegPath {
+            thigh_length: body.thigh_length,
+            shank_length: body.shank_length,
+            foot_length: body.foot_length,
+            step_length: step_m,
+            landing_angle: landing,
+            toe_off_angle: toe_off[STANCE],
+            toe_off_flexion: flexion,
+        })
+    }
+
+    /// The leg length `L`, m.
+    pub fn leg_length(&self) -> f64 {
+        self.thigh_length + self.shank_length
+    }
+
+    /// The path at stance angle `s` (rad), or an error where the rear leg cannot reach its toe.
+    pub fn at(&self, s: f64) -> Result<PathPoint, ModelError> {
+        let (lt, ls, d) = (self.thigh_length, self.shank_length, self.foot_length);
+        let l = self.leg_length();
+        let s = Jet { v: s, d: 1.0, dd: 0.0 };
+        let hip = (-l * s.sin(), l * s.cos());
+        let toe = Vector2::new(d - self.step_length, 0.0);
+        // Hip to toe: distance r, direction psi (angle from the downward vertical).
+        let dx = Jet::constant(toe.x) - hip.0;
+        let dy = Jet::constant(toe.y) - hip.1;
+        let r = (dx * dx + dy * dy).sqrt();
+        let psi = Jet::atan2(dx, -dy);
+        // Knee flexion, and the hip-to-ankle distance and its angle from the thigh it implies.
+        let rate = -self.toe_off_flexion / (self.landing_angle - self.toe_off_angle);
+        let kappa = Jet {
+            v: rate * (s.v - self.landing_angle),
+            d: rate,
+            dd: 0.0,
+        };
+        let reach = (Jet::constant(lt * lt + ls * ls) + (2.0 * lt * ls) * kappa.cos()).sqrt();
+        let beta = Jet::atan2(-ls * kappa.sin(), Jet::constant(lt) + ls * kappa.cos());
+        // The ankle lies at distance `reach` from the hip and `d` from the toe: the branch behind
+        // the hip-toe line, where the flat foot of heel strike lies.
+        let cos_angle = (reach * reach + r * r - Jet::constant(d * d)) / (Jet::constant(2.0) * reach * r);
+        let margin = 1.0 - cos_angle.v.abs();
+        if margin.is_nan() || margin <= 0.0 {
+            return Err(ModelError::DoubleSupport {
+                reason: format!(
+                    "the rear leg cannot reach its toe at s = {:.4} rad (hip-to-toe {:.4} m)",
+                    s.v, r.v
+                ),
+            });
+        }
+        let gamma = psi - cos_angle.acos();
+        let phi = gamma - beta;
+        let sigma = phi - kappa;
+        let ankle = Vector2::new(hip.0.v, hip.1.v) + reach.v * link_direction(gamma.v);
+        let foot = toe - ankle;
+        Ok(PathPoint {
+            q: Vector3::new(s.v, phi.v, sigma.v),
+            g: Vector3::new(1.0, phi.d, sigma.d),
+            h: Vector3::new(0.0, phi.dd, sigma.dd),
+            foot_angle: foot.y.atan2(foot.x),
+            rear_heel_height: ankle.y,
+            closure_margin: margin,
+        })
+    }
+}
+
+/// The walker's mechanics reduced to the path at one point: `m s'' = grav + quad s'^2 + damp s' +
+/// tau` (MODEL.md section 9, with `m = G^T M G`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Reduced {
+    /// `G^T M G`, kg m^2.
+    mass: f64,
+    /// `G^T (1-k).*w.*sin q`, N m.
+    gravity: f64,
+    /// `-G^T (M H + C G.^2)`, kg m^2 (times `s'^2`).
+    quadratic: f64,
+    /// `G^T Q_f(G)`, N m s (times `s'`; <= 0: friction resists).
+    damping: f64,
+}
+
+impl Reduced {
+    fn at(swing: &Swing<3>, p: &PathPoint) -> Reduced {
+        let m = swing.mass_matrix(&p.q);
+        let c = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (p.q[i] - p.q[j]).sin());
+        let gravity: f64 = (0..3)
+            .map(|i| p.g[i] * (1.0 - swing.k[i]) * swing.w[i] * p.q[i].sin())
+            .sum();
+        Reduced {
+            mass: p.g.dot(&(m * p.g)),
+            gravity,
+            quadratic: -p.g.dot(&(m * p.h + c * p.g.component_mul(&p.g))),
+            damping: p.g.dot(&swing.friction_forces(&p.g)),
+        }
+    }
+
+    /// `s''` (rad/s^2) at rate `rate` (rad/s) under push-off `tau` (N m).
+    fn acceleration(&self, rate: f64, tau: f64) -> f64 {
+        (self.gravity + self.quadratic * rate * rate + self.damping * rate + tau) / self.mass
+    }
+}
+
+/// The state integrated along double support, in `u = s+ - s`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DoubleSupportState {
+    /// `e = s'^2 / 2`, rad^2/s^2.
+    pub e: f64,
+    /// Time since heel strike, s.
+    pub t: f64,
+    /// Energy dissipated by hip and knee friction, J.
+    pub friction: f64,
+    /// Net work of the anti-gravity (muscle) forces, J.
+    pub anti_gravity_work: f64,
+    /// `de / dtau`, for the push-off's Newton iteration.
+    pub de_dtau: f64,
+}
+
+impl OdeState for DoubleSupportState {
+    fn axpy(&mut self, a: f64, x: &Self) {
+        self.e += a * x.e;
+        self.t += a * x.t;
+        self.friction += a * x.friction;
+        self.anti_gravity_work += a * x.anti_gravity_work;
+        self.de_dtau += a * x.de_dtau;
+    }
+    fn zero() -> Self {
+        DoubleSupportState {
+            e: 0.0,
+            t: 0.0,
+            friction: 0.0,
+            anti_gravity_work: 0.0,
+            de_dtau: 0.0,
+        }
+    }
+}
+
+impl DoubleSupportState {
+    /// The stance rate `s' = -sqrt(2 e)`, rad/s (the hip moves forward).
+    pub fn rate(&self) -> f64 {
+        -(2.0 * self.e.max(0.0)).sqrt()
+    }
+}
+
+struct Flow<'a> {
+    swing: &'a Swing<3>,
+    path: &'a RearLegPath,
+    tau: f64,
+}
+
+impl OdeSystem for Flow<'_> {
+    type State = DoubleSupportState;
+
+    fn derivative(&self, u: f64, x: &DoubleSupportState) -> DoubleSupportState {
+        let nan = DoubleSupportState {
+            e: f64::NAN,
+            ..DoubleSupportState::zero()
+        };
+        if x.e.is_nan() || x.e <= 0.0 {
+            return nan;
+        }
+        let Ok(p) = self.path.at(self.path.landing_angle - u) else {
+            return nan;
+        };
+        let r = Reduced::at(self.swing, &p);
+        let rate = x.rate();
+        let speed = -rate;
+        let v = p.g * rate;
+        // d/du = -d/ds = -(1/s') d/dt.
+        let drate_dtau = x.de_dtau / rate;
+        let dacc_dtau = ((2.0 * r.quadratic * rate + r.damping) * drate_dtau + 1.0) / r.mass;
+        DoubleSupportState {
+            e: -r.acceleration(rate, self.tau),
+            t: 1.0 / speed,
+            friction: self.swing.dissipated_power(&v) / speed,
+            anti_gravity_work: self.swing.anti_gravity_powers(&p.q, &v).sum() / speed,
+            de_dtau: -dacc_dtau,
+        }
+    }
+
+    fn error_norm(&self, err: &DoubleSupportState, y0: &DoubleSupportState, y1: &DoubleSupportState, tol: f64) -> f64 {
+        let se = tol * (1.0 + y0.e.abs().max(y1.e.abs()));
+        let st = tol * (1.0 + y0.t.abs().max(y1.t.abs()));
+        let sz = tol * (1.0 + y0.de_dtau.abs().max(y1.de_dtau.abs()));
+        (((err.e / se).powi(2) + (err.t / st).powi(2) + (err.de_dtau / sz).powi(2)) / 3.0).sqrt()
+    }
+
+    fn check(&self, x: &DoubleSupportState) -> Result<(), String> {
+        if !(x.e > 0.0 && x.e.is_finite() && x.t.is_finite()) {
+            return Err("the hip stalls: the stance rate reaches zero before toe-off".into());
+        }
+        Ok(())
+    }
+}
+
+/// The heel strike onto double support (MODEL.md section 9): the pre-impact floating-base
+/// velocity projected, in the whole body's mass metric, onto the one-dimensional tangent of the
+/// double-support motion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Landing {
+    /// `s'+`, rad/s (negative: the hip keeps moving forward).
+    pub rate: f64,
+    /// Kinetic energy lost, J (>= 0).
+    pub loss: f64,
+    /// Kinetic energy just before, J.
+    pub kinetic_before: f64,
+    /// The impulse's vertical velocity change of the hip, m/s (for inspection).
+    pub hip_velocity_after: Vector2<f64>,
+}
+
+/// Both legs as thigh and shank, hanging from the hip in floating-base coordinates
+/// `Q = (x_hip, y_hip, B shank, B thigh, A thigh, A shank)`: B pivots on its sole at the origin.
+fn both_legs(body: &Body) -> (Chain<4>, nalgebra::Vector4<f64>) {
+    let links = vec![
+        Link {
+            parent: None,
+            upward: true,
+            length: body.shank_length,
+            mass: body.shank_mass,
+            com: body.shank_length - body.shank_com_from_knee,
+            inertia: body.shank_inertia,
+        },
+        Link {
+            parent: Some(0),
+            upward: true,
+            length: body.thigh_length,
+            mass: body.thigh_mass,
+            com: body.thigh_length - body.thigh_com_from_hip,
+            inertia: body.thigh_inertia,
+        },
+        Link {
+            parent: Some(1),
+            upward: false,
+            length: body.thigh_length,
+            mass: body.thigh_mass,
+            com: body.thigh_com_from_hip,
+            inertia: body.thigh_inertia,
+        },
+        Link {
+            parent: Some(2),
+            upward: false,
+            length: body.shank_length,
+            mass: body.shank_mass,
+            com: body.shank_com_from_knee,
+            inertia: body.shank_inertia,
+        },
+    ];
+    let chain = Chain::<4>::new(links, &[(1, body.thigh_length, body.upper_body_mass)]);
+    let hip = chain.point(1, body.thigh_length);
+    (chain, hip)
+}
+
+/// The heel strike of a swing that ends at the heel-strike angles of `path`'s step with
+/// floating-base velocity `before` (`(x_hip', y_hip', theta', phi', sigma')` after the knee
+/// lock, MODEL.md section 5) onto the double-support motion of `path`.
+pub fn land(walker: &Walker, path: &RearLegPath, before: &Vector5<f64>) -> Result<Landing, ModelError> {
+    let (chain, hip) = both_legs(&walker.body);
+    let start = path.at(path.landing_angle)?;
+    let s = path.landing_angle;
+    let q = Vector4::new(s, s, start.q[THIGH], start.q[SHANK]);
+    let w = chain.floating_mass_matrix::<6>(&hip, &q);
+    // Before: A (the old stance leg) straight, B (the old swing leg) locked straight.
+    let pre = Vector6::new(
+        before[0],
+        before[1],
+        before[2 + SHANK],
+        before[2 + THIGH],
+        before[2 + STANCE],
+        before[2 + STANCE],
+    );
+    let tangent = Chain::<4>::floating_velocity::<6>(&hip, &q, &Vector4::new(1.0, 1.0, start.g[THIGH], start.g[SHANK]));
+    let wt = w * tangent;
+    let norm = tangent.dot(&wt);
+    if norm.is_nan() || norm <= 0.0 {
+        return Err(ModelError::Singular {
+            stage: "heel strike onto double support",
+        });
+    }
+    let projected = wt.dot(&pre);
+    let rate = projected / norm;
+    let kinetic_before = 0.5 * pre.dot(&(w * pre));
+    Ok(Landing {
+        rate,
+        loss: kinetic_before - 0.5 * projected * projected / norm,
+        kinetic_before,
+        hip_velocity_after: Vector2::new(tangent[0], tangent[1]) * rate,
+    })
+}
+
+/// One sample of the double-support motion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Time since heel strike, s.
+    pub time: f64,
+    /// Stance angle `s`, rad.
+    pub angle: f64,
+    /// `s'`, rad/s.
+    pub rate: f64,
+    /// The path there.
+    pub path: PathPoint,
+    /// Vertical ground reaction on B's sole, N (>= 0: the ground pushes).
+    pub front_reaction: f64,
+    /// Vertical ground reaction on A's toe, N.
+    pub rear_reaction: f64,
+}
+
+/// A solved double-support phase: from heel strike to toe-off with the push-off force that makes
+/// it end at the swing's stance rate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DoubleSupportPhase {
+    /// The path.
+    pub path: RearLegPath,
+    /// The heel strike onto it.
+    pub landing: Landing,
+    /// The constant push-off generalised force `tau` along `s`, N m (negative pushes the hip
+    /// forward, since `s` decreases).
+    pub push_off_force: f64,
+    /// Its work `W_push = tau (theta_i - s+)`, J.
+    pub push_off_work: f64,
+    /// `T_ds`, s.
+    pub duration: f64,
+    /// `s'` at toe-off, rad/s: equal to the swing's `theta'_i` to the root solve's tolerance.
+    pub end_rate: f64,
+    /// Energy dissipated by friction, J.
+    pub friction: f64,
+    /// Net work of the anti-gravity forces, J.
+    pub anti_gravity_work: f64,
+    /// Mechanical energy (true gravity, potential zero at the ground) at the start and the end, J.
+    pub energy: (f64, f64),
+    /// `|E_end - E_start - (W_push + W_k - friction)|`, J: the integration's energy closure.
+    pub closure: f64,
+    /// Push-off Newton iterations.
+    pub iterations: usize,
+    /// Right-hand-side evaluations over every integration.
+    pub rhs_evaluations: usize,
+    knots: Vec<Knot<DoubleSupportState>>,
+}
+
+/// Mechanical energy (J) of the walker in double support at path point `p` with rate `rate`.
+fn energy(swing: &Swing<3>, p: &PathPoint, rate: f64) -> f64 {
+    swing.mechanical_energy(&p.q, &(p.g * rate))
+}
+
+/// Integrates double support on `path` from the landing rate `landing_rate` (rad/s, < 0) under
+/// the constant push-off force `tau` (N m) up to toe-off (`s = theta_i`), recording the
+/// integrator's steps in `knots` if given. The state at the end: `e`, `T_ds`, friction, muscle
+/// work. A stall before toe-off is an error.
+pub fn simulate(
+    walker: &Walker,
+    path: &RearLegPath,
+    landing_rate: f64,
+    tau: f64,
+    integrator: &IntegratorSettings,
+    knots: Option<&mut Vec<Knot<DoubleSupportState>>>,
+) -> Result<crate::integrate::Integration<DoubleSupportState>, ModelError> {
+    let x0 = DoubleSupportState {
+        e: 0.5 * landing_rate * landing_rate,
+        ..DoubleSupportState::zero()
+    };
+    let flow = Flow {
+        swing: &walker.swing,
+        path,
+        tau,
+    };
+    integrate(
+        &flow,
+        integrator,
+        0.0,
+        x0,
+        path.landing_angle - path.toe_off_angle,
+        knots,
+    )
+}
+
+/// Solves double support on `path` after `landing`, so that it ends at `s = theta_i` with the
+/// stance rate `toe_off_rate` (rad/s, the swing's `theta'_i`): Newton on the push-off force, from
+/// the value that would be exact without friction (energy balance along the path).
+pub fn solve(
+    walker: &Walker,
+    path: &RearLegPath,
+    landing: Landing,
+    toe_off_rate: f64,
+    integrator: &IntegratorSettings,
+) -> Result<DoubleSupportPhase, ModelError> {
+    let fail = |reason: String| ModelError::DoubleSupport { reason };
+    if landing.rate.is_nan() || landing.rate >= 0.0 {
+        return Err(fail(format!(
+            "the body rebounds at heel strike: s'+ = {:.4} rad/s, not < 0",
+            landing.rate
+        )));
+    }
+    if toe_off_rate.is_nan() || toe_off_rate >= 0.0 {
+        return Err(fail(format!(
+            "the swing starts with the stance leg rotating backwards (theta'_i = {toe_off_rate:.4} rad/s, not < 0)"
+        )));
+    }
+    let swing = &walker.swing;
+    let (start, end) = (path.at(path.landing_angle)?, path.at(path.toe_off_angle)?);
+    let effective = |p: &PathPoint, rate: f64| swing.effective_energy(&p.q, &(p.g * rate));
+    let travel = path.toe_off_angle - path.landing_angle;
+    let mut tau = (effective(&end, toe_off_rate) - effective(&start, landing.rate)) / travel;
+    let target = 0.5 * toe_off_rate * toe_off_rate;
+    let mut rhs = 0;
+    let mut last_good: Option<(f64, f64)> = None;
+    for iteration in 1..=40 {
+        let mut knots = Vec::new();
+        match simulate(walker, path, landing.rate, tau, integrator, Some(&mut knots)) {
+            Ok(run) => {
+                rhs += run.rhs_evaluations;
+                let x = run.x;
+                let residual = x.e - target;
+                if residual.abs() <= 1e-13 * (1.0 + target) || iteration == 40 {
+                    if residual.abs() > 1e-9 * (1.0 + target) {
+                        return Err(fail(format!(
+                            "the push-off force did not converge (rate residual {residual:.3e})"
+                        )));
+                    }
+                    let end_rate = x.rate();
+                    let push_off_work = tau * travel;
+                    let energy = (energy(swing, &start, landing.rate), energy(swing, &end, end_rate));
+                    let closure = (energy.1 - energy.0 - (push_off_work + x.anti_gravity_work - x.friction)).abs();
+                    return Ok(DoubleSupportPhase {
+                        path: *path,
+                        landing,
+                        push_off_force: tau,
+                        push_off_work,
+                        duration: x.t,
+                        end_rate,
+                        friction: x.friction,
+                        anti_gravity_work: x.anti_gravity_work,
+                        energy,
+                        closure,
+                        iterations: iteration,
+                        rhs_evaluations: rhs,
+                        knots,
+                    });
+                }
+                if x.de_dtau.is_nan() || x.de_dtau == 0.0 {
+                    return Err(fail("the end rate does not depend on the push-off force".into()));
+                }
+                let step = -residual / x.de_dtau;
+                last_good = Some((tau, step));
+                tau += step;
+            }
+            Err(e) => match last_good {
+                // Overshot into a stall: halve the last Newton step.
+                Some((good, step)) if step.abs() > 1e-12 * (1.0 + good.abs()) => {
+                    last_good = Some((good, 0.5 * step));
+                    tau = good + 0.5 * step;
+                }
+                _ => return Err(fail(format!("no constant push-off carries the body to toe-off ({e})"))),
+            },
+        }
+    }
+    Err(fail("the push-off force did not converge".into()))
+}
+
+impl DoubleSupportPhase {
+    /// The integrator's steps: `u = s+ - s` (rad), the state and its derivative in `u`.
+    pub fn knots(&self) -> &[Knot<DoubleSupportState>] {
+        &self.knots
+    }
+
+    /// The motion at `u = s+ - s` in `[0, s+ - theta_i]` (rad): `(time s, rate rad/s)`, by cubic
+    /// Hermite interpolation of `e` and `t` between the integrator's steps. `None` outside.
+    pub fn at(&self, u: f64) -> Option<(f64, f64)> {
+        let span = self.path.landing_angle - self.path.toe_off_angle;
+        if !(0.0..=span * (1.0 + 1e-12)).contains(&u) || self.knots.len() < 2 {
+            return None;
+        }
+        let i = self.knots.partition_point(|k| k.t <= u).clamp(1, self.knots.len() - 1);
+        let (a, b) = (&self.knots[i - 1], &self.knots[i]);
+        let h = b.t - a.t;
+        let x = (u - a.t) / h;
+        let (h00, h10, h01, h11) = (
+            (1.0 + 2.0 * x) * (1.0 - x) * (1.0 - x),
+            x * (1.0 - x) * (1.0 - x),
+            x * x * (3.0 - 2.0 * x),
+            x * x * (x - 1.0),
+        );
+        let cubic = |p0: f64, m0: f64, p1: f64, m1: f64| h00 * p0 + h10 * h * m0 + h01 * p1 + h11 * h * m1;
+        let e = cubic(a.x.e, a.dx.e, b.x.e, b.dx.e);
+        let t = cubic(a.x.t, a.dx.t, b.x.t, b.dx.t);
+        Some((t, -(2.0 * e.max(0.0)).sqrt()))
+    }
+
+    /// The motion and both feet's vertical ground reactions at `u = s+ - s` (rad).
+    pub fn sample(&self, walker: &Walker, u: f64) -> Result<Sample, ModelError> {
+        let (time, rate) = self.at(u).ok_or(ModelError::InvalidInput {
+            field: "double_support.u",
+            value: u,
+            reason: "outside the double-support phase".into(),
+        })?;
+        let angle = self.path.landing_angle - u;
+        let p = self.path.at(angle)?;
+        let r = Reduced::at(&walker.swing, &p);
+        let acc = r.acceleration(rate, self.push_off_force);
+        let (front, rear) = reactions(walker, &p, rate, acc, &self.path);
+        Ok(Sample {
+            time,
+            angle,
+            rate,
+            path: p,
+            front_reaction: front,
+            rear_reaction: rear,
+        })
+    }
+
+    /// The launch work at toe-off, J: the kinetic energy of the swing's start `(q_i, v_i)` minus
+    /// that of the path's motion arriving there (same stance rate; the rear leg's rates jump).
+    pub fn launch_work(
+        &self,
+        walker: &Walker,
+        toe_off: &Vector3<f64>,
+        initial_rates: &Vector3<f64>,
+    ) -> Result<f64, ModelError> {
+        let end = self.path.at(self.path.toe_off_angle)?;
+        let swing = &walker.swing;
+        Ok(swing.kinetic_energy(toe_off, initial_rates) - swing.kinetic_energy(&end.q, &(end.g * self.end_rate)))
+    }
+}
+
+/// Vertical ground reactions (N) on B's sole and A's toe at path point `p`, rate `rate` and
+/// acceleration `acc` along the path. Whole-body momentum balance gives their sum, and the
+/// balance of angular momentum about B's sole gives A's share: both contacts lie on the ground
+/// line, so only A's vertical force has a moment about B's sole. No assumption on how the
+/// horizontal force is shared is needed.
+fn reactions(walker: &Walker, p: &PathPoint, rate: f64, acc: f64, path: &RearLegPath) -> (f64, f64) {
+    let v = p.g * rate;
+    let a = p.g * acc + p.h * (rate * rate);
+    let total = walker.ground_reaction(&p.q, &v, &a);
+    let g = walker.parameters.gravity;
+    let mut moment = 0.0;
+    for m in walker.chain.masses() {
+        let r = position(&m.coefficients, &p.q);
+        let mut acceleration = Vector2::zeros();
+        for j in 0..3 {
+            acceleration +=
+                m.coefficients[j] * (link_direction_rate(p.q[j]) * a[j] - link_direction(p.q[j]) * v[j] * v[j]);
+        }
+        moment += m.mass * (r.x * (acceleration.y + g) - r.y * acceleration.x) + m.inertia * a[m.link];
+    }
+    let toe_x = path.foot_length - path.step_length;
+    let rear = moment / toe_x;
+    (total.y - rear, rear)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn at_rest_the_feet_share_the_weight_by_the_lever_rule() {
+        let body = Body::from_height_mass(1.72, 70.2)
+            .unwrap()
+            .with_stance_leg_from_thigh_and_shank();
+        let w = Walker::new(body, crate::walker::SwingParameters::free()).unwrap();
+        let step = 0.7;
+        let toe_off = w.toe_off_angles(0.1, step).unwrap();
+        let path = RearLegPath::new(&w.body, step, &toe_off).unwrap();
+        let p = path.at(0.2).unwrap();
+        // Statics: the centre of mass's horizontal position splits the weight between B's sole
+        // (x = 0) and A's toe (x = d - S).
+        let weight = w.chain.total_mass() * w.parameters.gravity;
+        let com_x = w
+            .chain
+            .masses()
+            .iter()
+            .map(|m| m.mass * position(&m.coefficients, &p.q).x)
+            .sum::<f64>()
+            / w.chain.total_mass();
+        let toe_x = w.body.foot_length - step;
+        let (front, rear) = reactions(&w, &p, 0.0, 0.0, &path);
+        assert!((rear - weight * com_x / toe_x).abs() < 1e-9 * weight, "{rear}");
+        assert!((front + rear - weight).abs() < 1e-9 * weight);
+    }
+
+    #[test]
+    fn jets_differentiate_a_composition_exactly() {
+        // f(s) = atan2(sin s, 2 + cos s) * sqrt(1 + s^2) / acos(s / 3), against finite differences.
+        let f = |s: Jet| {
+            Jet::atan2(s.sin(), Jet::constant(2.0) + s.cos()) * (Jet::constant(1.0) + s * s).sqrt()
+                / (Jet::constant(1.0 / 3.0) * s).acos()
+                - s.cos()
+        };
+        let x = 0.37;
+        let j = f(Jet { v: x, d: 1.0, dd: 0.0 });
+        let v = |s: f64| f(Jet::constant(s)).v;
+        let h = 1e-4;
+        let d1 = (v(x + h) - v(x - h)) / (2.0 * h);
+        let d2 = (v(x + h) - 2.0 * v(x) + v(x - h)) / (h * h);
+        assert!((j.d - d1).abs() < 1e-8, "{} vs {d1}", j.d);
+        assert!((j.dd - d2).abs() < 1e-6, "{} vs {d2}", j.dd);
+    }
+}

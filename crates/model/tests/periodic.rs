@@ -1,0 +1,238 @@
+//! The periodic step's physics (MODEL.md section 9) against independent truths: the path's end
+//! configurations, its derivatives against finite differences, the point-mass collision limit of
+//! the heel strike onto double support, energy conservation without friction or push-off,
+//! static equilibrium of the ground reactions, and the energy balance of whole steps.
+
+use gait_model::body::Body;
+use gait_model::double_support::{land, simulate, solve, RearLegPath};
+use gait_model::integrate::IntegratorSettings;
+use gait_model::shooting::{solve as shoot, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
+use gait_model::step::complete_periodic_step;
+use gait_model::walker::{SwingParameters, Walker, SHANK, STANCE, THIGH};
+use nalgebra::{Vector3, Vector5};
+
+fn walker(parameters: SwingParameters) -> Walker {
+    let body = Body::from_height_mass(1.72, 70.2)
+        .unwrap()
+        .with_stance_leg_from_thigh_and_shank();
+    Walker::new(body, parameters).unwrap()
+}
+
+/// A step of length 0.7 m with toe-off stance angle 0.12 rad, and its path.
+fn path(w: &Walker) -> (RearLegPath, Vector3<f64>, f64) {
+    let step = 0.7;
+    let toe_off = w.toe_off_angles(0.12, step).unwrap();
+    (RearLegPath::new(&w.body, step, &toe_off).unwrap(), toe_off, step)
+}
+
+/// The swing of a step of length `step` (m), toe-off stance angle `theta` (rad) and duration
+/// `duration` (s), solved by shooting.
+fn swing(w: &Walker, step: f64, theta: f64, duration: f64) -> (Shot<3>, Vec<CreepStep<3>>) {
+    let boundary = Boundary {
+        start: w.toe_off_angles(theta, step).unwrap(),
+        target: w.heel_strike_angles(step).unwrap(),
+        duration,
+    };
+    shoot(
+        &w.swing,
+        &boundary,
+        &boundary.straight_guess(),
+        &ShootingSettings::default(),
+        &CreepSettings::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_path_starts_with_the_flat_foot_and_ends_at_the_toe_off_configuration() {
+    let w = walker(SwingParameters::thesis_improved());
+    let (p, toe_off, step) = path(&w);
+    let start = p.at(p.landing_angle).unwrap();
+    let s = (step / (2.0 * w.body.leg_length())).asin();
+    // Heel strike: the rear leg is the old stance leg, straight at -s+, its foot flat.
+    assert!((start.q - Vector3::new(s, -s, -s)).amax() < 1e-12, "{:?}", start.q);
+    assert!(start.foot_angle.abs() < 1e-12 && start.rear_heel_height.abs() < 1e-12);
+    // Toe-off: the configuration of MODEL.md section 6, the foot perpendicular to the shank.
+    let end = p.at(p.toe_off_angle).unwrap();
+    assert!((end.q - toe_off).amax() < 1e-12, "{:?} vs {toe_off:?}", end.q);
+    assert!((end.foot_angle - toe_off[SHANK]).abs() < 1e-12);
+    // In between the heel is off the ground and the knee flexes monotonically.
+    for k in 1..20 {
+        let a = p
+            .at(p.landing_angle - (p.landing_angle - p.toe_off_angle) * k as f64 / 20.0)
+            .unwrap();
+        assert!(a.rear_heel_height > 0.0 && a.q[THIGH] - a.q[SHANK] > 0.0, "{a:?}");
+        assert!(a.closure_margin > 0.0);
+    }
+}
+
+#[test]
+fn path_derivatives_match_finite_differences() {
+    let w = walker(SwingParameters::thesis_improved());
+    let (p, _, _) = path(&w);
+    let h = 1e-5;
+    for k in 1..10 {
+        let s = p.landing_angle - (p.landing_angle - p.toe_off_angle) * k as f64 / 10.0;
+        let (a, lo, hi) = (p.at(s).unwrap(), p.at(s - h).unwrap(), p.at(s + h).unwrap());
+        let g = (hi.q - lo.q) / (2.0 * h);
+        let hh = (hi.q - 2.0 * a.q + lo.q) / (h * h);
+        assert!((a.g - g).amax() < 1e-8, "G {:?} vs {g:?}", a.g);
+        assert!((a.h - hh).amax() < 1e-4, "H {:?} vs {hh:?}", a.h);
+        assert_eq!(a.g[STANCE], 1.0);
+    }
+}
+
+/// A body whose legs weigh 1 g per segment (the smallest mass a body may have) and whose upper
+/// body weighs `upper_kg` at the hip.
+fn point_mass_body(upper_kg: f64) -> Body {
+    let mut b = Body::from_height_mass(1.72, 70.2).unwrap();
+    b.thigh_mass = 1e-3;
+    b.shank_mass = 1e-3;
+    b.thigh_inertia = 0.0;
+    b.shank_inertia = 0.0;
+    b.upper_body_mass = upper_kg;
+    b.with_stance_leg_from_thigh_and_shank()
+}
+
+#[test]
+fn heel_strike_onto_double_support_tends_to_the_point_mass_collision_as_the_legs_lose_mass() {
+    // Leg mass / total mass 8e-5, then 8e-6: the relative error falls with it.
+    for (upper, tolerance) in [(50.0, 1e-3), (500.0, 1e-4)] {
+        heel_strike_matches_the_point_mass_collision(upper, tolerance);
+    }
+}
+
+fn heel_strike_matches_the_point_mass_collision(upper: f64, tolerance: f64) {
+    let w = Walker::new(point_mass_body(upper), SwingParameters::free()).unwrap();
+    for (step, rate) in [(0.5, -1.2), (0.7, -1.6), (0.9, -2.1)] {
+        let toe_off = w
+            .toe_off_angles(0.6 * (step / (2.0 * w.body.leg_length())).asin(), step)
+            .unwrap();
+        let p = RearLegPath::new(&w.body, step, &toe_off).unwrap();
+        let alpha = p.landing_angle;
+        let l = w.body.leg_length();
+        // The old stance leg at -alpha turning at `rate`: the hip moves perpendicular to it.
+        let theta = -alpha;
+        let before = Vector5::new(-l * theta.cos() * rate, -l * theta.sin() * rate, rate, 3.0, 3.0);
+        let landing = land(&w, &p, &before).unwrap();
+        let v = l * rate.abs();
+        let expected = 0.5 * w.body.total_mass() * v * v * (2.0 * alpha).sin().powi(2);
+        assert!(
+            (landing.loss - expected).abs() < tolerance * expected,
+            "S = {step}: loss {} vs point-mass collision {expected}",
+            landing.loss
+        );
+        // The hip keeps the part of its velocity perpendicular to the new stance leg.
+        assert!((landing.hip_velocity_after.norm() - v * (2.0 * alpha).cos()).abs() < tolerance * v);
+    }
+}
+
+#[test]
+fn heel_strike_onto_double_support_never_creates_energy_and_lands_on_the_reduced_motion() {
+    let w = walker(SwingParameters::thesis_improved());
+    let (p, _, _) = path(&w);
+    let s = p.landing_angle;
+    let q = Vector3::new(-s, s, s);
+    // Pre-impact states of the locked walker with arbitrary rates.
+    for (i, rates) in [(-1.5, 2.0, 2.0), (-0.4, -1.0, -1.0), (0.8, 5.0, 5.0), (-2.5, 0.3, 0.3)]
+        .into_iter()
+        .enumerate()
+    {
+        let v = Vector3::new(rates.0, rates.1, rates.2);
+        let before = w.floating_velocity(&q, &v);
+        let landing = land(&w, &p, &before).unwrap();
+        assert!(landing.loss >= -1e-12, "case {i}: loss {}", landing.loss);
+        let kinetic = w.swing.kinetic_energy(&q, &v);
+        assert!((landing.kinetic_before - kinetic).abs() < 1e-9 * kinetic, "case {i}");
+        // The energy left is the reduced motion's kinetic energy 1/2 m(s+) s'^2 in the 3-link
+        // metric with B as the stance leg: the two mass matrices agree on the path.
+        let start = p.at(s).unwrap();
+        let after = w.swing.kinetic_energy(&start.q, &(start.g * landing.rate));
+        assert!((kinetic - landing.loss - after).abs() < 1e-9 * kinetic, "case {i}");
+    }
+}
+
+#[test]
+fn without_friction_or_push_off_double_support_conserves_energy() {
+    let w = walker(SwingParameters {
+        hip_friction: 0.0,
+        knee_friction: 0.0,
+        ..SwingParameters::thesis_improved()
+    });
+    let (p, _, _) = path(&w);
+    let integrator = IntegratorSettings::default();
+    let mut knots = Vec::new();
+    let rate = -1.4;
+    let run = simulate(&w, &p, rate, 0.0, &integrator, Some(&mut knots)).unwrap();
+    let (a, b) = (p.at(p.landing_angle).unwrap(), p.at(p.toe_off_angle).unwrap());
+    let e0 = w.swing.effective_energy(&a.q, &(a.g * rate));
+    let e1 = w.swing.effective_energy(&b.q, &(b.g * run.x.rate()));
+    assert!((e1 - e0).abs() < 1e-9 * e0.abs(), "effective energy {e0} -> {e1}");
+    assert_eq!(run.x.friction, 0.0);
+    // Along the way too.
+    for k in knots.iter().step_by(3) {
+        let q = p.at(p.landing_angle - k.t).unwrap();
+        let e = w.swing.effective_energy(&q.q, &(q.g * k.x.rate()));
+        assert!((e - e0).abs() < 1e-9 * e0.abs(), "at u = {}: {e} vs {e0}", k.t);
+    }
+    // With the push-off solved for a target rate, its work is the effective energy's change.
+    let landing = land(
+        &w,
+        &p,
+        &w.floating_velocity(
+            &Vector3::new(-p.landing_angle, p.landing_angle, p.landing_angle),
+            &Vector3::new(-1.6, 1.0, 1.0),
+        ),
+    )
+    .unwrap();
+    let ds = solve(&w, &p, landing, -1.2, &integrator).unwrap();
+    assert!((ds.end_rate + 1.2).abs() < 1e-10);
+    let change =
+        w.swing.effective_energy(&b.q, &(b.g * ds.end_rate)) - w.swing.effective_energy(&a.q, &(a.g * landing.rate));
+    assert!(
+        (ds.push_off_work - change).abs() < 1e-8 * change.abs().max(1.0),
+        "{} vs {change}",
+        ds.push_off_work
+    );
+}
+
+#[test]
+fn periodic_steps_balance_their_energy() {
+    let integrator = IntegratorSettings::default();
+    for parameters in [SwingParameters::free(), SwingParameters::thesis_improved()] {
+        let w = walker(parameters);
+        for (step, theta, duration) in [(0.65, 0.1, 0.4), (0.75, 0.15, 0.38), (0.55, 0.05, 0.42)] {
+            let (shot, creep) = swing(&w, step, theta, duration);
+            let s = complete_periodic_step(&w, shot, creep, step, &integrator).unwrap();
+            let end = s.periodic().unwrap();
+            let l = &end.ledger;
+            let scale = l.supplied.abs() + l.dissipated.abs() + s.ledger.initial_energy.abs();
+            assert!(l.balance_residual.abs() < 1e-8 * scale, "{parameters:?} {step}: {l:?}");
+            assert!(l.double_support_closure < 1e-8 * scale);
+            assert!(s.ledger.heel_strike >= 0.0 && l.friction_double_support >= 0.0);
+            assert!((end.phase.end_rate - s.shot.initial_rates[STANCE]).abs() < 1e-9);
+            assert!(end.phase.duration > 0.0);
+            // Equal k on every link: no net muscle work over the step (the configuration repeats).
+            if parameters.anti_gravity.iter().all(|&k| k == parameters.anti_gravity[0]) {
+                assert!(l.anti_gravity_step.abs() < 1e-9 * scale);
+            }
+            // Mid-way through double support the hip moves forward, part of the way in time.
+            let span = end.phase.path.landing_angle - end.phase.path.toe_off_angle;
+            let mid = end.phase.sample(&w, 0.5 * span).unwrap();
+            assert!(
+                mid.rate < 0.0 && mid.time > 0.0 && mid.time < end.phase.duration,
+                "{mid:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_body_whose_stance_leg_is_not_its_thigh_and_shank_is_refused() {
+    let w = Walker::new(Body::from_height_mass(1.72, 70.2).unwrap(), SwingParameters::free()).unwrap();
+    assert!(w.body.stance_leg_mismatch().is_some());
+    let step = 0.7;
+    let (shot, creep) = swing(&w, step, 0.1, 0.4);
+    let e = complete_periodic_step(&w, shot, creep, step, &IntegratorSettings::default()).unwrap_err();
+    assert!(e.to_string().contains("body.stance_leg"), "{e}");
+}
