@@ -5,7 +5,7 @@
 //! against measured gaits.
 
 use crate::error::OptimError;
-use gait_model::energy::Ledger;
+use gait_model::energy::{Ledger, PeriodicLedger};
 use gait_model::walker::Walker;
 use serde::{Deserialize, Serialize};
 
@@ -38,17 +38,28 @@ pub enum CostTerm {
     /// swing leg's mass (thigh + shank), `L` the leg length and `c` dimensionless; no paper
     /// fixes `c` for this model, so it is calibrated (`gait calibrate`).
     KuoSwing,
+    /// Positive part of the push-off work over double support, `max(0, W_push)` ([`positive_part`],
+    /// smoothed within 35 mJ; periodic closure
+    /// only, MODEL.md section 9): the trailing leg's push that carries the body to toe-off, the
+    /// step-to-step transition work of Donelan, Kram & Kuo (2002, J Biomech 35:117) in this model.
+    PushOff,
+    /// Positive part of the launch work at toe-off, `max(0, W_launch)` ([`positive_part`]; periodic
+    /// closure only):
+    /// the kinetic energy the swing leg must be given beyond what double support leaves it.
+    ToeOffLaunch,
 }
 
 impl CostTerm {
     /// Every term, in report order.
-    pub const ALL: [CostTerm; 6] = [
+    pub const ALL: [CostTerm; 8] = [
         CostTerm::HeelStrike,
         CostTerm::KneeLock,
         CostTerm::Friction,
         CostTerm::SwingLaunch,
         CostTerm::AntiGravityWork,
         CostTerm::KuoSwing,
+        CostTerm::PushOff,
+        CostTerm::ToeOffLaunch,
     ];
 
     /// The thesis's cost: heel strike, knee lock and friction.
@@ -63,7 +74,14 @@ impl CostTerm {
             CostTerm::SwingLaunch => "swing_launch",
             CostTerm::AntiGravityWork => "anti_gravity_work",
             CostTerm::KuoSwing => "kuo_swing",
+            CostTerm::PushOff => "push_off",
+            CostTerm::ToeOffLaunch => "toe_off_launch",
         }
+    }
+
+    /// Whether the term exists only for the periodic step (it needs double support).
+    pub fn needs_double_support(self) -> bool {
+        matches!(self, CostTerm::PushOff | CostTerm::ToeOffLaunch)
     }
 }
 
@@ -80,6 +98,26 @@ pub fn kuo_swing_per_step(
 ) -> f64 {
     let dimensionless_frequency = step_frequency_hz * (leg_length_m / gravity_m_s2).sqrt();
     coefficient * leg_mass_kg * gravity_m_s2 * leg_length_m * dimensionless_frequency.powi(3)
+}
+
+/// The smoothing energy of [`positive_part`], J.
+pub const POSITIVE_PART_SMOOTHING_J: f64 = 0.05;
+
+/// The positive part `max(0, w)` of a work `w` (J), smoothed as `e ln(1 + exp(w / e))` with
+/// `e` = [`POSITIVE_PART_SMOOTHING_J`]: within `e ln 2` (35 mJ) of `max(0, w)` everywhere and
+/// equal to it to rounding beyond 2 J of zero, but differentiable (with curvature the finite
+/// differences of the SQP resolve), so that an optimum where a
+/// work changes sign (the launch often does) is a KKT point the SQP can converge to.
+pub fn positive_part(w: f64) -> f64 {
+    let e = POSITIVE_PART_SMOOTHING_J;
+    let x = w / e;
+    if x > 40.0 {
+        w
+    } else if x < -40.0 {
+        0.0
+    } else {
+        e * x.exp().ln_1p()
+    }
 }
 
 /// A cost model: the terms summed and the coefficient Kuo's term needs.
@@ -139,13 +177,25 @@ impl CostModel {
         }
     }
 
-    /// Term `t` of a step of `walker` at `speed_m_s` with step length `step_m` and ledger
-    /// `ledger`, J per step; `None` for Kuo's term without a coefficient.
-    pub fn term(&self, t: CostTerm, walker: &Walker, speed_m_s: f64, step_m: f64, ledger: &Ledger) -> Option<f64> {
+    /// Term `t` of a step of `walker` at `speed_m_s` with step length `step_m`, swing ledger
+    /// `ledger` and, for a periodic step, its whole-step ledger `periodic`; J per step. `None`
+    /// for Kuo's term without a coefficient, and for the double-support terms of a step without
+    /// double support. Friction covers double support too when there is one.
+    pub fn term(
+        &self,
+        t: CostTerm,
+        walker: &Walker,
+        speed_m_s: f64,
+        step_m: f64,
+        ledger: &Ledger,
+        periodic: Option<&PeriodicLedger>,
+    ) -> Option<f64> {
         Some(match t {
             CostTerm::HeelStrike => ledger.heel_strike,
             CostTerm::KneeLock => ledger.knee_lock,
-            CostTerm::Friction => ledger.friction,
+            CostTerm::Friction => periodic.map_or(ledger.friction, |p| p.friction_step),
+            CostTerm::PushOff => positive_part(periodic?.push_off),
+            CostTerm::ToeOffLaunch => positive_part(periodic?.toe_off_launch),
             CostTerm::SwingLaunch => ledger.swing_launch,
             CostTerm::AntiGravityWork => ledger.anti_gravity_positive_work,
             CostTerm::KuoSwing => {
@@ -161,11 +211,18 @@ impl CostModel {
         })
     }
 
-    /// The selected terms of a step, J per step, in `terms` order.
-    pub fn per_step(&self, walker: &Walker, speed_m_s: f64, step_m: f64, ledger: &Ledger) -> Vec<(CostTerm, f64)> {
+    /// The selected terms of a step, J per step, in `terms` order (arguments as [`Self::term`]).
+    pub fn per_step(
+        &self,
+        walker: &Walker,
+        speed_m_s: f64,
+        step_m: f64,
+        ledger: &Ledger,
+        periodic: Option<&PeriodicLedger>,
+    ) -> Vec<(CostTerm, f64)> {
         self.terms
             .iter()
-            .filter_map(|&t| Some((t, self.term(t, walker, speed_m_s, step_m, ledger)?)))
+            .filter_map(|&t| Some((t, self.term(t, walker, speed_m_s, step_m, ledger, periodic)?)))
             .collect()
     }
 }

@@ -4,9 +4,10 @@
 use crate::cost::{CostModel, CostTerm};
 use crate::error::OptimError;
 use crate::sqp::{ConstrainedProblem, Point};
+use gait_model::double_support::DoubleSupportPhase;
 use gait_model::impact::HeelStrike;
-use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, ShootingSettings};
-use gait_model::step::{complete_step, Step};
+use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
+use gait_model::step::{complete_periodic_step, complete_step, Step};
 use gait_model::walker::{Walker, SHANK, THIGH};
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -29,6 +30,11 @@ pub enum Timing {
         #[serde(default = "default_fraction")]
         swing_fraction: f64,
     },
+    /// The periodic step (MODEL.md section 9): stance angle free; the swing time `T` and the
+    /// push-off force `tau` follow from the step's two equalities, the speed
+    /// `v = S / (T + T_ds)` (a root solve in `T`) and the stance rate's continuity at toe-off
+    /// (a root solve in `tau` inside double support). Nothing about the timing is imposed.
+    Periodic,
 }
 
 fn default_fraction() -> f64 {
@@ -42,6 +48,7 @@ impl Timing {
             Timing::MochonMcmahon => "mochon-mcmahon",
             Timing::HipTravel => "hip-travel",
             Timing::FixedFraction { .. } => "fixed-fraction",
+            Timing::Periodic => "periodic",
         }
     }
 }
@@ -68,7 +75,8 @@ pub struct Margin {
     pub name: &'static str,
     /// Its value (>= 0 when satisfied), in `units`.
     pub value: f64,
-    /// Where along the swing it is tightest, s from toe-off (`null` for a scalar constraint).
+    /// Where it is tightest: s from toe-off along the swing, s from heel strike for the
+    /// `double_support_*` constraints (`null` for a scalar constraint).
     pub time_s: Option<f64>,
     /// Units of `value`.
     pub units: &'static str,
@@ -103,7 +111,7 @@ pub struct GaitProblem {
     pub speed: f64,
     /// Timing closure.
     pub timing: Timing,
-    /// Heel-strike model.
+    /// Heel-strike model (the periodic closure always lands onto double support instead).
     pub heel_strike: HeelStrike,
     /// The cost model: terms summed (J per step) and their coefficients.
     pub cost: CostModel,
@@ -117,6 +125,8 @@ pub struct GaitProblem {
     /// When set, evaluations after this instant fail with [`OptimError::TimeLimit`].
     deadline: Cell<Option<(Instant, f64)>>,
     warm: RefCell<Option<Vector3<f64>>>,
+    /// The last periodic swing time solved, s: the next root solve's start.
+    warm_time: Cell<Option<f64>>,
 }
 
 impl GaitProblem {
@@ -134,6 +144,26 @@ impl GaitProblem {
                 field: "speed_m_s",
                 value: speed,
                 reason: "must lie in (0, 10) m/s".into(),
+            });
+        }
+        if timing == Timing::Periodic {
+            if let Some((field, value, expected)) = walker.body.stance_leg_mismatch() {
+                return Err(OptimError::InvalidInput {
+                    field,
+                    value,
+                    reason: format!(
+                        "the periodic closure needs the stance leg to be the straight thigh + shank ({expected:.6}): both legs are the same leg"
+                    ),
+                });
+            }
+        } else if let Some(t) = cost.terms.iter().find(|t| t.needs_double_support()) {
+            return Err(OptimError::InvalidInput {
+                field: "cost",
+                value: f64::NAN,
+                reason: format!(
+                    "the term `{}` needs double support: use timing.closure = \"periodic\"",
+                    t.name()
+                ),
             });
         }
         if let Timing::FixedFraction { swing_fraction } = timing {
@@ -156,6 +186,7 @@ impl GaitProblem {
             samples: Cell::new(32),
             deadline: Cell::new(None),
             warm: RefCell::new(None),
+            warm_time: Cell::new(None),
         })
     }
 
@@ -220,9 +251,15 @@ impl GaitProblem {
             Timing::MochonMcmahon => step / v - travel / v,
             Timing::HipTravel => (step / 2.0 + l * theta.sin()) / v,
             Timing::FixedFraction { swing_fraction } => swing_fraction * step / v,
+            // A first guess only: `evaluate_gait` solves for it.
+            Timing::Periodic => self
+                .warm_time
+                .get()
+                .filter(|t| *t < step / v)
+                .unwrap_or((step / 2.0 + l * theta.sin()) / v),
         };
         let double_support_time = match self.timing {
-            Timing::FixedFraction { .. } => step / v - swing_time,
+            Timing::FixedFraction { .. } | Timing::Periodic => step / v - swing_time,
             _ => travel / v,
         };
         if !(swing_time.is_finite() && swing_time > 0.02 && swing_time < 3.0) {
@@ -254,21 +291,20 @@ impl GaitProblem {
                 return Err(OptimError::TimeLimit { seconds });
             }
         }
-        let gait = self.gait(x)?;
-        let b = gait.boundary;
-        // Newton from the warm start if there is one, else from the straight guess with creeping.
-        let warm = *self.warm.borrow();
-        let (shot, creep) = match warm.map(|w| shoot(&self.walker.swing, &b, &w, &self.shooting)) {
-            Some(Ok(shot)) => (shot, Vec::new()),
-            _ => solve(&self.walker.swing, &b, &b.straight_guess(), &self.shooting, &self.creep)?,
+        let mut gait = self.gait(x)?;
+        let step = match self.timing {
+            Timing::Periodic => self.periodic_step(&mut gait)?,
+            _ => {
+                let (shot, creep) = self.swing(&gait.boundary)?;
+                complete_step(&self.walker, shot, creep, self.heel_strike)?
+            }
         };
-        let step = complete_step(&self.walker, shot, creep, self.heel_strike)?;
-        *self.warm.borrow_mut() = Some(step.shot.initial_rates);
+        let periodic = step.periodic().map(|p| &p.ledger);
         let terms = self
             .cost
-            .per_step(&self.walker, self.speed, gait.step_length, &step.ledger);
+            .per_step(&self.walker, self.speed, gait.step_length, &step.ledger, periodic);
         let cost_per_m = terms.iter().map(|t| t.1).sum::<f64>() / gait.step_length;
-        let (margins, min_foot_height, path) = self.margins(&gait, &step);
+        let (margins, min_foot_height, path) = self.margins(&gait, &step)?;
         Ok(Evaluation {
             gait,
             step,
@@ -280,8 +316,79 @@ impl GaitProblem {
         })
     }
 
+    /// The swing of boundary `b`: Newton from the warm start if there is one, else from the
+    /// straight guess with creeping. The solution becomes the next warm start.
+    fn swing(&self, b: &Boundary<3>) -> Result<(Shot<3>, Vec<CreepStep<3>>), OptimError> {
+        let warm = *self.warm.borrow();
+        let (shot, creep) = match warm.map(|w| shoot(&self.walker.swing, b, &w, &self.shooting)) {
+            Some(Ok(shot)) => (shot, Vec::new()),
+            _ => solve(&self.walker.swing, b, &b.straight_guess(), &self.shooting, &self.creep)?,
+        };
+        *self.warm.borrow_mut() = Some(shot.initial_rates);
+        Ok((shot, creep))
+    }
+
+    /// The periodic step of `gait` (MODEL.md section 9): the swing time that makes the step's
+    /// period `T + T_ds` equal `S / v`, by a safeguarded secant iteration on
+    /// `h(T) = T + T_ds(T) - S/v` from the gait's guess (each `h` is a swing solve and a double
+    /// support solved for the push-off force). Sets the gait's swing and double-support times.
+    fn periodic_step(&self, gait: &mut Gait) -> Result<Step, OptimError> {
+        let period = gait.step_length / self.speed;
+        let tolerance = 1e-12 * period;
+        let residual = |t: f64| -> Result<(Step, f64), OptimError> {
+            let b = Boundary {
+                duration: t,
+                ..gait.boundary
+            };
+            let (shot, creep) = self.swing(&b)?;
+            let step = complete_periodic_step(&self.walker, shot, creep, gait.step_length, &self.shooting.integrator)?;
+            let t_ds = step.periodic().map_or(f64::NAN, |p| p.phase.duration);
+            Ok((step, t + t_ds - period))
+        };
+        // The root lies in (0, S/v): T_ds > 0. Keep a bracket once the residual changes sign.
+        let (lo, hi) = (0.02_f64.min(0.5 * period), period);
+        let mut bracket = (lo, hi);
+        let mut t0 = gait.swing_time.clamp(lo, hi * (1.0 - 1e-6));
+        let (mut step, mut h0) = residual(t0)?;
+        // The first step assumes dh/dT = 1 (T_ds insensitive to T); then secants.
+        let mut slope = 1.0;
+        for _ in 0..40 {
+            if h0.abs() <= tolerance {
+                break;
+            }
+            if h0 < 0.0 {
+                bracket.0 = bracket.0.max(t0);
+            } else {
+                bracket.1 = bracket.1.min(t0);
+            }
+            let secant = t0 - h0 / slope;
+            let t1 = if secant.is_finite() && secant > bracket.0 && secant < bracket.1 {
+                secant
+            } else {
+                0.5 * (bracket.0 + bracket.1)
+            };
+            let (s1, h1) = residual(t1)?;
+            slope = (h1 - h0) / (t1 - t0);
+            (t0, h0, step) = (t1, h1, s1);
+        }
+        if h0.abs() > tolerance {
+            return Err(OptimError::InvalidInput {
+                field: "swing_time_s",
+                value: t0,
+                reason: format!(
+                    "no swing time gives the periodic step the period S/v = {period:.6} s (residual {h0:.3e} s)"
+                ),
+            });
+        }
+        self.warm_time.set(Some(t0));
+        gait.swing_time = t0;
+        gait.double_support_time = period - t0;
+        gait.boundary.duration = t0;
+        Ok(step)
+    }
+
     /// The constraint margins along the swing, and the path constraints sampled for the SQP.
-    fn margins(&self, gait: &Gait, step: &Step) -> (Vec<Margin>, (f64, f64), DVector<f64>) {
+    fn margins(&self, gait: &Gait, step: &Step) -> Result<Margins, OptimError> {
         let w = &self.walker;
         let t_end = gait.swing_time;
         let traj = &step.shot.trajectory;
@@ -311,13 +418,14 @@ impl GaitProblem {
         let n = self.samples.get().max(8);
         let times: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) * t_end / n as f64).collect();
         let k = PATH_CONSTRAINTS.len();
-        let mut path = DVector::zeros(k * n + 1 + END_CONSTRAINTS.len());
+        let mut path = vec![0.0; k * n + 1 + END_CONSTRAINTS.len()];
         let mut margins = Vec::new();
         let functions: [&dyn Fn(f64) -> f64; 3] = [&clearance, &knee, &reaction];
         for (c, f) in functions.iter().enumerate() {
             let values: Vec<f64> = times.iter().map(|&t| f(t)).collect();
-            path.rows_mut(c * n, n).copy_from_slice(&values);
-            let (value, time) = refine_minimum(*f, &values, t_end);
+            path[c * n..(c + 1) * n].copy_from_slice(&values);
+            let h = t_end / n as f64;
+            let (value, time) = refine_minimum(*f, &times, &values, 1e-3 * h, t_end - 1e-3 * h);
             margins.push(Margin {
                 name: PATH_CONSTRAINTS[c],
                 value,
@@ -351,15 +459,97 @@ impl GaitProblem {
                 units,
             });
         }
+        if let Some(end) = step.periodic() {
+            self.double_support_margins(&end.phase, &mut margins, &mut path)?;
+        }
         let heights: Vec<f64> = times.iter().map(|&t| height(t)).collect();
         let lowest = lowest_interior_minimum(&heights, t_end);
-        (margins, lowest, path)
+        Ok((margins, lowest, DVector::from_vec(path)))
+    }
+
+    /// Samples of double support's path constraints per constraint (half the swing's, at least 8).
+    fn double_support_samples(&self) -> usize {
+        (self.samples.get() / 2).max(8)
+    }
+
+    /// Double support's constraints (the periodic step, MODEL.md section 9): B's vertical ground
+    /// reaction and A's heel height, each sampled at the cell centres of `u = s+ - s`, then the
+    /// slowest stance rate and the loop closure's smallest margin over the samples and both ends.
+    fn double_support_margins(
+        &self,
+        phase: &DoubleSupportPhase,
+        margins: &mut Vec<Margin>,
+        path: &mut Vec<f64>,
+    ) -> Result<(), OptimError> {
+        let w = &self.walker;
+        let weight = w.chain.total_mass() * w.parameters.gravity;
+        let span = phase.path.landing_angle - phase.path.toe_off_angle;
+        let m = self.double_support_samples();
+        // The reaction does not vanish at either end, so its samples include both; the heel is on
+        // the ground at heel strike, so its samples are the cell centres.
+        let nodes: Vec<f64> = (0..m).map(|k| k as f64 * span / (m - 1) as f64).collect();
+        let centres: Vec<f64> = (0..m).map(|k| (k as f64 + 0.5) * span / m as f64).collect();
+        let reaction = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| s.front_reaction / weight);
+        // The heel is on the ground at heel strike: scaled like the swing's clearance near there.
+        let heel = |u: f64| {
+            phase
+                .sample(w, u)
+                .map_or(f64::NAN, |s| s.path.rear_heel_height * span / (u + END * span))
+        };
+        let h = span / m as f64;
+        let functions: [SampledConstraint; 2] = [(&reaction, &nodes, 0.0), (&heel, &centres, 1e-3 * h)];
+        for (c, (f, us, end)) in functions.iter().enumerate() {
+            let values: Vec<f64> = us.iter().map(|&u| f(u)).collect();
+            path.extend_from_slice(&values);
+            let (value, u) = refine_minimum(*f, us, &values, *end, span - *end);
+            margins.push(Margin {
+                name: DOUBLE_SUPPORT_CONSTRAINTS[c],
+                value,
+                time_s: phase.at(u).map(|x| x.0),
+                units: DOUBLE_SUPPORT_UNITS[c],
+            });
+        }
+        let mut slowest = (-phase.landing.rate).min(-phase.end_rate);
+        let mut closure = f64::INFINITY;
+        for &u in &centres {
+            let s = phase.sample(w, u)?;
+            slowest = slowest.min(-s.rate);
+            closure = closure.min(s.path.closure_margin);
+        }
+        for angle in [phase.path.landing_angle, phase.path.toe_off_angle] {
+            closure = closure.min(phase.path.at(angle)?.closure_margin);
+        }
+        for (i, (value, units)) in [(slowest, "rad/s"), (closure, "1")].into_iter().enumerate() {
+            path.push(value);
+            margins.push(Margin {
+                name: DOUBLE_SUPPORT_SCALARS[i],
+                value,
+                time_s: None,
+                units,
+            });
+        }
+        Ok(())
     }
 }
 
 /// Constraints on the rates at the swing's ends: toe vertical velocity at toe-off, minus the
 /// sole's at heel strike, knee extension rate at the lock.
 pub const END_CONSTRAINTS: [&str; 3] = ["toe_lift_off", "heel_descent", "knee_lock_rate"];
+
+/// Every margin, the lowest mid-swing foot height `(m, s)` and the constraints the SQP sees.
+type Margins = (Vec<Margin>, (f64, f64), DVector<f64>);
+
+/// A sampled constraint: its function, the sample points, and how far from the ends its
+/// refinement stays.
+type SampledConstraint<'a> = (&'a dyn Fn(f64) -> f64, &'a [f64], f64);
+
+/// Double support's sampled constraints (periodic step): the new stance foot's vertical ground
+/// reaction (body weights) and the rear heel's height (m, scaled near heel strike).
+pub const DOUBLE_SUPPORT_CONSTRAINTS: [&str; 2] = ["double_support_front_reaction", "double_support_rear_heel"];
+const DOUBLE_SUPPORT_UNITS: [&str; 2] = ["body weights", "m"];
+/// Double support's scalar constraints: the slowest stance rate `-s'` (rad/s, > 0: no stall) and
+/// the rear leg's loop-closure margin (> 0: it reaches its toe all along).
+pub const DOUBLE_SUPPORT_SCALARS: [&str; 2] = ["double_support_stance_rate", "double_support_loop"];
 
 /// Caps the end scaling of the path margins at 1/END (see [`GaitProblem::evaluate_gait`]).
 const END: f64 = 1e-3;
@@ -368,14 +558,36 @@ const END: f64 = 1e-3;
 pub const PATH_CONSTRAINTS: [&str; 3] = ["foot_clearance", "knee_extension", "stance_reaction"];
 const PATH_UNITS: [&str; 3] = ["m", "rad", "body weights"];
 
-/// The minimum of `f` on `(0, t_end)` given its values at the `n` cell centres: golden section
-/// in the cells around the lowest sample. Returns `(value, time)`.
-fn refine_minimum(f: &dyn Fn(f64) -> f64, values: &[f64], t_end: f64) -> (f64, f64) {
+/// Sampled local minima at or below this value (in the constraint's units) are refined between
+/// samples, besides the lowest sample: a constraint near activity can dip below zero between any
+/// two samples, not only next to its lowest one.
+const REFINE_BELOW: f64 = 0.05;
+
+/// The minimum of `f` on `[lo, hi]` from its values at the increasing sample points `times`:
+/// golden section between the neighbours of the lowest sample and of every other sampled local
+/// minimum at or below [`REFINE_BELOW`] (an end sample counts, bracketed by `lo` or `hi`).
+/// Returns `(value, where)`.
+fn refine_minimum(f: &dyn Fn(f64) -> f64, times: &[f64], values: &[f64], lo: f64, hi: f64) -> (f64, f64) {
     let n = values.len();
-    let h = t_end / n as f64;
-    let k = (0..n).min_by(|&i, &j| values[i].total_cmp(&values[j])).unwrap_or(0);
-    let (best, at) = (values[k], (k as f64 + 0.5) * h);
-    let (mut a, mut b) = ((at - h).max(1e-3 * h), (at + h).min(t_end - 1e-3 * h));
+    let lowest = (0..n).min_by(|&i, &j| values[i].total_cmp(&values[j])).unwrap_or(0);
+    let mut best = (values[lowest], times[lowest]);
+    for k in 0..n {
+        let local = (k == 0 || values[k] <= values[k - 1]) && (k + 1 == n || values[k] <= values[k + 1]);
+        if !(k == lowest || (local && values[k] <= REFINE_BELOW)) {
+            continue;
+        }
+        let a = if k == 0 { lo } else { times[k - 1] };
+        let b = if k + 1 == n { hi } else { times[k + 1] };
+        let (v, t) = golden_section(f, a, b);
+        if v < best.0 {
+            best = (v, t);
+        }
+    }
+    best
+}
+
+/// The minimum of `f` on `[a, b]` by 30 golden-section steps: `(value, where)`.
+fn golden_section(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
     let (mut f1, mut f2) = (f(x1), f(x2));
@@ -394,12 +606,11 @@ fn refine_minimum(f: &dyn Fn(f64) -> f64, values: &[f64], t_end: f64) -> (f64, f
             f2 = f(x2);
         }
     }
-    let (v, t) = if f1 < f2 { (f1, x1) } else { (f2, x2) };
-    if v < best {
-        (v, t)
-    } else {
-        (best, at)
-    }
+    // The bracket's ends themselves: the minimum of a monotone stretch sits on one.
+    [(f1, x1), (f2, x2), (f(a), a), (f(b), b)]
+        .into_iter()
+        .min_by(|p, q| p.0.total_cmp(&q.0))
+        .unwrap_or((f1, x1))
 }
 
 /// The lowest interior local minimum of sampled `values` on `(0, t_end)` (the foot's mid-swing
@@ -437,6 +648,15 @@ impl ConstrainedProblem for GaitProblem {
             .collect();
         names.push("double_support".into());
         names.extend(END_CONSTRAINTS.iter().map(|c| c.to_string()));
+        if self.timing == Timing::Periodic {
+            let m = self.double_support_samples();
+            names.extend(
+                DOUBLE_SUPPORT_CONSTRAINTS
+                    .iter()
+                    .flat_map(|c| (0..m).map(move |k| format!("{c}@{k}"))),
+            );
+            names.extend(DOUBLE_SUPPORT_SCALARS.iter().map(|c| c.to_string()));
+        }
         names
     }
 

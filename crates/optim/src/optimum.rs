@@ -94,8 +94,44 @@ pub struct Optimum {
     pub min_foot_height_m: Option<f64>,
     /// Vertical velocity of the released foot after heel strike, m/s (>= 0 for `transfer`).
     pub released_foot_vertical_velocity_m_s: Option<f64>,
-    /// The step's energy ledger.
+    /// The step's energy ledger (the swing's; for the periodic step its `heel_strike_J` is the
+    /// heel strike onto double support).
     pub ledger: Option<gait_model::energy::Ledger>,
+    /// The periodic step's own quantities (`timing.closure = "periodic"` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub periodic: Option<PeriodicReport>,
+}
+
+/// What the periodic step (MODEL.md section 9) adds to an optimum: its timing, push-off, both
+/// feet's reactions in double support and the energy balance of the whole step.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PeriodicReport {
+    /// The step's period `T + T_ds`, s (equal to `S / v`).
+    pub step_period_s: f64,
+    /// The share of the stride a foot is on the ground, `(T + 2 T_ds) / (2 (T + T_ds))`.
+    pub duty_factor: f64,
+    /// `S / (T + T_ds) / v - 1`: the speed equality's relative residual.
+    pub speed_residual: f64,
+    /// The push-off generalised force `tau` along the stance angle, N m (negative pushes the hip
+    /// forward).
+    #[serde(rename = "push_off_force_N_m")]
+    pub push_off_force: f64,
+    /// The stance rate just after heel strike, `s'+`, deg/s.
+    pub landing_stance_rate_deg_s: f64,
+    /// The stance rate at toe-off, deg/s: the end of double support and the start of the swing.
+    pub toe_off_stance_rate_deg_s: f64,
+    /// `|s'(theta_i) - theta'_i|`, deg/s: the continuity equality's residual.
+    pub continuity_residual_deg_s: f64,
+    /// The smallest vertical ground reaction on the new stance foot in double support, body
+    /// weights (a constraint: >= 0).
+    pub front_reaction_min_body_weights: f64,
+    /// The smallest vertical ground reaction on the rear toe in double support, body weights
+    /// (reported, not constrained).
+    pub rear_reaction_min_body_weights: f64,
+    /// Newton iterations of the push-off force.
+    pub push_off_iterations: usize,
+    /// The energies of the whole step and their balance.
+    pub energy: gait_model::energy::PeriodicLedger,
 }
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -272,6 +308,7 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, eva
         min_foot_height_m: None,
         released_foot_vertical_velocity_m_s: None,
         ledger: None,
+        periodic: None,
     };
     let Some(e) = e else { return o };
     let s = e.gait.step_length;
@@ -285,7 +322,14 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, eva
     o.cost_per_m = Some(e.cost_per_m);
     o.cost_of_transport = Some(e.cost_per_m / weight);
     for t in CostTerm::ALL {
-        if let Some(v) = problem.cost.term(t, &problem.walker, problem.speed, s, &e.step.ledger) {
+        if let Some(v) = problem.cost.term(
+            t,
+            &problem.walker,
+            problem.speed,
+            s,
+            &e.step.ledger,
+            e.step.periodic().map(|p| &p.ledger),
+        ) {
             o.terms.insert(t.name(), v);
             o.terms_per_m.insert(t.name(), v / s);
         }
@@ -297,5 +341,37 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, eva
     o.min_foot_height_m = Some(e.min_foot_height.0);
     o.released_foot_vertical_velocity_m_s = e.step.heel_strike().map(|h| h.released_foot_vertical_velocity);
     o.ledger = Some(e.step.ledger);
+    o.periodic = e.step.periodic().map(|p| periodic_report(problem, e, p));
     o
+}
+
+fn periodic_report(problem: &GaitProblem, e: &Evaluation, end: &gait_model::step::PeriodicEnd) -> PeriodicReport {
+    let w = &problem.walker;
+    let weight = w.chain.total_mass() * w.parameters.gravity;
+    let phase = &end.phase;
+    let (t, t_ds) = (e.gait.swing_time, e.gait.double_support_time);
+    let period = t + phase.duration;
+    let span = phase.path.landing_angle - phase.path.toe_off_angle;
+    let (mut front, mut rear) = (f64::INFINITY, f64::INFINITY);
+    let n = 64;
+    for k in 0..=n {
+        if let Ok(s) = phase.sample(w, span * k as f64 / n as f64) {
+            front = front.min(s.front_reaction / weight);
+            rear = rear.min(s.rear_reaction / weight);
+        }
+    }
+    let theta_rate = e.step.shot.initial_rates[gait_model::walker::STANCE];
+    PeriodicReport {
+        step_period_s: period,
+        duty_factor: (t + 2.0 * t_ds) / (2.0 * (t + t_ds)),
+        speed_residual: e.gait.step_length / period / problem.speed - 1.0,
+        push_off_force: phase.push_off_force,
+        landing_stance_rate_deg_s: phase.landing.rate * DEG,
+        toe_off_stance_rate_deg_s: phase.end_rate * DEG,
+        continuity_residual_deg_s: (phase.end_rate - theta_rate).abs() * DEG,
+        front_reaction_min_body_weights: front,
+        rear_reaction_min_body_weights: rear,
+        push_off_iterations: phase.iterations,
+        energy: end.ledger,
+    }
 }

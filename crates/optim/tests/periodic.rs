@@ -1,0 +1,193 @@
+//! The periodic closure (MODEL.md section 9): every optimum is a step that repeats at the target
+//! speed, balances its energy, and is no worse than an exhaustive grid over the same variables.
+
+use gait_model::body::Body;
+use gait_model::impact::HeelStrike;
+use gait_model::shooting::ShootingSettings;
+use gait_model::walker::{SwingParameters, Walker};
+use gait_optim::cost::{CostModel, CostTerm};
+use gait_optim::gait::{GaitProblem, Timing};
+use gait_optim::optimum::{optimize, OptimizeSettings, Optimum, DIP_TOLERANCE};
+use gait_optim::sqp::ConstrainedProblem;
+use nalgebra::DVector;
+use proptest::prelude::*;
+
+fn problem(body: Body, parameters: SwingParameters, speed: f64, terms: Vec<CostTerm>) -> GaitProblem {
+    let walker = Walker::new(body.with_stance_leg_from_thigh_and_shank(), parameters).unwrap();
+    GaitProblem::new(
+        walker,
+        speed,
+        Timing::Periodic,
+        HeelStrike::Transfer,
+        CostModel::new(terms, None).unwrap(),
+        ShootingSettings::default(),
+    )
+    .unwrap()
+}
+
+fn positive_work() -> Vec<CostTerm> {
+    vec![CostTerm::PushOff, CostTerm::ToeOffLaunch]
+}
+
+/// The checks every periodic optimum must pass: the speed and continuity equalities, the energy
+/// balance, the timing identities and every constraint.
+fn check_periodic(o: &Optimum, speed: f64) -> Result<(), String> {
+    let p = o.periodic.as_ref().ok_or("no periodic block")?;
+    let (s, t, t_ds) = (
+        o.step_length_m.unwrap(),
+        o.swing_time_s.unwrap(),
+        o.double_support_s.unwrap(),
+    );
+    let v = s / (t + t_ds);
+    if (v / speed - 1.0).abs() > 1e-9 {
+        return Err(format!("S / (T + T_ds) = {v} m/s, not {speed}"));
+    }
+    if p.continuity_residual_deg_s > 1e-6 {
+        return Err(format!("continuity residual {} deg/s", p.continuity_residual_deg_s));
+    }
+    let e = &p.energy;
+    let scale = e.supplied.abs() + e.dissipated.abs() + o.ledger.unwrap().initial_energy.abs();
+    if e.balance_residual.abs() > 1e-7 * scale {
+        return Err(format!("energy balance residual {} J of {scale} J", e.balance_residual));
+    }
+    let duty = (t + 2.0 * t_ds) / (2.0 * (t + t_ds));
+    if (p.duty_factor - duty).abs() > 1e-12 || !(0.5..1.0).contains(&p.duty_factor) {
+        return Err(format!("duty factor {}", p.duty_factor));
+    }
+    if !(t_ds > 0.0 && t > 0.0) {
+        return Err(format!("T = {t}, T_ds = {t_ds}"));
+    }
+    for m in &o.margins {
+        if !(m.value.is_finite() && m.value > -DIP_TOLERANCE) {
+            return Err(format!("{} margin {}", m.name, m.value));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn periodic_optima_repeat_at_the_target_speed_and_balance_their_energy() {
+    let body = Body::from_height_mass(1.72, 70.2).unwrap();
+    for (terms, speeds) in [
+        (CostTerm::THESIS.to_vec(), [0.8, 1.1, 1.3]),
+        (positive_work(), [0.7, 1.0, 1.2]),
+    ] {
+        for speed in speeds {
+            let p = problem(body.clone(), SwingParameters::thesis_improved(), speed, terms.clone());
+            let o = optimize(&p, &OptimizeSettings::default(), &[]);
+            assert_eq!(o.status, "optimal", "{terms:?} at {speed} m/s");
+            check_periodic(&o, speed).unwrap_or_else(|e| panic!("{terms:?} at {speed} m/s: {e}"));
+            // The positive-work cost sums the positive parts of the supplied work.
+            if terms == positive_work() {
+                let e = &o.periodic.as_ref().unwrap().energy;
+                let supplied = e.push_off.max(0.0) + e.toe_off_launch.max(0.0);
+                let cost = o.cost_per_m.unwrap() * o.step_length_m.unwrap();
+                assert!((cost - supplied).abs() < 0.08, "{cost} J vs {supplied} J");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_periodic_optimum_beats_an_exhaustive_grid() {
+    let body = Body::from_height_mass(1.72, 70.2).unwrap();
+    let speed = 1.1;
+    let p = problem(
+        body.clone(),
+        SwingParameters::thesis_improved(),
+        speed,
+        CostTerm::THESIS.to_vec(),
+    );
+    let o = optimize(&p, &OptimizeSettings::default(), &[]);
+    assert_eq!(o.status, "optimal");
+    let grid = problem(
+        body,
+        SwingParameters::thesis_improved(),
+        speed,
+        CostTerm::THESIS.to_vec(),
+    );
+    let l = grid.walker.body.leg_length();
+    let mut best = f64::INFINITY;
+    for i in 0..24 {
+        let s = (0.4 + 0.6 * i as f64 / 23.0) * l;
+        for j in 0..12 {
+            let theta = (0.05 + 0.9 * j as f64 / 11.0) * (s / (2.0 * l)).asin();
+            if let Ok(pt) = grid.evaluate(&DVector::from_vec(vec![s, theta])) {
+                if pt.violation() <= 1e-9 {
+                    best = best.min(pt.objective);
+                }
+            }
+        }
+    }
+    assert!(best.is_finite(), "the grid found no feasible periodic gait");
+    let cost = o.cost_per_m.unwrap();
+    assert!(
+        cost <= best * (1.0 + 1e-9),
+        "optimum {cost} J/m worse than the grid's {best} J/m"
+    );
+}
+
+#[test]
+fn double_support_terms_need_the_periodic_closure_and_a_symmetric_body() {
+    let walker = Walker::new(Body::from_height_mass(1.72, 70.2).unwrap(), SwingParameters::free()).unwrap();
+    let cost = CostModel::new(positive_work(), None).unwrap();
+    let e = GaitProblem::new(
+        walker.clone(),
+        1.0,
+        Timing::HipTravel,
+        HeelStrike::Transfer,
+        cost,
+        ShootingSettings::default(),
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("cost") && e.to_string().contains("push_off"),
+        "{e}"
+    );
+    // Dempster's whole leg is not the sum of its thigh and shank: the periodic closure refuses it.
+    let e = GaitProblem::new(
+        walker,
+        1.0,
+        Timing::Periodic,
+        HeelStrike::Transfer,
+        CostModel::thesis(),
+        ShootingSettings::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("body.stance_leg"), "{e}");
+}
+
+fn cases() -> u32 {
+    std::env::var("GAIT_CASES")
+        .ok()
+        .and_then(|c| c.parse::<u32>().ok())
+        .map_or(6, |c| (c / 20).max(1))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
+
+    /// Random bodies, muscle activity, friction and speeds: every periodic optimum passes
+    /// [`check_periodic`]; anything else is a status with a reason.
+    #[test]
+    fn every_periodic_optimum_balances_its_energy(
+        height in 1.4f64..2.0,
+        mass in 45.0f64..110.0,
+        k_thigh in 0.0f64..0.6,
+        k_shank in 0.0f64..0.9,
+        hip in 0.0f64..0.1,
+        knee in 0.0f64..0.1,
+        speed in 0.6f64..1.3,
+        work in proptest::bool::ANY,
+    ) {
+        let parameters = SwingParameters { anti_gravity: [0.0, k_thigh, k_shank], hip_friction: hip, knee_friction: knee, gravity: 9.81 };
+        let terms = if work { positive_work() } else { CostTerm::THESIS.to_vec() };
+        let p = problem(Body::from_height_mass(height, mass).unwrap(), parameters, speed, terms);
+        let o = optimize(&p, &OptimizeSettings::default(), &[]);
+        if o.status == "optimal" {
+            prop_assert!(check_periodic(&o, speed).is_ok(), "{:?}", check_periodic(&o, speed));
+        } else {
+            prop_assert!(o.status.len() > "infeasible".len(), "a status with its reason: {}", o.status);
+        }
+    }
+}
