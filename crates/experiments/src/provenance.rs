@@ -47,7 +47,7 @@ pub struct ModelRecord {
     pub knee_friction: f64,
     /// m/s^2.
     pub gravity_m_s2: f64,
-    /// The heel-strike model.
+    /// The heel-strike model (`onto-double-support` under the periodic closure).
     pub heel_strike: &'static str,
     /// The timing closure.
     pub timing: gait_optim::gait::Timing,
@@ -73,7 +73,10 @@ impl ModelRecord {
             hip_friction: run.hip_friction,
             knee_friction: run.knee_friction,
             gravity_m_s2: run.gravity_m_s2,
-            heel_strike: run.heel_strike.name(),
+            heel_strike: match run.timing {
+                gait_optim::gait::Timing::Periodic => "onto-double-support",
+                _ => run.heel_strike.name(),
+            },
             timing: run.timing,
             cost: run.cost.iter().map(|c| c.name()).collect(),
             kuo_coefficient: run.kuo_coefficient,

@@ -245,6 +245,12 @@ fn from_value(path: &str, v: &Value) -> Result<RunFile, GaitError> {
         path: path.into(),
         reason: e.to_string(),
     })?;
+    if run.timing == Timing::Periodic && obj.contains_key("heel_strike") {
+        return Err(GaitError::field(
+            "heel_strike",
+            "the periodic closure lands onto double support (MODEL.md section 9): heel_strike applies to the other closures; remove it",
+        ));
+    }
     run.read_linked_files(obj)?;
     Ok(run)
 }
@@ -418,6 +424,24 @@ impl RunFile {
         if self.cost.is_empty() {
             return Err(GaitError::field(f("cost"), "name at least one term"));
         }
+        if self.timing != Timing::Periodic {
+            if let Some(t) = self.cost.iter().find(|t| t.needs_double_support()) {
+                return Err(GaitError::field(
+                    f("cost"),
+                    format!(
+                        "`{}` needs double support: set timing.closure to \"periodic\"",
+                        t.name()
+                    ),
+                ));
+            }
+        } else if let Some((field, value, expected)) = self.body().ok().and_then(|b| b.stance_leg_mismatch()) {
+            return Err(GaitError::field(
+                f(field),
+                format!(
+                    "{value} differs from the straight thigh + shank ({expected:.6}): the periodic closure needs both legs alike (or use the height/mass body, which it derives)"
+                ),
+            ));
+        }
         // `gait calibrate` supplies the Kuo coefficient itself.
         let coefficient = self.kuo_coefficient.or(self.calibrate.as_ref().map(|_| 0.0));
         CostModel::new(self.cost.clone(), coefficient).map_err(|e| match e {
@@ -440,9 +464,14 @@ impl RunFile {
         Ok(())
     }
 
-    /// The body in explicit SI form.
+    /// The body in explicit SI form. Under the periodic closure a height/mass body's stance leg
+    /// is its straight thigh + shank (MODEL.md section 9: both legs are the same leg), not
+    /// Dempster's whole-leg segment.
     pub fn body(&self) -> Result<Body, gait_model::ModelError> {
         match self.body {
+            BodySpec::Scaled(s) if self.timing == Timing::Periodic => {
+                Ok(Body::from_height_mass(s.height_m, s.mass_kg)?.with_stance_leg_from_thigh_and_shank())
+            }
             BodySpec::Scaled(s) => Body::from_height_mass(s.height_m, s.mass_kg),
             BodySpec::Explicit(e) => {
                 let b = Body {

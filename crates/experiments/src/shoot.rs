@@ -1,11 +1,15 @@
-//! `gait shoot`: one swing solved by shooting, printed in the form of the thesis's Tables 1-3.
+//! `gait shoot`: one swing solved by shooting, printed in the form of the thesis's Tables 1-3;
+//! under the periodic closure the whole step (swing, heel strike onto double support, double
+//! support with its push-off) for the given toe-off, heel strike and swing time.
 
 use crate::error::GaitError;
 use crate::provenance::{ModelRecord, Provenance};
 use crate::runfile::{deg_vec, Loaded};
-use gait_model::energy::Ledger;
-use gait_model::shooting::{Boundary, CreepSettings, Shot};
-use gait_model::step::{solve_step, Step};
+use gait_model::energy::{Ledger, PeriodicLedger};
+use gait_model::shooting::{solve, Boundary, CreepSettings, Shot};
+use gait_model::step::{complete_periodic_step, complete_step, Step};
+use gait_model::walker::{Walker, STANCE};
+use gait_optim::gait::Timing;
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -62,16 +66,126 @@ pub struct ShootReport {
     pub creeping: Vec<CreepRow>,
     /// The energy ledger.
     pub ledger: Ledger,
-    /// Vertical velocity of the released stance foot after heel strike, m/s.
-    pub released_foot_vertical_velocity_m_s: f64,
-    /// Floating-base velocities after heel strike: hip (m/s), angles (deg/s).
-    pub after_heel_strike: [f64; 5],
+    /// Vertical velocity of the released stance foot after heel strike, m/s (not for the
+    /// periodic step, whose old stance foot stays down).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub released_foot_vertical_velocity_m_s: Option<f64>,
+    /// Floating-base velocities after heel strike: hip (m/s), angles (deg/s) (not for the
+    /// periodic step).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub after_heel_strike: Option<[f64; 5]>,
+    /// The periodic step's double support (`timing.closure = "periodic"` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub double_support: Option<DoubleSupportReport>,
     /// Warnings about the input (e.g. a toe below the ground at toe-off).
     pub warnings: Vec<String>,
     /// The model solved.
     pub model: ModelRecord,
     /// What produced this report.
     pub provenance: Provenance,
+}
+
+/// Double support of a periodic step as `gait shoot` reports it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DoubleSupportReport {
+    /// Step length `S` (from the heel-strike angle), m.
+    pub step_length_m: f64,
+    /// `T_ds`, s.
+    pub duration_s: f64,
+    /// The swing time plus `T_ds`: the step's period, s.
+    pub step_period_s: f64,
+    /// `S / (T + T_ds)`, m/s: the speed this step walks at.
+    pub speed_m_s: f64,
+    /// The share of the stride a foot is on the ground, `(T + 2 T_ds) / (2 (T + T_ds))`.
+    pub duty_factor: f64,
+    /// `tau`, N m.
+    #[serde(rename = "push_off_force_N_m")]
+    pub push_off_force: f64,
+    /// `s'` after heel strike and at toe-off, deg/s.
+    pub stance_rates_deg_s: [f64; 2],
+    /// The energies of the whole step and their balance.
+    pub energy: PeriodicLedger,
+    /// The motion, heel strike to toe-off: time (s), stance angle, rear thigh and shank angles
+    /// (deg), stance rate (deg/s), vertical reactions on the front sole and rear toe (N).
+    pub samples: Vec<[f64; 7]>,
+}
+
+/// The whole periodic step of `boundary` (the swing of a step whose length follows from the
+/// heel-strike angle), after checking the angles have the section-6 geometry to 0.01 deg; the
+/// swing then runs between the exact section-6 angles.
+fn periodic_step(
+    walker: &Walker,
+    r: &crate::runfile::RunFile,
+    boundary: &Boundary<3>,
+    guess: &Vector3<f64>,
+) -> Result<(Step, f64), GaitError> {
+    let l = walker.body.leg_length();
+    let step_m = 2.0 * l * (-boundary.target[STANCE]).sin();
+    let expected = walker.heel_strike_angles(step_m)?;
+    let tolerance = 0.01 / DEG;
+    if (expected - boundary.target).amax() > tolerance {
+        return Err(GaitError::field(
+            "heel_strike_deg",
+            format!(
+                "the periodic step lands on a straight leg: expected {:?} deg for this stance angle",
+                deg(&expected)
+            ),
+        ));
+    }
+    let toe_off = walker.toe_off_angles(boundary.start[STANCE], step_m)?;
+    if (toe_off - boundary.start).amax() > tolerance {
+        return Err(GaitError::field(
+            "toe_off_deg",
+            format!(
+                "the periodic step leaves with the rear toe on the ground one step ({step_m:.4} m) behind: expected {:?} deg for this stance angle",
+                deg(&toe_off)
+            ),
+        ));
+    }
+    let settings = r.shooting_settings()?;
+    let exact = Boundary {
+        start: toe_off,
+        target: expected,
+        duration: boundary.duration,
+    };
+    let (shot, creep) = solve(&walker.swing, &exact, guess, &settings, &CreepSettings::default())?;
+    Ok((
+        complete_periodic_step(walker, shot, creep, step_m, 0.0, &settings.integrator)?,
+        step_m,
+    ))
+}
+
+fn double_support_report(walker: &Walker, step: &Step, step_m: f64) -> Result<Option<DoubleSupportReport>, GaitError> {
+    let Some(end) = step.periodic() else { return Ok(None) };
+    let phase = &end.phase;
+    let t = step.shot.boundary.duration;
+    let period = t + phase.duration;
+    let span = phase.path.landing_angle - phase.path.toe_off_angle;
+    let n = 40;
+    let mut samples = Vec::new();
+    for k in 0..=n {
+        let s = phase.sample(walker, span * k as f64 / n as f64)?;
+        samples.push([
+            s.time,
+            s.angle * DEG,
+            s.path.q[1] * DEG,
+            s.path.q[2] * DEG,
+            s.rate * DEG,
+            s.front_reaction,
+            s.rear_reaction,
+        ]);
+    }
+    Ok(Some(DoubleSupportReport {
+        step_length_m: step_m,
+        duration_s: phase.duration,
+        step_period_s: period,
+        speed_m_s: step_m / period,
+        duty_factor: (t + 2.0 * phase.duration) / (2.0 * period),
+        push_off_force: phase.push_off_force,
+        stance_rates_deg_s: [phase.landing.rate * DEG, phase.end_rate * DEG],
+        energy: end.ledger,
+        samples,
+    }))
 }
 
 /// Solves the single swing a run file states.
@@ -107,30 +221,28 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
             sole.y
         ));
     }
-    let step: Step = solve_step(
-        &walker,
-        &boundary,
-        r.heel_strike,
-        &guess,
-        &settings,
-        &CreepSettings::default(),
-    )?;
+    let (step, step_m): (Step, f64) = if r.timing == Timing::Periodic {
+        periodic_step(&walker, r, &boundary, &guess)?
+    } else {
+        let (shot, creep) = solve(&walker.swing, &boundary, &guess, &settings, &CreepSettings::default())?;
+        (complete_step(&walker, shot, creep, r.heel_strike)?, f64::NAN)
+    };
     if r.heel_strike == gait_model::impact::HeelStrike::ThesisEuclidean && step.ledger.heel_strike < 0.0 {
         warnings.push(format!(
             "the thesis-euclidean projection created {:.4} J at heel strike",
             -step.ledger.heel_strike
         ));
     }
-    let heel_strike = *step
-        .heel_strike()
-        .ok_or_else(|| GaitError::field("timing.closure", "a single swing ends with a section-5 heel strike"))?;
-    if heel_strike.released_foot_vertical_velocity < 0.0 && r.heel_strike == gait_model::impact::HeelStrike::Transfer {
+    let heel_strike = step.heel_strike().copied();
+    if let Some(h) = heel_strike.filter(|h| {
+        h.released_foot_vertical_velocity < 0.0 && r.heel_strike == gait_model::impact::HeelStrike::Transfer
+    }) {
         warnings.push(format!(
             "the released foot moves down at {:.4} m/s after heel strike: the transfer model's assumption fails",
-            -heel_strike.released_foot_vertical_velocity
+            -h.released_foot_vertical_velocity
         ));
     }
-    let a = heel_strike.after;
+    let double_support = double_support_report(&walker, &step, step_m)?;
     Ok(ShootReport {
         converged: true,
         initial_rates_deg_s: deg(&step.shot.initial_rates),
@@ -149,8 +261,12 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
             })
             .collect(),
         ledger: step.ledger,
-        released_foot_vertical_velocity_m_s: heel_strike.released_foot_vertical_velocity,
-        after_heel_strike: [a[0], a[1], a[2] * DEG, a[3] * DEG, a[4] * DEG],
+        released_foot_vertical_velocity_m_s: heel_strike.map(|h| h.released_foot_vertical_velocity),
+        after_heel_strike: heel_strike.map(|h| {
+            let a = h.after;
+            [a[0], a[1], a[2] * DEG, a[3] * DEG, a[4] * DEG]
+        }),
+        double_support,
         warnings,
         model: ModelRecord::of(r)?,
         provenance: Provenance::new("shoot", loaded),
@@ -229,6 +345,28 @@ pub fn render(rep: &ShootReport) -> String {
     ];
     for (name, v) in rows {
         s += &format!("{name:<44} {v:>12.6}\n");
+    }
+    if let Some(d) = &rep.double_support {
+        let e = &d.energy;
+        s += &format!(
+            "\nDouble support (periodic step): S {:.4} m, T_ds {:.4} s, period {:.4} s, speed {:.4} m/s, duty factor {:.3}\n",
+            d.step_length_m, d.duration_s, d.step_period_s, d.speed_m_s, d.duty_factor
+        );
+        s += &format!(
+            "  push-off force {:.3} N m, stance rate {:.3} -> {:.3} deg/s\n",
+            d.push_off_force, d.stance_rates_deg_s[0], d.stance_rates_deg_s[1]
+        );
+        for (name, v) in [
+            ("push-off work W_push", e.push_off),
+            ("toe-off launch work W_launch", e.toe_off_launch),
+            ("anti-gravity work over the step W_k", e.anti_gravity_step),
+            ("friction in double support", e.friction_double_support),
+            ("supplied W_push + W_launch + W_k", e.supplied),
+            ("dissipated (impacts + friction)", e.dissipated),
+            ("balance residual", e.balance_residual),
+        ] {
+            s += &format!("{name:<44} {v:>12.6}\n");
+        }
     }
     s += &format!(
         "\nconverged: initial rates {} deg/s, {} Newton iterations, {} right-hand-side evaluations\n",

@@ -43,13 +43,18 @@ impl Jet {
             dd: f1 * self.dd + f2 * self.d * self.d,
         }
     }
-    fn sin(self) -> Jet {
+    /// `(sin, cos)` from one `sin_cos`.
+    fn sin_cos(self) -> (Jet, Jet) {
         let (s, c) = self.v.sin_cos();
-        self.chain(s, c, -s)
+        (self.chain(s, c, -s), self.chain(c, -s, -c))
     }
+    #[cfg(test)]
+    fn sin(self) -> Jet {
+        self.sin_cos().0
+    }
+    #[cfg(test)]
     fn cos(self) -> Jet {
-        let (s, c) = self.v.sin_cos();
-        self.chain(c, -s, -c)
+        self.sin_cos().1
     }
     fn sqrt(self) -> Jet {
         let r = self.v.sqrt();
@@ -230,7 +235,8 @@ impl RearLegPath {
         let (lt, ls, d) = (self.thigh_length, self.shank_length, self.foot_length);
         let l = self.leg_length();
         let s = Jet { v: s, d: 1.0, dd: 0.0 };
-        let hip = (-l * s.sin(), l * s.cos());
+        let (sin_s, cos_s) = s.sin_cos();
+        let hip = (-l * sin_s, l * cos_s);
         let toe = Vector2::new(d - self.step_length, 0.0);
         // Hip to toe: distance r, direction psi (angle from the downward vertical).
         let dx = Jet::constant(toe.x) - hip.0;
@@ -244,8 +250,9 @@ impl RearLegPath {
             d: rate,
             dd: 0.0,
         };
-        let reach = (Jet::constant(lt * lt + ls * ls) + (2.0 * lt * ls) * kappa.cos()).sqrt();
-        let beta = Jet::atan2(-ls * kappa.sin(), Jet::constant(lt) + ls * kappa.cos());
+        let (sin_k, cos_k) = kappa.sin_cos();
+        let reach = (Jet::constant(lt * lt + ls * ls) + (2.0 * lt * ls) * cos_k).sqrt();
+        let beta = Jet::atan2(-ls * sin_k, Jet::constant(lt) + ls * cos_k);
         // The ankle lies at distance `reach` from the hip and `d` from the toe: the branch behind
         // the hip-toe line, where the flat foot of heel strike lies.
         let cos_angle = (reach * reach + r * r - Jet::constant(d * d)) / (Jet::constant(2.0) * reach * r);
@@ -290,11 +297,11 @@ struct Reduced {
 
 impl Reduced {
     fn at(swing: &Swing<3>, p: &PathPoint) -> Reduced {
-        let m = swing.mass_matrix(&p.q);
-        let c = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (p.q[i] - p.q[j]).sin());
-        let gravity: f64 = (0..3)
-            .map(|i| p.g[i] * (1.0 - swing.k[i]) * swing.w[i] * p.q[i].sin())
-            .sum();
+        // One sin_cos per angle gives every sin and cos of the differences.
+        let sc: [(f64, f64); 3] = std::array::from_fn(|i| p.q[i].sin_cos());
+        let m = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (sc[i].1 * sc[j].1 + sc[i].0 * sc[j].0));
+        let c = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (sc[i].0 * sc[j].1 - sc[i].1 * sc[j].0));
+        let gravity: f64 = (0..3).map(|i| p.g[i] * (1.0 - swing.k[i]) * swing.w[i] * sc[i].0).sum();
         Reduced {
             mass: p.g.dot(&(m * p.g)),
             gravity,
@@ -582,12 +589,14 @@ pub fn simulate(
 
 /// Solves double support on `path` after `landing`, so that it ends at `s = theta_i` with the
 /// stance rate `toe_off_rate` (rad/s, the swing's `theta'_i`): Newton on the push-off force, from
-/// the value that would be exact without friction (energy balance along the path).
+/// the value the energy balance along the path gives when friction dissipates `friction_guess`
+/// J (exact without friction; a neighbouring solution's friction makes it nearly exact).
 pub fn solve(
     walker: &Walker,
     path: &RearLegPath,
     landing: Landing,
     toe_off_rate: f64,
+    friction_guess: f64,
     integrator: &IntegratorSettings,
 ) -> Result<DoubleSupportPhase, ModelError> {
     let fail = |reason: String| ModelError::DoubleSupport { reason };
@@ -606,7 +615,7 @@ pub fn solve(
     let (start, end) = (path.at(path.landing_angle)?, path.at(path.toe_off_angle)?);
     let effective = |p: &PathPoint, rate: f64| swing.effective_energy(&p.q, &(p.g * rate));
     let travel = path.toe_off_angle - path.landing_angle;
-    let mut tau = (effective(&end, toe_off_rate) - effective(&start, landing.rate)) / travel;
+    let mut tau = (effective(&end, toe_off_rate) - effective(&start, landing.rate) + friction_guess) / travel;
     let target = 0.5 * toe_off_rate * toe_off_rate;
     let mut rhs = 0;
     let mut last_good: Option<(f64, f64)> = None;

@@ -84,13 +84,16 @@ pub fn complete_step(
 
 /// Completes a converged swing of a step of length `step_m` (m) into a periodic step: the knee
 /// lock, the heel strike onto double support, and double support with the push-off force that
-/// makes it end at the swing's own stance rate at toe-off (integrated by `integrator`). The
-/// walker's stance leg must be its straight thigh + shank (MODEL.md section 9).
+/// makes it end at the swing's own stance rate at toe-off (integrated by `integrator`; its
+/// Newton iteration starts from the energy balance with `friction_guess` J of double-support
+/// friction, e.g. a neighbouring step's, or 0). The walker's stance leg must be its straight
+/// thigh + shank (MODEL.md section 9).
 pub fn complete_periodic_step(
     walker: &Walker,
     shot: Shot<3>,
     creep: Vec<CreepStep<3>>,
     step_m: f64,
+    friction_guess: f64,
     integrator: &IntegratorSettings,
 ) -> Result<Step, ModelError> {
     if let Some((field, value, expected)) = walker.body.stance_leg_mismatch() {
@@ -107,7 +110,14 @@ pub fn complete_periodic_step(
     let path = RearLegPath::new(&walker.body, step_m, &b.start)?;
     let knee_lock = walker.knee_lock(&q1, &v1)?;
     let landing = double_support::land(walker, &path, &knee_lock.after)?;
-    let phase = double_support::solve(walker, &path, landing, shot.initial_rates[STANCE], integrator)?;
+    let phase = double_support::solve(
+        walker,
+        &path,
+        landing,
+        shot.initial_rates[STANCE],
+        friction_guess,
+        integrator,
+    )?;
     let ledger = swing_ledger(walker, &shot, &knee_lock, landing.loss);
     let launch = phase.launch_work(walker, &b.start, &shot.initial_rates)?;
     let periodic = PeriodicLedger::of_step(&ledger, &phase, launch);

@@ -185,7 +185,7 @@ fn without_friction_or_push_off_double_support_conserves_energy() {
         ),
     )
     .unwrap();
-    let ds = solve(&w, &p, landing, -1.2, &integrator).unwrap();
+    let ds = solve(&w, &p, landing, -1.2, 0.0, &integrator).unwrap();
     assert!((ds.end_rate + 1.2).abs() < 1e-10);
     let change =
         w.swing.effective_energy(&b.q, &(b.g * ds.end_rate)) - w.swing.effective_energy(&a.q, &(a.g * landing.rate));
@@ -203,7 +203,7 @@ fn periodic_steps_balance_their_energy() {
         let w = walker(parameters);
         for (step, theta, duration) in [(0.65, 0.1, 0.4), (0.75, 0.15, 0.38), (0.55, 0.05, 0.42)] {
             let (shot, creep) = swing(&w, step, theta, duration);
-            let s = complete_periodic_step(&w, shot, creep, step, &integrator).unwrap();
+            let s = complete_periodic_step(&w, shot, creep, step, 0.0, &integrator).unwrap();
             let end = s.periodic().unwrap();
             let l = &end.ledger;
             let scale = l.supplied.abs() + l.dissipated.abs() + s.ledger.initial_energy.abs();
@@ -233,6 +233,6 @@ fn a_body_whose_stance_leg_is_not_its_thigh_and_shank_is_refused() {
     assert!(w.body.stance_leg_mismatch().is_some());
     let step = 0.7;
     let (shot, creep) = swing(&w, step, 0.1, 0.4);
-    let e = complete_periodic_step(&w, shot, creep, step, &IntegratorSettings::default()).unwrap_err();
+    let e = complete_periodic_step(&w, shot, creep, step, 0.0, &IntegratorSettings::default()).unwrap_err();
     assert!(e.to_string().contains("body.stance_leg"), "{e}");
 }

@@ -127,6 +127,9 @@ pub struct GaitProblem {
     warm: RefCell<Option<Vector3<f64>>>,
     /// The last periodic swing time solved, s: the next root solve's start.
     warm_time: Cell<Option<f64>>,
+    /// The last periodic root solve's slope `d(T + T_ds)/dT` and double-support friction (J):
+    /// the next solve's first secant step and push-off guess.
+    warm_periodic: Cell<Option<(f64, f64)>>,
 }
 
 impl GaitProblem {
@@ -187,6 +190,7 @@ impl GaitProblem {
             deadline: Cell::new(None),
             warm: RefCell::new(None),
             warm_time: Cell::new(None),
+            warm_periodic: Cell::new(None),
         })
     }
 
@@ -334,15 +338,37 @@ impl GaitProblem {
     /// support solved for the push-off force). Sets the gait's swing and double-support times.
     fn periodic_step(&self, gait: &mut Gait) -> Result<Step, OptimError> {
         let period = gait.step_length / self.speed;
-        let tolerance = 1e-12 * period;
+        let tolerance = 2e-10 * period;
+        // The last swing's (T, v0, dv0/dT): the implicit function theorem on the shooting residual
+        // `q(T; v0) - q_f = 0` gives `dv0/dT = -(dq(T)/dv0)^-1 q'(T)`, so each new trial's Newton
+        // starts from the tangent prediction.
+        let tangent: Cell<Option<(f64, Vector3<f64>, Vector3<f64>)>> = Cell::new(None);
         let residual = |t: f64| -> Result<(Step, f64), OptimError> {
+            if let Some((t_last, v0, slope)) = tangent.get() {
+                self.warm_start(v0 + slope * (t - t_last));
+            }
             let b = Boundary {
                 duration: t,
                 ..gait.boundary
             };
             let (shot, creep) = self.swing(&b)?;
-            let step = complete_periodic_step(&self.walker, shot, creep, gait.step_length, &self.shooting.integrator)?;
-            let t_ds = step.periodic().map_or(f64::NAN, |p| p.phase.duration);
+            if let Some(inverse) = shot.end.dq.try_inverse() {
+                tangent.set(Some((t, shot.initial_rates, -(inverse * shot.end.v))));
+            }
+            let friction = self.warm_periodic.get().map_or(0.0, |w| w.1);
+            let step = complete_periodic_step(
+                &self.walker,
+                shot,
+                creep,
+                gait.step_length,
+                friction,
+                &self.shooting.integrator,
+            )?;
+            let (t_ds, ds_friction) = step
+                .periodic()
+                .map_or((f64::NAN, 0.0), |p| (p.phase.duration, p.phase.friction));
+            self.warm_periodic
+                .set(Some((self.warm_periodic.get().map_or(1.0, |w| w.0), ds_friction)));
             Ok((step, t + t_ds - period))
         };
         // The root lies in (0, S/v): T_ds > 0. Keep a bracket once the residual changes sign.
@@ -350,8 +376,9 @@ impl GaitProblem {
         let mut bracket = (lo, hi);
         let mut t0 = gait.swing_time.clamp(lo, hi * (1.0 - 1e-6));
         let (mut step, mut h0) = residual(t0)?;
-        // The first step assumes dh/dT = 1 (T_ds insensitive to T); then secants.
-        let mut slope = 1.0;
+        // The first step takes the last root solve's slope dh/dT (1 at first: T_ds insensitive
+        // to T); then secants.
+        let mut slope = self.warm_periodic.get().map_or(1.0, |w| w.0);
         for _ in 0..40 {
             if h0.abs() <= tolerance {
                 break;
@@ -368,7 +395,10 @@ impl GaitProblem {
                 0.5 * (bracket.0 + bracket.1)
             };
             let (s1, h1) = residual(t1)?;
-            slope = (h1 - h0) / (t1 - t0);
+            let secant_slope = (h1 - h0) / (t1 - t0);
+            if secant_slope.is_finite() && secant_slope != 0.0 {
+                slope = secant_slope;
+            }
             (t0, h0, step) = (t1, h1, s1);
         }
         if h0.abs() > tolerance {
@@ -381,6 +411,9 @@ impl GaitProblem {
             });
         }
         self.warm_time.set(Some(t0));
+        if let Some(p) = step.periodic() {
+            self.warm_periodic.set(Some((slope, p.phase.friction)));
+        }
         gait.swing_time = t0;
         gait.double_support_time = period - t0;
         gait.boundary.duration = t0;
