@@ -339,22 +339,12 @@ impl GaitProblem {
     fn periodic_step(&self, gait: &mut Gait) -> Result<Step, OptimError> {
         let period = gait.step_length / self.speed;
         let tolerance = 2e-10 * period;
-        // The last swing's (T, v0, dv0/dT): the implicit function theorem on the shooting residual
-        // `q(T; v0) - q_f = 0` gives `dv0/dT = -(dq(T)/dv0)^-1 q'(T)`, so each new trial's Newton
-        // starts from the tangent prediction.
-        let tangent: Cell<Option<(f64, Vector3<f64>, Vector3<f64>)>> = Cell::new(None);
         let residual = |t: f64| -> Result<(Step, f64), OptimError> {
-            if let Some((t_last, v0, slope)) = tangent.get() {
-                self.warm_start(v0 + slope * (t - t_last));
-            }
             let b = Boundary {
                 duration: t,
                 ..gait.boundary
             };
             let (shot, creep) = self.swing(&b)?;
-            if let Some(inverse) = shot.end.dq.try_inverse() {
-                tangent.set(Some((t, shot.initial_rates, -(inverse * shot.end.v))));
-            }
             let friction = self.warm_periodic.get().map_or(0.0, |w| w.1);
             let step = complete_periodic_step(
                 &self.walker,
