@@ -77,6 +77,22 @@ pub fn line_chart(
     scatter: &[Scatter],
 ) -> Result<(), GaitError> {
     init_font();
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    draw_chart(&root, path, title, x_label, y_label, curves, scatter)?;
+    root.present().map_err(|e| err(path, e))
+}
+
+/// Draws one chart on `area` (of the figure at `path`, named in errors).
+fn draw_chart(
+    area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    curves: &[Curve],
+    scatter: &[Scatter],
+) -> Result<(), GaitError> {
     let all: Vec<(f64, f64)> = curves
         .iter()
         .flat_map(|c| c.runs.iter().flatten().copied())
@@ -94,9 +110,7 @@ pub fn line_chart(
     }
     let pad = |a: f64, b: f64| if b > a { 0.05 * (b - a) } else { 0.5 };
     let (px, py) = (pad(x0, x1), pad(y0, y1));
-    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(45)
@@ -145,7 +159,7 @@ pub fn line_chart(
         .position(SeriesLabelPosition::UpperLeft)
         .draw()
         .map_err(|e| err(path, e))?;
-    root.present().map_err(|e| err(path, e))
+    Ok(())
 }
 
 /// Runs of `(speed, field)` over the optimal points of `variant` in the sweep's `points`;
@@ -313,7 +327,14 @@ pub fn cost_figure(path: &Path, summary: &Value, variant: &str) -> Result<(), Ga
         label: "total (the cost)".into(),
         runs: runs(&points, variant, "cost_J_per_m"),
     }];
-    for term in ["heel_strike", "knee_lock", "friction", "swing_launch"] {
+    for term in [
+        "heel_strike",
+        "knee_lock",
+        "friction",
+        "swing_launch",
+        "push_off",
+        "toe_off_launch",
+    ] {
         let rs = runs(&points, variant, &format!("terms_J_per_m/{term}"));
         let in_cost = points
             .iter()
@@ -358,19 +379,27 @@ pub fn angle_figure(path: &Path, title: &str, series: &[AngleSeries]) -> Result<
     )
 }
 
-/// A stick-figure strip of one step: the walker at `frames` (angles in rad at times), each drawn
-/// at its hip's forward position so the strip reads left to right.
-pub fn stick_figure(
-    path: &Path,
-    title: &str,
-    walker: &Walker,
-    frames: &[(f64, nalgebra::Vector3<f64>)],
-) -> Result<(), GaitError> {
+/// One frame of a stick-figure strip: the walker's angles (rad) at a time, with the stance leg
+/// drawn from the origin and the other leg in the swing role. `foot_angle` is the other leg's
+/// foot angle from the horizontal (rad) when its foot is not perpendicular to its shank (the rear
+/// foot pivoting on its toe in double support), `None` in the swing.
+pub struct StickFrame {
+    /// Caption, e.g. `swing 0.120 s`.
+    pub label: String,
+    /// `(theta, phi, sigma)`, rad.
+    pub q: nalgebra::Vector3<f64>,
+    /// The other leg's foot angle, rad, if free.
+    pub foot_angle: Option<f64>,
+}
+
+/// A stick-figure strip of one step: the walker at each frame, side by side so the strip reads
+/// left to right; double-support frames (with a free rear foot) in grey.
+pub fn stick_figure(path: &Path, title: &str, walker: &Walker, frames: &[StickFrame]) -> Result<(), GaitError> {
     init_font();
     let l = walker.body.leg_length();
     let spread = 1.6 * l;
     let width = spread * frames.len() as f64;
-    let root = SVGBackend::new(path, (1200, 360)).into_drawing_area();
+    let root = SVGBackend::new(path, (150 * frames.len().max(8) as u32, 360)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 18))
@@ -383,27 +412,67 @@ pub fn stick_figure(
             BLACK.stroke_width(1),
         ))
         .map_err(|e| err(path, e))?;
-    for (i, (t, q)) in frames.iter().enumerate() {
+    for (i, f) in frames.iter().enumerate() {
         let x0 = i as f64 * spread;
-        let lm = walker.landmarks(q);
+        let lm = walker.landmarks(&f.q);
         let p = |v: nalgebra::Vector2<f64>| (x0 + v.x, v.y);
-        let colour = PALETTE[i % PALETTE.len()];
+        let (colour, toe) = match f.foot_angle {
+            None => (PALETTE[i % PALETTE.len()], lm.toe),
+            Some(a) => (
+                RGBColor(120, 120, 120),
+                lm.sole + walker.body.foot_length * nalgebra::Vector2::new(a.cos(), a.sin()),
+            ),
+        };
         let stance = vec![(x0, 0.0), p(lm.hip)];
-        let swing = vec![p(lm.hip), p(lm.knee), p(lm.sole), p(lm.toe)];
+        let other = vec![p(lm.hip), p(lm.knee), p(lm.sole), p(toe)];
         chart
             .draw_series(LineSeries::new(stance, BLACK.stroke_width(3)))
             .map_err(|e| err(path, e))?;
         chart
-            .draw_series(LineSeries::new(swing, colour.stroke_width(3)))
+            .draw_series(LineSeries::new(other, colour.stroke_width(3)))
             .map_err(|e| err(path, e))?;
         chart
             .draw_series(std::iter::once(Text::new(
-                format!("t = {t:.3} s"),
-                (x0 - 0.3 * l, 1.12 * l),
+                f.label.clone(),
+                (x0 - 0.45 * l, 1.12 * l),
                 ("sans-serif", 12),
             )))
             .map_err(|e| err(path, e))?;
     }
+    root.present().map_err(|e| err(path, e))
+}
+
+/// The periodic step's timing against speed (two panels): swing and double-support times, and
+/// the duty factor, for `curves` of each kind, beside the observed `scatter` points of each.
+pub fn timing_figure(
+    path: &Path,
+    title: &str,
+    times: (&[Curve], &[Scatter]),
+    duty: (&[Curve], &[Scatter]),
+) -> Result<(), GaitError> {
+    init_font();
+    let root = SVGBackend::new(path, (1400, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let root = root.titled(title, ("sans-serif", 20)).map_err(|e| err(path, e))?;
+    let panels = root.split_evenly((1, 2));
+    draw_chart(
+        &panels[0],
+        path,
+        "Swing and double-support time",
+        "speed (m/s)",
+        "time (s)",
+        times.0,
+        times.1,
+    )?;
+    draw_chart(
+        &panels[1],
+        path,
+        "Duty factor (stance / stride)",
+        "speed (m/s)",
+        "duty factor",
+        duty.0,
+        duty.1,
+    )?;
     root.present().map_err(|e| err(path, e))
 }
 

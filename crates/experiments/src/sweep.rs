@@ -482,7 +482,7 @@ fn draw_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) -> R
     {
         files.push("errors.svg".into());
     }
-    let per_variant: &[(usize, RunFile)] = if speeds > 1 && variants.len() <= 16 {
+    let per_variant: &[(usize, RunFile)] = if speeds > 1 && variants.len() <= 24 {
         variants
     } else {
         &[]
@@ -549,10 +549,14 @@ fn draw_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) -> R
     }
     if let Some(p) = nearest(1.3) {
         if let (Some(e), Ok(walker)) = (re_evaluate(run, p), run.walker()) {
-            let frames: Vec<(f64, Vector3<f64>)> = (0..8)
+            let frames: Vec<plot::StickFrame> = (0..8)
                 .map(|k| {
                     let t = e.gait.swing_time * k as f64 / 7.0;
-                    (t, e.step.shot.trajectory.at(t).0)
+                    plot::StickFrame {
+                        label: format!("t = {t:.3} s"),
+                        q: e.step.shot.trajectory.at(t).0,
+                        foot_angle: None,
+                    }
                 })
                 .collect();
             let file = "stick_figure.svg".to_string();
@@ -568,6 +572,129 @@ fn draw_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) -> R
             files.push(file);
         }
     }
+    files.extend(periodic_figures(out, variants, summary)?);
+    Ok(files)
+}
+
+/// The periodic variants' figures: swing time, double-support time and duty factor against speed
+/// beside Winter's trial (`periodic_timing.svg`; the WBDS table has no stance times), and one
+/// whole optimal step, swing and double support, of the periodic variant closest to the WBDS
+/// cadences (`periodic_step.svg`).
+fn periodic_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) -> Result<Vec<String>, GaitError> {
+    let periodic: Vec<(usize, &RunFile)> = variants
+        .iter()
+        .enumerate()
+        .filter(|(_, (_, r))| r.timing == gait_optim::gait::Timing::Periodic)
+        .map(|(i, (_, r))| (i, r))
+        .collect();
+    let points = summary["points"].as_array().map(Vec::as_slice).unwrap_or(&[]);
+    let mut times = Vec::new();
+    let mut duty = Vec::new();
+    for (_, run) in &periodic {
+        let name = run.name.clone().unwrap_or_default();
+        times.push(plot::Curve {
+            label: format!("{name}: swing"),
+            runs: plot::runs(points, &name, "swing_time_s"),
+        });
+        times.push(plot::Curve {
+            label: format!("{name}: double support"),
+            runs: plot::runs(points, &name, "double_support_s"),
+        });
+        duty.push(plot::Curve {
+            label: name.clone(),
+            runs: plot::runs(points, &name, "periodic/duty_factor"),
+        });
+    }
+    times.retain(|c| !c.runs.is_empty());
+    duty.retain(|c| !c.runs.is_empty());
+    if duty.is_empty() {
+        return Ok(Vec::new());
+    }
+    // Winter's trial: swing time measured; double support and duty factor from it and the cadence.
+    let winter: Vec<(f64, f64, f64, f64)> = data_sets()
+        .iter()
+        .flat_map(|d| d.observations.clone())
+        .filter_map(|o| {
+            let t = o.swing_time_s?;
+            let period = 60.0 / o.cadence_steps_min;
+            Some((o.speed_m_s, t, period - t, (period + (period - t)) / (2.0 * period)))
+        })
+        .collect();
+    let grey = plotters::style::RGBColor(0, 0, 0);
+    let scatter_times = [
+        plot::Scatter {
+            label: "Winter: swing",
+            points: winter.iter().map(|w| (w.0, w.1)).collect(),
+            colour: grey,
+        },
+        plot::Scatter {
+            label: "Winter: double support",
+            points: winter.iter().map(|w| (w.0, w.2)).collect(),
+            colour: plotters::style::RGBColor(150, 150, 150),
+        },
+    ];
+    let scatter_duty = [plot::Scatter {
+        label: "Winter",
+        points: winter.iter().map(|w| (w.0, w.3)).collect(),
+        colour: grey,
+    }];
+    let mut files = vec!["periodic_timing.svg".to_string()];
+    plot::timing_figure(
+        &out.join(&files[0]),
+        "The periodic step's timing, predicted (MODEL.md section 9)",
+        (&times, &scatter_times),
+        (&duty, &scatter_duty),
+    )?;
+    // The periodic variant closest to the WBDS cadences, near 1.1 m/s.
+    let error = |i: usize| {
+        summary["variants"][i]["against"]["wbds_young_treadmill"]["cadence_rel_rmse"]
+            .as_f64()
+            .unwrap_or(f64::INFINITY)
+    };
+    let Some((_, run)) = periodic.iter().min_by(|a, b| error(a.0).total_cmp(&error(b.0))) else {
+        return Ok(files);
+    };
+    let name = run.name.clone().unwrap_or_default();
+    let Some(p) = points
+        .iter()
+        .filter(|p| p["variant"] == name.as_str() && is_optimal(p))
+        .min_by(|a, b| (cost_speed(a) - 1.1).abs().total_cmp(&(cost_speed(b) - 1.1).abs()))
+    else {
+        return Ok(files);
+    };
+    let (Some(e), Ok(walker)) = (re_evaluate(run, p), run.walker()) else {
+        return Ok(files);
+    };
+    let Some(end) = e.step.periodic() else { return Ok(files) };
+    let mut frames: Vec<plot::StickFrame> = (0..5)
+        .map(|k| {
+            let t = e.gait.swing_time * k as f64 / 4.0;
+            plot::StickFrame {
+                label: format!("swing {t:.3} s"),
+                q: e.step.shot.trajectory.at(t).0,
+                foot_angle: None,
+            }
+        })
+        .collect();
+    let span = end.phase.path.landing_angle - end.phase.path.toe_off_angle;
+    for k in 0..4 {
+        let s = end.phase.sample(&walker, span * k as f64 / 3.0)?;
+        frames.push(plot::StickFrame {
+            label: format!("double support {:.3} s", s.time),
+            q: s.path.q,
+            foot_angle: Some(s.path.foot_angle),
+        });
+    }
+    files.push("periodic_step.svg".into());
+    plot::stick_figure(
+        &out.join(&files[1]),
+        &format!(
+            "One whole periodic step of {name} at {:.2} m/s: swing, then double support (rear leg grey) to the next toe-off",
+            cost_speed(p)
+        ),
+        &walker,
+        &frames,
+    )?;
     Ok(files)
 }
 
@@ -670,12 +797,19 @@ fn csv(points: &[Value]) -> String {
         "cost_of_transport",
         "kkt_residual",
         "evaluations",
+        // The periodic step's own quantities (empty for the other closures).
+        "periodic/duty_factor",
+        "periodic/push_off_force_N_m",
+        "periodic/energy/push_off_J",
+        "periodic/energy/toe_off_launch_J",
+        "periodic/energy/balance_residual_J",
     ];
-    let mut s = cols.join(",") + ",active_constraints\n";
+    let header: Vec<&str> = cols.iter().map(|c| c.rsplit('/').next().unwrap_or(c)).collect();
+    let mut s = header.join(",") + ",active_constraints\n";
     for p in points {
         let cells: Vec<String> = cols
             .iter()
-            .map(|c| match p.get(*c) {
+            .map(|c| match c.split('/').try_fold(p, |v, k| v.get(k)) {
                 Some(Value::String(x)) => format!("\"{}\"", x.replace('"', "'")),
                 Some(Value::Null) | None => String::new(),
                 Some(v) => v.to_string(),

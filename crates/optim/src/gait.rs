@@ -8,7 +8,7 @@ use gait_model::double_support::DoubleSupportPhase;
 use gait_model::impact::HeelStrike;
 use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
 use gait_model::step::{complete_periodic_step, complete_step, Step};
-use gait_model::walker::{Walker, SHANK, THIGH};
+use gait_model::walker::{Walker, SHANK, STANCE, THIGH};
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::cell::{Cell, RefCell};
@@ -50,6 +50,44 @@ impl Timing {
             Timing::FixedFraction { .. } => "fixed-fraction",
             Timing::Periodic => "periodic",
         }
+    }
+}
+
+/// The periodic swing time near the last solved design, `T(x) = T0 + g . (x - x0)`, with the
+/// gradient learnt by Broyden's rank-one update from one solve to the next. The optimiser's
+/// finite differences step one coordinate at a time, so the update learns each partial
+/// derivative in turn and the opposite step of a central difference starts next to its root.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SwingTimeModel {
+    /// Design `(S m, theta_i rad)` of the last solve.
+    x: [f64; 2],
+    /// Its swing time, s.
+    time: f64,
+    /// `dT/dx` estimate, s per design unit.
+    gradient: [f64; 2],
+}
+
+/// Designs further apart than this (design units) teach the model nothing: a jump between
+/// screening candidates is not a derivative.
+const LOCAL: f64 = 0.02;
+
+impl SwingTimeModel {
+    fn predict(&self, x: &DVector<f64>) -> f64 {
+        self.time + self.gradient[0] * (x[0] - self.x[0]) + self.gradient[1] * (x[1] - self.x[1])
+    }
+
+    fn update(&mut self, x: [f64; 2], time: f64) {
+        let dx = [x[0] - self.x[0], x[1] - self.x[1]];
+        let n2 = dx[0] * dx[0] + dx[1] * dx[1];
+        if n2 > LOCAL * LOCAL {
+            self.gradient = [0.0; 2];
+        } else if n2 > 0.0 {
+            let miss = time - (self.time + self.gradient[0] * dx[0] + self.gradient[1] * dx[1]);
+            self.gradient[0] += miss * dx[0] / n2;
+            self.gradient[1] += miss * dx[1] / n2;
+        }
+        self.x = x;
+        self.time = time;
     }
 }
 
@@ -125,8 +163,9 @@ pub struct GaitProblem {
     /// When set, evaluations after this instant fail with [`OptimError::TimeLimit`].
     deadline: Cell<Option<(Instant, f64)>>,
     warm: RefCell<Option<Vector3<f64>>>,
-    /// The last periodic swing time solved, s: the next root solve's start.
-    warm_time: Cell<Option<f64>>,
+    /// The periodic swing time as a local linear function of the design, for the next root
+    /// solve's start.
+    warm_time: Cell<Option<SwingTimeModel>>,
     /// The last periodic root solve's slope `d(T + T_ds)/dT` and double-support friction (J):
     /// the next solve's first secant step and push-off guess.
     warm_periodic: Cell<Option<(f64, f64)>>,
@@ -259,7 +298,8 @@ impl GaitProblem {
             Timing::Periodic => self
                 .warm_time
                 .get()
-                .filter(|t| *t < step / v)
+                .map(|m| m.predict(x))
+                .filter(|t| *t > 0.0 && *t < step / v)
                 .unwrap_or((step / 2.0 + l * theta.sin()) / v),
         };
         let double_support_time = match self.timing {
@@ -400,7 +440,19 @@ impl GaitProblem {
                 ),
             });
         }
-        self.warm_time.set(Some(t0));
+        let x = [gait.step_length, gait.boundary.start[STANCE]];
+        let model = match self.warm_time.get() {
+            Some(mut m) => {
+                m.update(x, t0);
+                m
+            }
+            None => SwingTimeModel {
+                x,
+                time: t0,
+                gradient: [0.0; 2],
+            },
+        };
+        self.warm_time.set(Some(model));
         if let Some(p) = step.periodic() {
             self.warm_periodic.set(Some((slope, p.phase.friction)));
         }
