@@ -4,7 +4,7 @@
 CARGO ?= cargo
 GAIT := target/release/gait
 
-.PHONY: optimal-gait parameter-study thesis fit calibrate test fuzz bench thesis-example build
+.PHONY: optimal-gait parameter-study thesis fit calibrate test fuzz bench thesis-example periodic-step build
 
 build:
 	$(CARGO) build --release --locked --bin gait
@@ -30,10 +30,11 @@ fit: build
 	$(GAIT) fit experiments/fit-winter.json --out results/fit
 
 ## Kuo's swing-cost coefficient calibrated on the WBDS young adults' cadence, with fixed-fraction
-## and with hip-travel timing (results/calibration/*/).
+## and hip-travel timing and with the periodic step (results/calibration/*/).
 calibrate: build
 	$(GAIT) calibrate experiments/calibrate-kuo-fixed-fraction.json --out results/calibration/fixed-fraction
 	$(GAIT) calibrate experiments/calibrate-kuo-hip-travel.json --out results/calibration/hip-travel
+	$(GAIT) calibrate experiments/calibrate-kuo-periodic.json --out results/calibration/periodic
 
 ## Every test of the workspace (release build: the sweep tests run real optimisations).
 test:
@@ -52,3 +53,7 @@ bench:
 ## The thesis's Table 1-3 example.
 thesis-example: build
 	$(GAIT) shoot experiments/thesis-example.json
+
+## One whole periodic step (swing, heel strike onto double support, double support).
+periodic-step: build
+	$(GAIT) shoot experiments/periodic-step.json

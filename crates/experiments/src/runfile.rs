@@ -245,6 +245,19 @@ fn from_value(path: &str, v: &Value) -> Result<RunFile, GaitError> {
         path: path.into(),
         reason: e.to_string(),
     })?;
+    // serde ignores extra fields of the unit closures; refuse them, naming the field.
+    if let Some(timing) = obj.get("timing").and_then(Value::as_object) {
+        let takes_fraction = matches!(run.timing, Timing::FixedFraction { .. });
+        if let Some(key) = timing
+            .keys()
+            .find(|k| k.as_str() != "closure" && !(takes_fraction && k.as_str() == "swing_fraction"))
+        {
+            return Err(GaitError::field(
+                format!("timing.{key}"),
+                format!("the `{}` closure takes no `{key}`", run.timing.name()),
+            ));
+        }
+    }
     if run.timing == Timing::Periodic && obj.contains_key("heel_strike") {
         return Err(GaitError::field(
             "heel_strike",

@@ -43,7 +43,7 @@ fn committed_kuo_calibrations_are_reproduced_and_the_sweep_agrees_with_them() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(repo.join("results/optimal-gait/summary.json")).unwrap())
             .unwrap();
-    for closure in ["fixed-fraction", "hip-travel"] {
+    for closure in ["fixed-fraction", "hip-travel", "periodic"] {
         let run = format!("experiments/calibrate-kuo-{closure}.json");
         let out = run_gait("calibrate", &run, &format!("calibration-{closure}"));
         let committed_path = format!("results/calibration/{closure}/kuo.json");

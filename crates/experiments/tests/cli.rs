@@ -385,3 +385,73 @@ fn calibrate_refuses_what_it_cannot_calibrate() {
         assert_eq!(err.lines().count(), 1, "one line: {err}");
     }
 }
+
+#[test]
+fn shoot_runs_one_whole_periodic_step_that_balances_its_energy() {
+    let out = gait()
+        .current_dir(repo())
+        .args(["shoot", "experiments/periodic-step.json", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ds = &v["double_support"];
+    let e = &ds["energy"];
+    let (supplied, dissipated) = (e["supplied_J"].as_f64().unwrap(), e["dissipated_J"].as_f64().unwrap());
+    assert!(supplied > 0.0 && (supplied - dissipated).abs() < 1e-7 * supplied, "{e}");
+    // The step's speed is its length over its period, and the period is the swing plus T_ds.
+    let (s, period, t_ds) = (
+        ds["step_length_m"].as_f64().unwrap(),
+        ds["step_period_s"].as_f64().unwrap(),
+        ds["duration_s"].as_f64().unwrap(),
+    );
+    assert!((period - 0.40 - t_ds).abs() < 1e-12 && (ds["speed_m_s"].as_f64().unwrap() - s / period).abs() < 1e-12);
+    // Continuity: double support ends at the swing's own stance rate.
+    let rates = ds["stance_rates_deg_s"].as_array().unwrap();
+    assert!((rates[1].as_f64().unwrap() - v["initial_rates_deg_s"][0].as_f64().unwrap()).abs() < 1e-6);
+    // Samples run from heel strike (the rear foot flat, both feet loaded) to toe-off.
+    let samples = ds["samples"].as_array().unwrap();
+    assert_eq!(samples[0][0].as_f64().unwrap(), 0.0);
+    assert!((samples.last().unwrap()[0].as_f64().unwrap() - t_ds).abs() < 1e-9);
+    assert!(v["released_foot_vertical_velocity_m_s"].is_null());
+    assert_eq!(v["model"]["heel_strike"], "onto-double-support");
+}
+
+#[test]
+fn periodic_run_files_refuse_what_the_closure_cannot_honour() {
+    let dir = temp("periodic-refusals");
+    let body = r#""body": {"height_m": 1.72, "mass_kg": 70.2}"#;
+    let cases = [
+        (
+            format!(r#"{{{body}, "timing": {{"closure": "periodic"}}, "heel_strike": "transfer"}}"#),
+            "heel_strike",
+        ),
+        (format!(r#"{{{body}, "cost": ["push_off"]}}"#), "cost"),
+        (
+            format!(r#"{{{body}, "timing": {{"closure": "periodic", "swing_fraction": 0.8}}}}"#),
+            "swing_fraction",
+        ),
+        (
+            r#"{"body": {"thigh_length_m": 0.42, "shank_length_m": 0.49, "foot_length_m": 0.26,
+            "stance_leg_mass_kg": 11.3, "upper_body_mass_kg": 47.6, "thigh_mass_kg": 7.02,
+            "shank_mass_kg": 4.28, "stance_leg_com_from_hip_m": 0.38, "thigh_com_from_hip_m": 0.18,
+            "shank_com_from_knee_m": 0.26, "stance_leg_inertia_kg_m2": 0.9, "thigh_inertia_kg_m2": 0.13,
+            "shank_inertia_kg_m2": 0.13}, "timing": {"closure": "periodic"}}"#
+                .to_string(),
+            "body.stance_leg",
+        ),
+    ];
+    for (i, (text, field)) in cases.iter().enumerate() {
+        let path = dir.join(format!("run{i}.json"));
+        std::fs::write(&path, text).unwrap();
+        let out = gait()
+            .arg("optimize")
+            .arg(&path)
+            .args(["--speed", "1.0"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(field), "case {i}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
