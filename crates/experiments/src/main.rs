@@ -148,10 +148,10 @@ fn main() -> ExitCode {
             } => runfile::load(&run).and_then(|l| {
                 let slice = slice.as_deref().map(shard).transpose()?;
                 if let Some(t) = point_time_limit {
-                    if !(t.is_finite() && t > 0.0) {
+                    if !(t.is_finite() && t > 0.0 && t <= 1e7) {
                         return Err(GaitError::field(
                             "--point-time-limit",
-                            format!("{t} must be a positive number of seconds"),
+                            format!("{t} must be a number of seconds in (0, 1e7]"),
                         ));
                     }
                 }

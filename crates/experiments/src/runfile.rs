@@ -603,6 +603,13 @@ pub fn speeds(s: &SpeedsSpec) -> Result<Vec<f64>, String> {
             return Err(format!("speed {v} must lie in (0, 10) m/s"));
         }
     }
+    // The comparison with data interpolates along the list, and a speed names its point files.
+    if let Some(w) = list.windows(2).find(|w| w[1] <= w[0]) {
+        return Err(format!(
+            "speeds must be strictly increasing: {} is followed by {}",
+            w[0], w[1]
+        ));
+    }
     Ok(list)
 }
 
@@ -641,6 +648,12 @@ impl Loaded {
         };
         let mut combos: Vec<Combination> = vec![(String::new(), Vec::new())];
         for (key, values) in grid {
+            if ["speeds_m_s", "variants", "name", "grid"].contains(&key.as_str()) {
+                return Err(GaitError::field(
+                    format!("grid.{key}"),
+                    "a grid varies model fields; speeds, variants and names are set outside it",
+                ));
+            }
             let list = values
                 .as_array()
                 .filter(|l| !l.is_empty())
@@ -895,6 +908,25 @@ mod tests {
             err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "grid": {"knee_friction": [-1]}}"#)
                 .contains("knee_friction")
         );
+    }
+
+    #[test]
+    fn settings_that_would_be_ignored_or_bent_are_refused() {
+        let base = r#""body": {"height_m": 1.75, "mass_kg": 70.0}"#;
+        for key in ["speeds_m_s", "variants", "name"] {
+            let e = err(&format!(r#"{{{base}, "grid": {{"{key}": [1, 2]}}}}"#));
+            assert!(e.contains(&format!("grid.{key}")), "{e}");
+        }
+        for list in ["[1.4, 1.0, 1.2]", "[1.0, 1.0]"] {
+            let e = err(&format!(r#"{{{base}, "speeds_m_s": {list}}}"#));
+            assert!(e.contains("speeds_m_s") && e.contains("increasing"), "{e}");
+        }
+        let e = err(&format!(r#"{{{base}, "gravity_m_s2": 0}}"#));
+        assert!(e.contains("gravity_m_s2"), "{e}");
+        let e = err(&format!(
+            r#"{{{base}, "timing": {{"closure": "hip-travel", "swing_fraction": 0.5}}}}"#
+        ));
+        assert!(e.contains("timing.swing_fraction"), "{e}");
     }
 
     #[test]

@@ -54,9 +54,16 @@ fn build() -> &'static str {
     })
 }
 
-/// Writes `text` to `path` atomically: a temporary file in the same folder, then a rename.
+/// Writes `text` to `path` atomically: a temporary file in the same folder, then a rename. The
+/// temporary name carries the process and a per-process counter, so no two writers share one.
 pub fn write_atomic(path: &Path, text: &str) -> Result<(), GaitError> {
-    let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
+    static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let name = path
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!("{name}.tmp.{}.{n}", std::process::id()));
     std::fs::write(&tmp, text).map_err(|e| GaitError::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| GaitError::io(path, e))
 }
@@ -82,8 +89,10 @@ fn variant_dir(out: &Path, index: usize, name: &str) -> PathBuf {
     out.join("points").join(format!("{index:05}-{safe}"))
 }
 
+/// A point's file: the speed written exactly (shortest round-trip form), so that no two speeds
+/// share one.
 fn point_file(out: &Path, t: &Task, pass: u8) -> PathBuf {
-    variant_dir(out, t.variant, &t.name).join(format!("{:.4}.pass{pass}.json", t.speed))
+    variant_dir(out, t.variant, &t.name).join(format!("{}.pass{pass}.json", t.speed))
 }
 
 /// A finished point read back, if its file exists and carries `key`.
@@ -131,22 +140,10 @@ fn solve(t: &Task, neighbours: &[&Value], time_limit_s: Option<f64>) -> Value {
         Err(e) => json!({"speed_m_s": t.speed, "status": format!("failed: {e}")}),
         Ok(p) => {
             let starts: Vec<DVector<f64>> = neighbours.iter().filter_map(|n| design(n)).collect();
-            let settings = if neighbours.is_empty() {
-                OptimizeSettings {
-                    time_limit_s,
-                    ..Default::default()
-                }
-            } else {
-                if let Some(r) = neighbours.iter().find_map(|n| rates(n)) {
-                    p.warm_start(r);
-                }
-                OptimizeSettings {
-                    step_fractions: vec![],
-                    stance_fractions: vec![],
-                    keep: 0,
-                    ..Default::default()
-                }
-            };
+            if let Some(r) = neighbours.iter().find_map(|n| rates(n)) {
+                p.warm_start(r);
+            }
+            let settings = pass_settings(!neighbours.is_empty(), time_limit_s);
             serde_json::to_value(optimize(&p, &settings, &starts))
                 .unwrap_or_else(|e| json!({"speed_m_s": t.speed, "status": format!("failed: {e}")}))
         }
@@ -155,6 +152,26 @@ fn solve(t: &Task, neighbours: &[&Value], time_limit_s: Option<f64>) -> Value {
         obj.insert("variant".into(), Value::String(t.name.clone()));
     }
     point
+}
+
+/// The optimiser's settings for a point: the screening grid in the first pass, only the
+/// neighbours' optima as starts in the continuation pass; the wall-clock limit in both (it is per
+/// point and pass).
+fn pass_settings(continuation: bool, time_limit_s: Option<f64>) -> OptimizeSettings {
+    if continuation {
+        OptimizeSettings {
+            step_fractions: vec![],
+            stance_fractions: vec![],
+            keep: 0,
+            time_limit_s,
+            ..Default::default()
+        }
+    } else {
+        OptimizeSettings {
+            time_limit_s,
+            ..Default::default()
+        }
+    }
 }
 
 /// The summary of one variant.
@@ -856,4 +873,44 @@ pub fn render(summary: &Value) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_passes_carry_the_point_time_limit() {
+        for continuation in [false, true] {
+            assert_eq!(pass_settings(continuation, Some(2.5)).time_limit_s, Some(2.5));
+            assert_eq!(pass_settings(continuation, None).time_limit_s, None);
+        }
+        assert!(pass_settings(true, None).step_fractions.is_empty());
+    }
+
+    #[test]
+    fn nearby_speeds_and_concurrent_writers_never_share_a_file() {
+        let task = |speed: f64| Task {
+            variant: 0,
+            name: "v".into(),
+            run: crate::runfile::parse("t.json", r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}}"#)
+                .unwrap()
+                .run,
+            speed,
+            key: String::new(),
+        };
+        let out = Path::new("/tmp/x");
+        assert_ne!(point_file(out, &task(1.00001), 1), point_file(out, &task(1.00002), 1));
+        let dir = std::env::temp_dir().join(format!("gaitopt-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("same.json");
+        std::thread::scope(|s| {
+            for i in 0..8 {
+                let path = &path;
+                s.spawn(move || write_atomic(path, &format!("{i}")).unwrap());
+            }
+        });
+        assert!(std::fs::read_to_string(&path).unwrap().parse::<u32>().unwrap() < 8);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

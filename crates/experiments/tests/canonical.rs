@@ -94,21 +94,33 @@ fn committed_kuo_calibrations_are_reproduced_and_the_sweep_agrees_with_them() {
 
 #[test]
 fn every_committed_periodic_optimum_repeats_at_its_speed_and_balances_its_energy() {
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(repo().join("results/optimal-gait/summary.json")).unwrap(),
-    )
-    .unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(repo().join("results/optimal-gait/summary.json")).unwrap())
+            .unwrap();
     let mut checked = 0;
     for p in summary["points"].as_array().unwrap() {
         if p["status"] != "optimal" || p["periodic"].is_null() {
             continue;
         }
         let f = |k: &str| p[k].as_f64().unwrap();
-        let (v, s, t, t_ds) = (f("speed_m_s"), f("step_length_m"), f("swing_time_s"), f("double_support_s"));
-        assert!((s / (t + t_ds) / v - 1.0).abs() <= 1e-9, "{} at {v}: speed", p["variant"]);
+        let (v, s, t, t_ds) = (
+            f("speed_m_s"),
+            f("step_length_m"),
+            f("swing_time_s"),
+            f("double_support_s"),
+        );
+        assert!(
+            (s / (t + t_ds) / v - 1.0).abs() <= 1e-9,
+            "{} at {v}: speed",
+            p["variant"]
+        );
         let e = &p["periodic"]["energy"];
         let (supplied, dissipated) = (e["supplied_J"].as_f64().unwrap(), e["dissipated_J"].as_f64().unwrap());
-        assert!((supplied - dissipated).abs() <= 1e-8 * dissipated, "{} at {v}: {e}", p["variant"]);
+        assert!(
+            (supplied - dissipated).abs() <= 1e-8 * dissipated,
+            "{} at {v}: {e}",
+            p["variant"]
+        );
         let duty = (t + 2.0 * t_ds) / (2.0 * (t + t_ds));
         assert!((p["periodic"]["duty_factor"].as_f64().unwrap() - duty).abs() < 1e-12);
         checked += 1;

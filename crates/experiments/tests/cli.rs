@@ -455,3 +455,28 @@ fn periodic_run_files_refuse_what_the_closure_cannot_honour() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_absurd_point_time_limit_is_refused_not_a_panic() {
+    let dir = temp("huge-limit");
+    for limit in ["1e300", "inf", "0"] {
+        let out = gait()
+            .current_dir(repo())
+            .args([
+                "sweep",
+                "experiments/thesis-example.json",
+                "--point-time-limit",
+                limit,
+                "--out",
+            ])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains("--point-time-limit") && !err.contains("panicked"),
+            "{limit}: {err}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -110,7 +110,8 @@ impl<const N: usize> Swing<N> {
     /// The swing of `chain` under gravity `gravity` (m/s^2), anti-gravity factors `k` (each in
     /// [0, 1)) and `dampers` (coefficients >= 0). Fields are checked and named in errors.
     pub fn new(chain: &Chain<N>, gravity: f64, k: SVector<f64, N>, dampers: Vec<Damper>) -> Result<Self, ModelError> {
-        check_range("gravity_m_s2", gravity, 0.0, 100.0)?;
+        // Without gravity nothing swings: every shooting problem would fail.
+        check_range("gravity_m_s2", gravity, 0.1, 100.0)?;
         for &ki in k.iter() {
             if !(ki.is_finite() && (0.0..1.0).contains(&ki)) {
                 return Err(ModelError::InvalidInput {

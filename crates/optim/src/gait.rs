@@ -245,8 +245,11 @@ impl GaitProblem {
     /// Starts a time limit of `seconds` for the evaluations from now on (`None`: no limit).
     /// Results then depend on the machine's speed; sweeps set none unless asked.
     pub fn set_time_limit(&self, seconds: Option<f64>) {
-        self.deadline
-            .set(seconds.map(|s| (Instant::now() + Duration::from_secs_f64(s.max(0.0)), s)));
+        self.deadline.set(seconds.and_then(|s| {
+            // A limit too long to represent is no limit.
+            let d = Duration::try_from_secs_f64(s.max(0.0)).ok()?;
+            Some((Instant::now().checked_add(d)?, s))
+        }));
     }
 
     /// Whether the time limit has passed.
@@ -534,6 +537,17 @@ impl GaitProblem {
                 units,
             });
         }
+        // After a `transfer` heel strike the old stance foot must leave the ground, not enter it
+        // (MODEL.md section 5).
+        if let (HeelStrike::Transfer, Some(h)) = (self.heel_strike, step.heel_strike()) {
+            path.push(h.released_foot_vertical_velocity);
+            margins.push(Margin {
+                name: RELEASED_FOOT,
+                value: h.released_foot_vertical_velocity,
+                time_s: None,
+                units: "m/s",
+            });
+        }
         if let Some(end) = step.periodic() {
             self.double_support_margins(&end.phase, &mut margins, &mut path)?;
         }
@@ -610,6 +624,10 @@ impl GaitProblem {
 /// Constraints on the rates at the swing's ends: toe vertical velocity at toe-off, minus the
 /// sole's at heel strike, knee extension rate at the lock.
 pub const END_CONSTRAINTS: [&str; 3] = ["toe_lift_off", "heel_descent", "knee_lock_rate"];
+
+/// The `transfer` heel strike's constraint: the released foot's vertical velocity (m/s) after the
+/// impact, >= 0.
+pub const RELEASED_FOOT: &str = "released_foot";
 
 /// Every margin, the lowest mid-swing foot height `(m, s)` and the constraints the SQP sees.
 type Margins = (Vec<Margin>, (f64, f64), DVector<f64>);
@@ -723,6 +741,9 @@ impl ConstrainedProblem for GaitProblem {
             .collect();
         names.push("double_support".into());
         names.extend(END_CONSTRAINTS.iter().map(|c| c.to_string()));
+        if self.heel_strike == HeelStrike::Transfer && self.timing != Timing::Periodic {
+            names.push(RELEASED_FOOT.into());
+        }
         if self.timing == Timing::Periodic {
             let m = self.double_support_samples();
             names.extend(

@@ -152,3 +152,45 @@ fn the_swing_hip_speed_ratio_is_one_where_the_closure_imposes_it() {
     let r = o.swing_hip_speed_ratio.unwrap();
     assert!(r.is_finite() && r > 0.0, "{r}");
 }
+
+#[test]
+fn a_transfer_optimum_never_drives_the_released_foot_into_the_ground() {
+    // The fitted swing (Winter's k, b, c scaled to this body) with hip-travel timing: without the
+    // constraint its optima at 1.8-2.0 m/s released the old stance foot downwards (0.006 m/s at
+    // 1.8, 0.47 m/s at 2.0).
+    let mut optimal = 0;
+    for speed in [1.8, 1.9, 2.0] {
+        let walker = Walker::new(
+            Body::from_height_mass(1.72, 70.2).unwrap(),
+            SwingParameters {
+                anti_gravity: [0.0; 3],
+                hip_friction: 7.0606,
+                knee_friction: 1.5955,
+                gravity: 9.81,
+            },
+        )
+        .unwrap();
+        let p = GaitProblem::new(
+            walker,
+            speed,
+            Timing::HipTravel,
+            HeelStrike::Transfer,
+            CostModel::thesis(),
+            ShootingSettings::default(),
+        )
+        .unwrap();
+        let o = optimize(&p, &OptimizeSettings::default(), &[]);
+        if o.status != "optimal" {
+            assert!(o.status.starts_with("infeasible: "), "{speed} m/s: {}", o.status);
+            continue;
+        }
+        optimal += 1;
+        let released = o.released_foot_vertical_velocity_m_s.unwrap();
+        assert!(
+            released >= -1e-7,
+            "{speed} m/s: the released foot moves down at {released} m/s"
+        );
+        assert!(o.margins.iter().any(|m| m.name == "released_foot"));
+    }
+    assert!(optimal > 0, "no optimum to check");
+}
