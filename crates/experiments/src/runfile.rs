@@ -217,7 +217,7 @@ pub fn parse(path: &str, text: &str) -> Result<Loaded, GaitError> {
         path: path.into(),
         reason: format!("not valid JSON: {e}"),
     })?;
-    let run = from_value(path, &source)?;
+    let run = from_value(path, "", &source)?;
     run.validate("")?;
     let loaded = Loaded {
         path: path.into(),
@@ -230,21 +230,38 @@ pub fn parse(path: &str, text: &str) -> Result<Loaded, GaitError> {
     Ok(loaded)
 }
 
-fn from_value(path: &str, v: &Value) -> Result<RunFile, GaitError> {
+/// Deserialises `v` as a `T`, naming the failing field in the error by its whole path: `prefix`
+/// (e.g. `variants[3].`) and the path inside `v` (e.g. `cost[1]`), for every kind of serde
+/// failure (unknown variant, wrong length, wrong type, missing or unknown field).
+fn typed<T: serde::de::DeserializeOwned>(path: &str, prefix: &str, v: &Value) -> Result<T, GaitError> {
+    serde_path_to_error::deserialize(v.clone()).map_err(|e| {
+        let inner = e.path().to_string();
+        let field = match inner.as_str() {
+            "." | "" => prefix.trim_end_matches('.').to_string(),
+            p => format!("{prefix}{p}"),
+        };
+        GaitError::RunFile {
+            path: path.into(),
+            reason: if field.is_empty() {
+                e.inner().to_string()
+            } else {
+                format!("{field}: {}", e.inner())
+            },
+        }
+    })
+}
+
+/// The run of the JSON object `v` read from `path`; `prefix` locates it in that file
+/// (`variants[3].` for a variant, empty for the base) in every error.
+fn from_value(path: &str, prefix: &str, v: &Value) -> Result<RunFile, GaitError> {
     let obj = v.as_object().ok_or_else(|| GaitError::RunFile {
         path: path.into(),
-        reason: "the run file must be a JSON object".into(),
+        reason: format!("{prefix}the run must be a JSON object"),
     })?;
     if let Some(body) = obj.get("body") {
-        check_body_form(body).map_err(|reason| GaitError::RunFile {
-            path: path.into(),
-            reason,
-        })?;
+        check_body_form(path, prefix, body)?;
     }
-    let mut run: RunFile = serde_json::from_value(v.clone()).map_err(|e| GaitError::RunFile {
-        path: path.into(),
-        reason: e.to_string(),
-    })?;
+    let mut run: RunFile = typed(path, prefix, v)?;
     // serde ignores extra fields of the unit closures; refuse them, naming the field.
     if let Some(timing) = obj.get("timing").and_then(Value::as_object) {
         let takes_fraction = matches!(run.timing, Timing::FixedFraction { .. });
@@ -253,14 +270,14 @@ fn from_value(path: &str, v: &Value) -> Result<RunFile, GaitError> {
             .find(|k| k.as_str() != "closure" && !(takes_fraction && k.as_str() == "swing_fraction"))
         {
             return Err(GaitError::field(
-                format!("timing.{key}"),
+                format!("{prefix}timing.{key}"),
                 format!("the `{}` closure takes no `{key}`", run.timing.name()),
             ));
         }
     }
     if run.timing == Timing::Periodic && obj.contains_key("heel_strike") {
         return Err(GaitError::field(
-            "heel_strike",
+            format!("{prefix}heel_strike"),
             "the periodic closure lands onto double support (MODEL.md section 9): heel_strike applies to the other closures; remove it",
         ));
     }
@@ -345,18 +362,36 @@ impl RunFile {
     }
 }
 
-/// Gives the body's form errors a field name (serde's untagged enums cannot).
-fn check_body_form(body: &Value) -> Result<(), String> {
+/// Gives the body's form errors their field path (serde's untagged enums cannot): the form is
+/// the height/mass one if either of its fields is present, else the explicit one.
+fn check_body_form(path: &str, prefix: &str, body: &Value) -> Result<(), GaitError> {
+    let field = format!("{prefix}body");
     let Some(obj) = body.as_object() else {
-        return Err("body: must be an object".into());
+        return Err(GaitError::RunFile {
+            path: path.into(),
+            reason: format!("{field}: must be an object"),
+        });
     };
-    let scaled = obj.contains_key("height_m") || obj.contains_key("mass_kg");
-    let result = if scaled {
-        serde_json::from_value::<ScaledBody>(body.clone()).map(|_| ())
+    let inner = format!("{field}.");
+    if obj.contains_key("height_m") || obj.contains_key("mass_kg") {
+        typed::<ScaledBody>(path, &inner, body).map(|_| ())
     } else {
-        serde_json::from_value::<ExplicitBody>(body.clone()).map(|_| ())
-    };
-    result.map_err(|e| format!("body ({} form): {e}", if scaled { "height/mass" } else { "explicit" }))
+        typed::<ExplicitBody>(path, &inner, body).map(|_| ())
+    }
+    .map_err(|e| match e {
+        GaitError::RunFile { path, reason } => GaitError::RunFile {
+            path,
+            reason: format!(
+                "{reason} (the {} body form)",
+                if obj.contains_key("height_m") || obj.contains_key("mass_kg") {
+                    "height/mass"
+                } else {
+                    "explicit"
+                }
+            ),
+        },
+        other => other,
+    })
 }
 
 fn check(field: &str, value: f64, ok: bool, reason: &str) -> Result<(), GaitError> {
@@ -619,7 +654,13 @@ impl Loaded {
     pub fn variants(&self) -> Result<Vec<(usize, RunFile)>, GaitError> {
         let combos = self.grid_combinations()?;
         let mut out = Vec::new();
-        for base in self.declared_variants()? {
+        let declared = !self.run.variants.is_empty();
+        for (i, base) in self.declared_variants()?.into_iter().enumerate() {
+            let prefix = if declared {
+                format!("variants[{i}].")
+            } else {
+                String::new()
+            };
             for (label, assignments) in &combos {
                 let mut merged = base.clone();
                 for (path, value) in assignments {
@@ -633,7 +674,12 @@ impl Loaded {
                     (false, _) => label.clone(),
                 };
                 merged.insert("name".into(), Value::String(name.clone()));
-                let run = from_value(&format!("{}: variant {name}", self.path), &Value::Object(merged))?;
+                let located = if label.is_empty() {
+                    self.path.clone()
+                } else {
+                    format!("{} (grid combination {label})", self.path)
+                };
+                let run = from_value(&located, &prefix, &Value::Object(merged))?;
                 out.push((out.len(), run));
             }
         }
@@ -723,7 +769,8 @@ impl Loaded {
                 merged.insert(k.clone(), val.clone());
             }
             from_value(
-                &format!("{}: {field} ({name})", self.path),
+                &format!("{} (variant {name})", self.path),
+                &format!("{field}."),
                 &Value::Object(merged.clone()),
             )?;
             out.push(merged);
@@ -908,6 +955,48 @@ mod tests {
             err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "grid": {"knee_friction": [-1]}}"#)
                 .contains("knee_friction")
         );
+    }
+
+    #[test]
+    fn every_kind_of_serde_failure_names_the_whole_field_path() {
+        let body = r#""body": {"height_m": 1.75, "mass_kg": 70.0}"#;
+        // (fragment, field path, what serde says), at the top level and inside variants[1].
+        let cases = [
+            (r#""heel_strike": "bounce""#, "heel_strike", "unknown variant"),
+            (r#""toe_off_deg": [10, -9.4]"#, "toe_off_deg", "invalid length 2"),
+            (r#""cost": ["heel_strike", "bogus"]"#, "cost[1]", "unknown variant"),
+            (r#""hip_friction": "a lot""#, "hip_friction", "invalid type"),
+            (
+                r#""timing": {"closure": "weekly"}"#,
+                "timing.closure",
+                "unknown variant",
+            ),
+            (r#""knee_fricton": 1"#, "knee_fricton", "unknown field"),
+            (r#""body": {"height_m": 1.7}"#, "body", "missing field `mass_kg`"),
+            (
+                r#""body": {"height_m": 1.7, "mass_kg": 70, "legs": 2}"#,
+                "body.legs",
+                "unknown field",
+            ),
+            (
+                r#""integrator": {"method": "adaptive", "tolerance": "tight"}"#,
+                "integrator.tolerance",
+                "invalid type",
+            ),
+        ];
+        for (fragment, field, what) in cases {
+            let base = if fragment.starts_with(r#""body""#) {
+                format!("{{{fragment}}}")
+            } else {
+                format!("{{{body}, {fragment}}}")
+            };
+            let e = err(&base);
+            assert!(e.contains(&format!(": {field}: ")) && e.contains(what), "{e}");
+            let variant = format!(r#"{{{body}, "variants": [{{"name": "a"}}, {{"name": "b", {fragment}}}]}}"#);
+            let e = err(&variant);
+            assert!(e.contains(&format!("variants[1].{field}: ")) && e.contains(what), "{e}");
+        }
+        assert!(err(r#"{"anti_gravity": [0, 0, 0]}"#).contains("missing field `body`"));
     }
 
     #[test]

@@ -131,14 +131,18 @@ fn every_committed_periodic_optimum_repeats_at_its_speed_and_balances_its_energy
 
 #[test]
 fn no_committed_transfer_optimum_drives_the_released_foot_into_the_ground() {
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(repo().join("results/optimal-gait/summary.json")).unwrap(),
-    )
-    .unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(repo().join("results/optimal-gait/summary.json")).unwrap())
+            .unwrap();
     let mut checked = 0;
     for p in summary["points"].as_array().unwrap() {
         if let (Some("optimal"), Some(v)) = (p["status"].as_str(), p["released_foot_vertical_velocity_m_s"].as_f64()) {
-            assert!(v >= -1e-7, "{} at {}: the released foot moves down at {v} m/s", p["variant"], p["speed_m_s"]);
+            assert!(
+                v >= -1e-7,
+                "{} at {}: the released foot moves down at {v} m/s",
+                p["variant"],
+                p["speed_m_s"]
+            );
             checked += 1;
         }
     }
