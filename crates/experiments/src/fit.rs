@@ -71,6 +71,13 @@ pub fn read_swing(path: &str, duration: f64) -> Result<MeasuredSwing, GaitError>
     if data.times.windows(2).any(|w| w[1] <= w[0]) || data.times.first() != Some(&0.0) {
         return Err(bad("pct_swing must start at 0 and increase".into()));
     }
+    // The last sample is heel strike: a table that stops short would silently shorten the swing.
+    if data.times.last() != Some(&duration) {
+        return Err(bad(format!(
+            "pct_swing must end at 100 (heel strike), not {}",
+            data.times.last().map_or(0.0, |t| 100.0 * t / duration)
+        )));
+    }
     Ok(data)
 }
 
@@ -93,6 +100,17 @@ pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<serde_jso
             })
         })
         .collect::<Result<_, _>>()?;
+    if let Some((i, n)) = spec
+        .parameters
+        .iter()
+        .enumerate()
+        .find(|(i, n)| spec.parameters[..*i].contains(n))
+    {
+        return Err(GaitError::field(
+            format!("fit.parameters[{i}]"),
+            format!("`{n}` is listed twice"),
+        ));
+    }
     if spec.lower.len() != parameters.len()
         || spec.upper.len() != parameters.len()
         || spec
@@ -184,7 +202,13 @@ pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<serde_jso
         .map(|((n, (v, u)), (lo, hi))| {
             // At a bound the Jacobian's uncertainty does not describe the fit: flag it.
             let at_bound = (v - lo).abs() < 1e-9 || (hi - v).abs() < 1e-9;
-            (n.clone(), json!({"value": v, "uncertainty": u, "at_bound": at_bound}))
+            let entry = match u {
+                Ok(sd) => json!({"value": v, "uncertainty": sd, "at_bound": at_bound}),
+                Err(why) => {
+                    json!({"value": v, "uncertainty": null, "uncertainty_undefined": why, "at_bound": at_bound})
+                }
+            };
+            (n.clone(), entry)
         })
         .collect();
     let body = r.body()?;

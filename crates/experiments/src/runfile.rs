@@ -621,10 +621,12 @@ pub fn speeds(s: &SpeedsSpec) -> Result<Vec<f64>, String> {
                     r.from, r.to, r.step
                 ));
             }
-            let n = ((r.to - r.from) / r.step + 1e-9).floor() as usize + 1;
-            if n > 10_000 {
-                return Err(format!("{n} speeds: at most 10000"));
+            // Counted in floating point first: a tiny step must not overflow the conversion.
+            let count = ((r.to - r.from) / r.step + 1e-9).floor() + 1.0;
+            if count.is_nan() || count > 10_000.0 {
+                return Err(format!("{count:.0} speeds: at most 10000"));
             }
+            let n = count as usize;
             (0..n)
                 .map(|i| ((r.from + i as f64 * r.step) * 1e9).round() / 1e9)
                 .collect()
@@ -1010,6 +1012,10 @@ mod tests {
             let e = err(&format!(r#"{{{base}, "speeds_m_s": {list}}}"#));
             assert!(e.contains("speeds_m_s") && e.contains("increasing"), "{e}");
         }
+        let e = err(&format!(
+            r#"{{{base}, "speeds_m_s": {{"from": 0.5, "to": 2.0, "step": 1e-300}}}}"#
+        ));
+        assert!(e.contains("speeds_m_s") && e.contains("at most"), "{e}");
         let e = err(&format!(r#"{{{base}, "gravity_m_s2": 0}}"#));
         assert!(e.contains("gravity_m_s2"), "{e}");
         let e = err(&format!(

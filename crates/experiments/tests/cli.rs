@@ -480,3 +480,54 @@ fn an_absurd_point_time_limit_is_refused_not_a_panic() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn fits_that_cannot_identify_their_parameters_are_refused_not_a_panic() {
+    let dir = temp("fit-refusals");
+    let base: Value =
+        serde_json::from_str(&std::fs::read_to_string(repo().join("experiments/fit-winter.json")).unwrap()).unwrap();
+    let cases: [(&str, Value, &str); 4] = [
+        (
+            "none",
+            serde_json::json!({"parameters": [], "lower": [], "upper": []}),
+            "fit.parameters",
+        ),
+        (
+            "twice",
+            serde_json::json!({"parameters": ["knee_friction", "knee_friction"], "lower": [0, 0], "upper": [1, 1]}),
+            "fit.parameters[1]",
+        ),
+        (
+            "fixed",
+            serde_json::json!({"parameters": ["knee_friction"], "lower": [0.5], "upper": [0.5]}),
+            "fit.lower/upper",
+        ),
+        (
+            "reversed",
+            serde_json::json!({"parameters": ["knee_friction"], "lower": [1.0], "upper": [0.5]}),
+            "fit.lower/upper",
+        ),
+    ];
+    for (name, fit, field) in cases {
+        let mut run = base.clone();
+        for (k, v) in fit.as_object().unwrap() {
+            run["fit"][k] = v.clone();
+        }
+        let path = dir.join(format!("{name}.json"));
+        std::fs::write(&path, run.to_string()).unwrap();
+        let out = gait()
+            .current_dir(repo())
+            .arg("fit")
+            .arg(&path)
+            .arg("--out")
+            .arg(dir.join(name))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains(field) && !err.contains("panicked"),
+            "{name}: {err}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

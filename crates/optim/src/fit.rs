@@ -182,8 +182,10 @@ impl Default for FitSettings {
 pub struct Fit {
     /// Fitted values.
     pub values: Vec<f64>,
-    /// One-standard-deviation uncertainties from `s^2 (J^T J)^-1`, `s^2 = RSS / (m - n)`.
-    pub uncertainty: Vec<f64>,
+    /// One-standard-deviation uncertainties from `s^2 (J^T J)^-1`, `s^2 = RSS / (m - n)`, or
+    /// why a parameter has none (no residual degree of freedom, a rank-deficient Jacobian, a
+    /// variance that is not positive): never a 0 or an infinity standing in for "undefined".
+    pub uncertainty: Vec<Result<f64, String>>,
     /// Root mean square residual, rad.
     pub rms: f64,
     /// Iterations taken.
@@ -222,9 +224,17 @@ pub fn fit(
     settings: &FitSettings,
 ) -> Result<Fit, OptimError> {
     let n = start.len();
+    check_bounds(start, lower, upper)?;
     let clamp = |p: &[f64]| -> Vec<f64> { (0..n).map(|i| p[i].clamp(lower[i], upper[i])).collect() };
     let mut p = clamp(start);
     let mut r = problem.residuals(&p)?;
+    if r.len() < n {
+        return Err(OptimError::InvalidInput {
+            field: "fit.parameters",
+            value: n as f64,
+            reason: format!("{} residuals cannot identify {n} parameters", r.len()),
+        });
+    }
     let mut evals = 1;
     let mut cost = r.norm_squared();
     let mut lambda = 1e-3;
@@ -265,12 +275,7 @@ pub fn fit(
         j = jacobian(problem, &p, lower, upper, settings.difference_step, &mut evals)?;
     }
     let m = r.len();
-    let dof = (m as f64 - n as f64).max(1.0);
-    let s2 = cost / dof;
-    let cov = (j.transpose() * &j).try_inverse().map(|c| c * s2);
-    let uncertainty = (0..n)
-        .map(|i| cov.as_ref().map_or(f64::INFINITY, |c| c[(i, i)].max(0.0).sqrt()))
-        .collect();
+    let uncertainty = uncertainties(&j, cost, m, n);
     Ok(Fit {
         values: p,
         uncertainty,
@@ -280,9 +285,96 @@ pub fn fit(
     })
 }
 
+/// Refuses what cannot be fitted: no parameter, bounds of another length, non-finite bounds or
+/// start, and `lower >= upper` (a parameter held fixed cannot be identified).
+fn check_bounds(start: &[f64], lower: &[f64], upper: &[f64]) -> Result<(), OptimError> {
+    let n = start.len();
+    let bad = |value: f64, reason: String| OptimError::InvalidInput {
+        field: "fit.lower/upper",
+        value,
+        reason,
+    };
+    if n == 0 {
+        return Err(OptimError::InvalidInput {
+            field: "fit.parameters",
+            value: 0.0,
+            reason: "name at least one parameter to fit".into(),
+        });
+    }
+    if lower.len() != n || upper.len() != n {
+        return Err(bad(
+            lower.len().min(upper.len()) as f64,
+            format!("{n} parameters need {n} lower and {n} upper bounds"),
+        ));
+    }
+    for i in 0..n {
+        if !(lower[i].is_finite() && upper[i].is_finite() && start[i].is_finite()) {
+            return Err(bad(lower[i], format!("parameter {i}: bounds and start must be finite")));
+        }
+        if lower[i] >= upper[i] {
+            return Err(bad(
+                lower[i],
+                format!(
+                    "parameter {i}: lower {} must lie below upper {} (a fixed parameter is not fitted)",
+                    lower[i], upper[i]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Each parameter's standard deviation from `s^2 (J^T J)^-1` with `s^2 = cost / (m - n)`, or the
+/// reason it has none.
+fn uncertainties(j: &DMatrix<f64>, cost: f64, m: usize, n: usize) -> Vec<Result<f64, String>> {
+    if m <= n {
+        return vec![Err(format!("{m} residuals for {n} parameters leave no degree of freedom")); n];
+    }
+    let s2 = cost / (m - n) as f64;
+    let Some(inverse) = (j.transpose() * j).try_inverse() else {
+        return vec![Err("the Jacobian is rank-deficient: the parameters are not separately identifiable".into()); n];
+    };
+    (0..n)
+        .map(|i| {
+            let variance = inverse[(i, i)] * s2;
+            if variance.is_finite() && variance > 0.0 {
+                Ok(variance.sqrt())
+            } else {
+                Err(format!("its variance {variance:e} is not a positive number"))
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn what_cannot_be_identified_is_refused_and_undefined_uncertainty_is_said() {
+        assert!(check_bounds(&[], &[], &[])
+            .unwrap_err()
+            .to_string()
+            .contains("fit.parameters"));
+        assert!(check_bounds(&[0.5], &[0.5], &[0.5]).is_err(), "a fixed parameter");
+        assert!(check_bounds(&[0.5], &[0.7], &[0.2]).is_err(), "lower above upper");
+        assert!(
+            check_bounds(&[0.1, 0.2], &[0.0], &[1.0]).is_err(),
+            "one bound pair short"
+        );
+        assert!(check_bounds(&[f64::NAN], &[0.0], &[1.0]).is_err());
+        assert!(check_bounds(&[0.5], &[0.0], &[1.0]).is_ok());
+        // The same parameter twice: equal columns, no separate uncertainties.
+        let twice = DMatrix::from_fn(10, 2, |i, _| 1.0 + i as f64);
+        assert!(uncertainties(&twice, 1.0, 10, 2).iter().all(|u| u.is_err()));
+        // As many residuals as parameters: no degree of freedom left to estimate s^2 from.
+        let square = DMatrix::<f64>::identity(2, 2);
+        assert!(uncertainties(&square, 1.0, 2, 2).iter().all(|u| u.is_err()));
+        // A well-posed linear fit: sd = sqrt(s^2 / sum x^2) with s^2 = cost / (m - n).
+        let x = DMatrix::from_fn(5, 1, |i, _| i as f64 + 1.0);
+        let sd = uncertainties(&x, 8.0, 5, 1)[0].clone().unwrap();
+        assert!((sd - (2.0f64 / 55.0).sqrt()).abs() < 1e-15, "{sd}");
+    }
 
     /// Synthetic swing generated by the model with known k_thigh, k_shank, c, plus noise.
     #[test]
@@ -363,6 +455,7 @@ mod tests {
         )
         .unwrap();
         for (i, (value, sd)) in f.values.iter().zip(&f.uncertainty).enumerate() {
+            let sd = sd.as_ref().unwrap();
             assert!(
                 (value - truth[i]).abs() < 3.0 * sd,
                 "parameter {i}: {value} +- {sd} vs {}",

@@ -274,6 +274,17 @@ impl GaitProblem {
 
     /// The gait of design point `x`.
     pub fn gait(&self, x: &DVector<f64>) -> Result<Gait, OptimError> {
+        if x.len() != self.dimension() {
+            return Err(OptimError::InvalidInput {
+                field: "design",
+                value: x.len() as f64,
+                reason: format!(
+                    "the `{}` closure has {} design variables",
+                    self.timing.name(),
+                    self.dimension()
+                ),
+            });
+        }
         let l = self.walker.body.leg_length();
         let d = self.walker.body.foot_length;
         let v = self.speed;

@@ -521,6 +521,14 @@ pub fn run<O: ConstrainedProblem>(
     start: DVector<f64>,
     settings: &SqpSettings,
 ) -> Result<Solution, OptimError> {
+    let dimension = problem.bounds().0.len();
+    if start.len() != dimension {
+        return Err(OptimError::InvalidInput {
+            field: "start",
+            value: start.len() as f64,
+            reason: format!("the problem has {dimension} variables"),
+        });
+    }
     let result = Executor::new(problem, Sqp::new(*settings))
         .configure(|s| s.param(start).max_iters(settings.max_iterations))
         .timer(false)

@@ -194,3 +194,15 @@ fn a_transfer_optimum_never_drives_the_released_foot_into_the_ground() {
     }
     assert!(optimal > 0, "no optimum to check");
 }
+
+#[test]
+fn a_design_of_the_wrong_length_is_an_error_not_a_panic() {
+    // E.g. a cached or merged point of another closure: one variable where hip-travel has two.
+    let p = problem(1.2, Timing::HipTravel);
+    let e = p.evaluate_gait(&DVector::from_element(1, 0.6)).unwrap_err();
+    assert!(e.to_string().contains("design"), "{e}");
+    let e = gait_optim::sqp::run(&p, DVector::from_vec(vec![0.6, 0.1, 0.3]), &Default::default()).unwrap_err();
+    assert!(e.to_string().contains("start"), "{e}");
+    let o = optimize(&p, &OptimizeSettings::default(), &[DVector::from_element(1, 0.6)]);
+    assert_eq!(o.status, "optimal", "a bad extra start is skipped: {}", o.status);
+}
