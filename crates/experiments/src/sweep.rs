@@ -329,7 +329,7 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Value,
         &grid,
         &points,
         out,
-        options.shard.filter(|s| s.1 > 1),
+        options.shard,
         options.skip_figures,
     )
 }
@@ -357,10 +357,32 @@ fn finalise(
     };
     summary["figures"] = json!(figures);
     if let Some((k, n)) = shard {
-        summary["shard"] = json!({"index": k, "count": n});
+        // What `gait merge` must find equal in every shard, and equal to the linked files it
+        // reads when it labels the merged result.
+        summary["shard"] = json!({
+            "index": k,
+            "count": n,
+            "build": build(),
+            "linked_files": linked_file_hashes(variants)?,
+        });
     }
     write_json(&out.join("summary.json"), &summary)?;
     Ok(summary)
+}
+
+/// The content hash (FNV-1a) of every file the variants link to (`kuo_calibration`,
+/// `parameters_from_fit`), by path.
+fn linked_file_hashes(variants: &[(usize, RunFile)]) -> Result<BTreeMap<String, String>, GaitError> {
+    let mut out = BTreeMap::new();
+    for (_, run) in variants {
+        for file in [&run.kuo_calibration, &run.parameters_from_fit].into_iter().flatten() {
+            if !out.contains_key(file) {
+                let bytes = std::fs::read(file).map_err(|e| GaitError::io(file, e))?;
+                out.insert(file.clone(), fnv1a(&bytes));
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// `gait merge`: joins the shards' `summary.json` files into one result set in `out`,
@@ -381,12 +403,24 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Value, GaitError> {
         return Err(GaitError::field("merge", "name at least one folder"));
     };
     for (path, v) in &shards {
-        for key in ["tool", "run_file", "run"] {
-            if v["provenance"][key] != first["provenance"][key] {
+        if v["shard"]["build"].is_null() {
+            return Err(GaitError::field(
+                format!("merge: {}", path.display()),
+                "not a shard of `gait sweep --shard K/N` (no build record)",
+            ));
+        }
+        for (block, key) in [
+            ("provenance", "tool"),
+            ("provenance", "run_file"),
+            ("provenance", "run"),
+            ("shard", "build"),
+            ("shard", "linked_files"),
+        ] {
+            if v[block][key] != first[block][key] {
                 return Err(GaitError::field(
                     format!("merge: {}", path.display()),
                     format!(
-                        "its provenance.{key} differs from {}'s: shards of different sweeps",
+                        "its {block}.{key} differs from {}'s: shards of different sweeps, builds or linked files",
                         first_path.display()
                     ),
                 ));
@@ -398,6 +432,19 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Value, GaitError> {
         serde_json::to_string(&first["provenance"]["run"]).map_err(|e| GaitError::field("merge", e.to_string()))?;
     let loaded = crate::runfile::parse(&run_file, &text)?;
     let variants = loaded.variants()?;
+    // The merged result is labelled with the linked files as they are now: they must be the
+    // ones the shards were computed with.
+    let now =
+        serde_json::to_value(linked_file_hashes(&variants)?).map_err(|e| GaitError::field("merge", e.to_string()))?;
+    if now != first["shard"]["linked_files"] {
+        return Err(GaitError::field(
+            "merge",
+            format!(
+                "the linked files (kuo_calibration, parameters_from_fit) have changed since the shards were computed: shards {}, now {now}",
+                first["shard"]["linked_files"]
+            ),
+        ));
+    }
     let grid: Vec<f64> = first["speeds_m_s"]
         .as_array()
         .into_iter()

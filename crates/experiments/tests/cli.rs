@@ -531,3 +531,43 @@ fn fits_that_cannot_identify_their_parameters_are_refused_not_a_panic() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn merge_refuses_shards_of_other_builds_or_changed_linked_files() {
+    let dir = temp("merge-linked");
+    std::fs::write(dir.join("kuo.json"), r#"{"kuo_coefficient": 0.3}"#).unwrap();
+    let run = GRID.replace(
+        r#""speeds_m_s""#,
+        r#""kuo_calibration": "kuo.json", "cost": ["heel_strike", "knee_lock", "friction", "kuo_swing"], "timing": {"closure": "hip-travel"}, "speeds_m_s""#,
+    );
+    std::fs::write(dir.join("run.json"), run).unwrap();
+    let gait_in = |args: &[&str]| gait().current_dir(&dir).args(args).output().unwrap();
+    for k in 1..=2 {
+        let out = gait_in(&[
+            "sweep",
+            "run.json",
+            "--out",
+            &format!("s{k}"),
+            "--shard",
+            &format!("{k}/2"),
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    let shard: Value = serde_json::from_slice(&std::fs::read(dir.join("s1/summary.json")).unwrap()).unwrap();
+    assert!(shard["shard"]["linked_files"]["kuo.json"].is_string() && shard["shard"]["build"].is_string());
+    assert!(gait_in(&["merge", "s1", "s2", "--out", "ok"]).status.success());
+    // The calibration changed after the shards were computed: the merged labels would lie.
+    std::fs::write(dir.join("kuo.json"), r#"{"kuo_coefficient": 0.4}"#).unwrap();
+    let out = gait_in(&["merge", "s1", "s2", "--out", "bad"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("linked files"), "{err}");
+    // A shard of another build.
+    std::fs::write(dir.join("kuo.json"), r#"{"kuo_coefficient": 0.3}"#).unwrap();
+    let mut other = shard.clone();
+    other["shard"]["build"] = Value::String("0000000000000000".into());
+    std::fs::write(dir.join("s1/summary.json"), other.to_string()).unwrap();
+    let out = gait_in(&["merge", "s1", "s2", "--out", "bad2"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("shard.build"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

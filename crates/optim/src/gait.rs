@@ -775,3 +775,29 @@ impl ConstrainedProblem for GaitProblem {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_dip_between_samples_is_found_near_any_near_active_minimum() {
+        // Two local minima of the samples: the lowest sample (0.02 at t = 0.25) sits on a shallow
+        // valley, while a narrow dip to -0.01 hides between the samples near t = 0.7, where the samples
+        // read 0.04, not the lowest. Refining only around the lowest sample misses it.
+        let f = |t: f64| {
+            let shallow = 0.02 + 2.0 * (t - 0.25).powi(2);
+            let dip = 0.04 - 0.05 * (-((t - 0.71) / 0.01).powi(2)).exp();
+            shallow.min(dip)
+        };
+        let times: Vec<f64> = (0..10).map(|k| (k as f64 + 0.5) / 10.0).collect();
+        let values: Vec<f64> = times.iter().map(|&t| f(t)).collect();
+        let (value, at) = refine_minimum(&f, &times, &values, 1e-3, 1.0 - 1e-3);
+        assert!(value < -0.009 && (at - 0.71).abs() < 0.005, "{value} at {at}");
+        // A minimum at an end of a monotone stretch is found at the bracket's end.
+        let g = |t: f64| t;
+        let nodes: Vec<f64> = (0..5).map(|k| k as f64 / 4.0).collect();
+        let gv: Vec<f64> = nodes.iter().map(|&t| g(t)).collect();
+        assert_eq!(refine_minimum(&g, &nodes, &gv, 0.0, 1.0), (0.0, 0.0));
+    }
+}
