@@ -148,3 +148,46 @@ fn no_committed_transfer_optimum_drives_the_released_foot_into_the_ground() {
     }
     assert!(checked > 300, "only {checked} transfer optima");
 }
+
+/// The README's claim about the interior optimum with Kuo's term: a 5 x 5 grid of +-2 cm and
+/// +-0.02 rad around the 1.1 m/s optimum of `improved.thesis+kuo-from-ff.hip-travel` is feasible
+/// and costs more everywhere.
+#[test]
+fn the_interior_kuo_optimum_is_a_local_minimum_on_a_grid_around_it() {
+    use gait_optim::sqp::ConstrainedProblem;
+    let repo = repo();
+    std::env::set_current_dir(&repo).unwrap();
+    let loaded = gait_experiments::runfile::load("experiments/optimal-gait.json").unwrap();
+    let name = "improved.thesis+kuo-from-ff.hip-travel";
+    let run = loaded
+        .variants()
+        .unwrap()
+        .into_iter()
+        .find(|(_, r)| r.name.as_deref() == Some(name))
+        .unwrap()
+        .1;
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string("results/optimal-gait/summary.json").unwrap()).unwrap();
+    let point = summary["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["variant"] == name && p["speed_m_s"] == 1.1)
+        .unwrap();
+    assert_eq!(point["status"], "optimal");
+    assert!(point["active_constraints"].as_array().unwrap().is_empty(), "not interior: {point}");
+    let design: Vec<f64> = point["design"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let problem = gait_experiments::optimize::problem(&run, 1.1).unwrap();
+    let best = point["cost_J_per_m"].as_f64().unwrap();
+    for i in -2..=2 {
+        for j in -2..=2 {
+            if i == 0 && j == 0 {
+                continue;
+            }
+            let x = nalgebra::DVector::from_vec(vec![design[0] + 0.01 * i as f64, design[1] + 0.01 * j as f64]);
+            let p = problem.evaluate(&x).unwrap();
+            assert!(p.violation() == 0.0, "({i}, {j}) infeasible: {}", p.violation());
+            assert!(p.objective > best, "({i}, {j}): {} J/m below the optimum's {best}", p.objective);
+        }
+    }
+}
