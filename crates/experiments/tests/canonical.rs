@@ -175,8 +175,16 @@ fn the_interior_kuo_optimum_is_a_local_minimum_on_a_grid_around_it() {
         .find(|p| p["variant"] == name && p["speed_m_s"] == 1.1)
         .unwrap();
     assert_eq!(point["status"], "optimal");
-    assert!(point["active_constraints"].as_array().unwrap().is_empty(), "not interior: {point}");
-    let design: Vec<f64> = point["design"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!(
+        point["active_constraints"].as_array().unwrap().is_empty(),
+        "not interior: {point}"
+    );
+    let design: Vec<f64> = point["design"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
     let problem = gait_experiments::optimize::problem(&run, 1.1).unwrap();
     let best = point["cost_J_per_m"].as_f64().unwrap();
     for i in -2..=2 {
@@ -187,7 +195,11 @@ fn the_interior_kuo_optimum_is_a_local_minimum_on_a_grid_around_it() {
             let x = nalgebra::DVector::from_vec(vec![design[0] + 0.01 * i as f64, design[1] + 0.01 * j as f64]);
             let p = problem.evaluate(&x).unwrap();
             assert!(p.violation() == 0.0, "({i}, {j}) infeasible: {}", p.violation());
-            assert!(p.objective > best, "({i}, {j}): {} J/m below the optimum's {best}", p.objective);
+            assert!(
+                p.objective > best,
+                "({i}, {j}): {} J/m below the optimum's {best}",
+                p.objective
+            );
         }
     }
 }

@@ -212,8 +212,19 @@ fn a_killed_sweep_resumes_to_the_same_result() {
         }
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
-    let _ = child.kill();
-    let _ = child.wait();
+    // The kill must land mid-run: the process still running, some points but not all on disk.
+    let running = matches!(child.try_wait(), Ok(None));
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    let on_disk = walk(&points);
+    assert!(
+        running && !status.success(),
+        "the sweep finished before the kill ({status})"
+    );
+    assert!(
+        !killed.join("out/summary.json").exists() && (2..2 * 8).contains(&on_disk),
+        "{on_disk} point files: not mid-run"
+    );
     assert!(sweep(&killed, "1", &[]).status.success());
     assert_eq!(outputs(&clean), outputs(&killed));
 }

@@ -116,7 +116,10 @@ fn check(text: &str) -> Result<(), TestCaseError> {
         }
         Err(e) => {
             let msg = e.to_string();
-            prop_assert!(!msg.is_empty() && !msg.contains("NaN"), "{msg}");
+            let non_finite = msg
+                .split(|c: char| !c.is_alphanumeric())
+                .any(|w| w == "NaN" || w.eq_ignore_ascii_case("inf") || w.eq_ignore_ascii_case("infinity"));
+            prop_assert!(!msg.is_empty() && !non_finite, "{msg}");
         }
     }
     Ok(())

@@ -187,7 +187,8 @@ proptest! {
         if o.status == "optimal" {
             prop_assert!(check_periodic(&o, speed).is_ok(), "{:?}", check_periodic(&o, speed));
         } else {
-            prop_assert!(o.status.len() > "infeasible".len(), "a status with its reason: {}", o.status);
+            let reason = o.status.strip_prefix("infeasible: ").or_else(|| o.status.strip_prefix("failed: "));
+            prop_assert!(reason.is_some_and(|r| r.len() >= 10), "a status with its reason: {}", o.status);
         }
     }
 }

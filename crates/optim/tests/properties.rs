@@ -52,7 +52,13 @@ proptest! {
             }
             prop_assert!(o.terms.values().all(|t| t.is_finite()));
         } else {
-            prop_assert!(o.status.contains(':') || o.status == "max-iterations", "a reason: {}", o.status);
+            // A status a user can act on: its kind, then a reason of some substance; an
+            // infeasible point has no gait to report.
+            let reason = o.status.strip_prefix("infeasible: ").or_else(|| o.status.strip_prefix("failed: "));
+            prop_assert!(o.status == "max-iterations" || reason.is_some_and(|r| r.len() >= 10), "a reason: {}", o.status);
+            if o.status.starts_with("infeasible") {
+                prop_assert!(o.step_length_m.is_none() && o.cost_per_m.is_none(), "{o:?}");
+            }
         }
     }
 }
