@@ -34,6 +34,25 @@ fn tight(tolerance: f64) -> IntegratorSettings {
 }
 
 /// The step of `boundary` with the default settings, from the straight guess.
+/// The whole body's angular momentum (kg m^2/s, counter-clockwise) about the point `about`, at
+/// angles `q` and floating-base velocities `v` (hip velocity, then angular rates).
+fn angular_momentum(w: &Walker, q: &Vector3<f64>, v: &Vector5<f64>, about: nalgebra::Vector2<f64>) -> f64 {
+    let hip = w.hip_point();
+    let hip_position = gait_model::chain::position(&hip, q);
+    let mut h = 0.0;
+    for m in w.chain.masses() {
+        let rel = m.coefficients - hip;
+        let r = hip_position + gait_model::chain::position(&rel, q) - about;
+        let mut vel = nalgebra::Vector2::new(v[0], v[1]);
+        for j in 0..3 {
+            vel += rel[j] * v[2 + j] * gait_model::chain::link_direction_rate(q[j]);
+        }
+        h += m.mass * (r.x * vel.y - r.y * vel.x) + m.inertia * v[2 + m.link];
+    }
+    h
+}
+
+/// The step of `boundary` with the default settings, from the straight guess.
 fn thesis_step(w: &Walker, boundary: &Boundary<3>) -> gait_model::step::Step {
     solve_step(
         w,
@@ -248,6 +267,39 @@ fn lcg(state: &mut u64) -> f64 {
 }
 
 #[test]
+fn transfer_heel_strike_is_the_compass_gait_collision_for_massless_legs() {
+    // All the mass at the hip (legs of 1 g per segment): the hip keeps the part of its velocity
+    // perpendicular to the new stance leg and loses 1/2 M v^2 sin^2(2 alpha), 2 alpha the angle
+    // between the legs (Garcia et al. 1998).
+    let mut body = Body::from_height_mass(1.75, 70.0).unwrap();
+    body.thigh_mass = 1e-3;
+    body.shank_mass = 1e-3;
+    body.stance_leg_mass = 2e-3;
+    body.thigh_inertia = 0.0;
+    body.shank_inertia = 0.0;
+    body.stance_leg_inertia = 0.0;
+    body.upper_body_mass = 500.0;
+    let w = Walker::new(body, SwingParameters::free()).unwrap();
+    let l = w.body.leg_length();
+    for step in [0.5, 0.7, 0.9] {
+        let q = w.heel_strike_angles(step).unwrap();
+        let alpha = (step / (2.0 * l)).asin();
+        let rate = -1.7;
+        let before = w.floating_velocity(&q, &Vector3::new(rate, 2.5, 2.5));
+        let hs = w.heel_strike(HeelStrike::Transfer, &q, &before).unwrap();
+        let v2 = before[0].powi(2) + before[1].powi(2);
+        let expected = 0.5 * w.body.total_mass() * v2 * (2.0 * alpha).sin().powi(2);
+        assert!(
+            (hs.loss - expected).abs() < 1e-4 * expected,
+            "S = {step}: {} vs {expected}",
+            hs.loss
+        );
+        let hip_after = (hs.after[0].powi(2) + hs.after[1].powi(2)).sqrt();
+        assert!((hip_after - v2.sqrt() * (2.0 * alpha).cos()).abs() < 1e-4 * v2.sqrt());
+    }
+}
+
+#[test]
 fn physical_impacts_lose_energy_and_the_euclidean_one_can_create_it() {
     let w = walker(SwingParameters::free());
     let q = thesis_boundary(0.4).target;
@@ -261,11 +313,21 @@ fn physical_impacts_lose_energy_and_the_euclidean_one_can_create_it() {
         for model in [HeelStrike::Transfer, HeelStrike::DoubleSupport] {
             let hs = w.heel_strike(model, &q, &before).unwrap();
             assert!(hs.loss >= -1e-12, "{model:?} created {} J", -hs.loss);
-            // The projection formula and the kinetic-energy difference agree.
-            let wm = w.floating_mass_matrix(&q);
-            let ke = |x: &Vector5<f64>| 0.5 * x.dot(&(wm * x));
-            assert!((ke(&before) - ke(&hs.after) - hs.loss).abs() < 1e-9);
         }
+        // Momentum balance, independent of the projection: the transfer impulse acts at the new
+        // contact (the swing sole) only, the knee lock is internal, so the whole body's angular
+        // momentum about the sole is conserved, and its linear momentum changes by the impulse
+        // alone (the new stance foot then does not move).
+        let hs = w.heel_strike(HeelStrike::Transfer, &q, &before).unwrap();
+        let sole = gait_model::chain::position(&w.sole_point(), &q);
+        let (h0, h1) = (
+            angular_momentum(&w, &q, &before, sole),
+            angular_momentum(&w, &q, &hs.after, sole),
+        );
+        assert!((h0 - h1).abs() < 1e-10 * (1.0 + h0.abs()), "{h0} vs {h1}");
+        let sole_velocity = Chain::<3>::floating_point_jacobian::<5>(&w.sole_point(), &w.hip_point(), &q) * hs.after;
+        assert!(sole_velocity.amax() < 1e-12 && (hs.after[4] - hs.after[3]).abs() < 1e-12);
+        {}
     }
     // The worst case is constructive: with n spanning the null space of the double-support
     // constraints, the Euclidean projection maps W^-1 n to a multiple of n, and by Cauchy-Schwarz
