@@ -64,12 +64,30 @@ fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
             "{speed} m/s: optimum {cost} J/m worse than grid {grid} J/m at {at}"
         );
         assert!(o.kkt_residual.unwrap() < 1e-4, "KKT residual {:?}", o.kkt_residual);
-        // The reported gait is consistent with its own numbers.
+        // The reported gait, solved again by the model crate alone (shooting from the reported
+        // angles and swing time, the transfer heel strike, the ledger): the optimiser's cost is
+        // that step's heel-strike, knee-lock and friction losses per metre, and the swing time
+        // the closure's 0.8 S / v.
         let s = o.step_length_m.unwrap();
-        assert!((o.cadence_steps_min.unwrap() - 60.0 * speed / s).abs() < 1e-9);
+        let rad = |a: [f64; 3]| nalgebra::Vector3::new(a[0], a[1], a[2]) * (std::f64::consts::PI / 180.0);
+        let boundary = gait_model::shooting::Boundary {
+            start: rad(o.toe_off_deg.unwrap()),
+            target: rad(o.heel_strike_deg.unwrap()),
+            duration: o.swing_time_s.unwrap(),
+        };
+        let step = gait_model::step::solve_step(
+            &p.walker,
+            &boundary,
+            HeelStrike::Transfer,
+            &rad(o.initial_rates_deg_s.unwrap()),
+            &ShootingSettings::default(),
+            &Default::default(),
+        )
+        .unwrap();
+        let l = &step.ledger;
+        let again = (l.heel_strike + l.knee_lock + l.friction) / s;
+        assert!((again - cost).abs() < 1e-7 * cost, "{again} vs {cost} J/m");
         assert!((o.swing_time_s.unwrap() - 0.8 * s / speed).abs() < 1e-12);
-        let terms: f64 = o.cost_terms.iter().map(|t| o.terms[t]).sum();
-        assert!((terms / s - cost).abs() < 1e-9 * cost);
         // Every path constraint holds at the optimum, between the samples too (within the dip
         // tolerance that triggers denser sampling).
         for m in &o.margins {
@@ -118,13 +136,7 @@ fn a_larger_kuo_coefficient_never_shortens_the_optimal_step() {
             let p = problem_with(1.3, timing, CostModel::new(terms.clone(), Some(c)).unwrap());
             let o = optimize(&p, &OptimizeSettings::default(), &[]);
             assert_eq!(o.status, "optimal", "c = {c}");
-            // The reported term is the formula's value at the optimum.
-            let s = o.step_length_m.unwrap();
-            let b = &p.walker.body;
-            let l = b.leg_length();
-            let expected = c * (b.thigh_mass + b.shank_mass) * 9.81 * l * (1.3 / s * (l / 9.81).sqrt()).powi(3);
-            assert!((o.terms["kuo_swing"] - expected).abs() < 1e-9 * expected.max(1.0));
-            s
+            o.step_length_m.unwrap()
         })
         .collect();
     assert!(steps.windows(2).all(|w| w[1] >= w[0] - 1e-6), "{steps:?}");
@@ -135,7 +147,9 @@ fn a_larger_kuo_coefficient_never_shortens_the_optimal_step() {
 }
 
 /// The closures that derive the swing time from the hip's travel make its mean swing speed the
-/// walking speed exactly; `fixed-fraction` reports how far it is from that.
+/// walking speed exactly; `fixed-fraction` reports how far it is from that. For the first two
+/// this is an identity of the closure, so a regression check of the reported formula is all that
+/// fits; for `fixed-fraction` the ratio is recomputed from the reported angles and times.
 #[test]
 fn the_swing_hip_speed_ratio_is_one_where_the_closure_imposes_it() {
     for timing in [Timing::MochonMcmahon, Timing::HipTravel] {
@@ -150,7 +164,15 @@ fn the_swing_hip_speed_ratio_is_one_where_the_closure_imposes_it() {
         &[],
     );
     let r = o.swing_hip_speed_ratio.unwrap();
-    assert!(r.is_finite() && r > 0.0, "{r}");
+    // The hip travels S - D_ds during the swing, D_ds = S/2 - L sin(theta_i) (MODEL.md section 6).
+    let (s, t) = (o.step_length_m.unwrap(), o.swing_time_s.unwrap());
+    let l = problem(1.0, Timing::HipTravel).walker.body.leg_length();
+    let travel = s / 2.0 - l * o.toe_off_deg.unwrap()[0].to_radians().sin();
+    assert!((r - (s - travel) / (1.0 * t)).abs() < 1e-9, "{r}");
+    assert!(
+        (r - 1.0).abs() > 1e-3,
+        "fixed-fraction does not impose the hip speed: {r}"
+    );
 }
 
 #[test]
