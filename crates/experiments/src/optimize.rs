@@ -83,6 +83,21 @@ pub fn render(o: &Optimum) -> String {
             }
         );
     }
+    if let Some(p) = &o.periodic {
+        let e = &p.energy;
+        s += &format!(
+            "  periodic step: period {:.4} s, duty factor {:.3}, push-off force {:.3} N m, stance rate {:.2} -> {:.2} deg/s\n",
+            p.step_period_s,
+            p.duty_factor,
+            p.push_off_force,
+            p.landing_stance_rate_deg_s,
+            p.toe_off_stance_rate_deg_s
+        );
+        s += &format!(
+            "  energy per step: W_push {:.4} J + W_launch {:.4} J + W_k {:.4} J = {:.4} J supplied, {:.4} J dissipated (residual {:.1e} J)\n",
+            e.push_off, e.toe_off_launch, e.anti_gravity_step, e.supplied, e.dissipated, e.balance_residual
+        );
+    }
     for m in &o.margins {
         let at = m.time_s.map(|t| format!(" at t = {t:.4} s")).unwrap_or_default();
         s += &format!("  margin {:<16} {:>11.3e} {}{at}\n", m.name, m.value, m.units);
