@@ -3,7 +3,7 @@
 
 use crate::cost::CostTerm;
 use crate::gait::{Evaluation, GaitProblem, Margin};
-use crate::sqp::{multistart, run, Solution, SqpSettings, Status};
+use crate::sqp::{multistart, run, ConstrainedProblem, Solution, SqpSettings, Status};
 use nalgebra::DVector;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -43,7 +43,10 @@ impl Default for OptimizeSettings {
 pub struct Optimum {
     /// m/s.
     pub speed_m_s: f64,
-    /// `optimal`, `max-iterations`, `infeasible: ...` or `failed: ...`.
+    /// `optimal`; `max-iterations` (a feasible point when the budget ran out); `infeasible: ...`
+    /// (no feasible design found, with the most violated constraint and the evidence in
+    /// `infeasibility`); `no walking gait: ...` (infeasible because a foot would have to pull on
+    /// the ground: the walk-to-run transition); `failed: ...` (a numerical failure).
     pub status: String,
     /// m.
     pub step_length_m: Option<f64>,
@@ -97,6 +100,9 @@ pub struct Optimum {
     /// The step's energy ledger (the swing's; for the periodic step its `heel_strike_J` is the
     /// heel strike onto double support).
     pub ledger: Option<gait_model::energy::Ledger>,
+    /// For a speed without a feasible gait: what a coarse grid of the design space found.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub infeasibility: Option<InfeasibilityEvidence>,
     /// The periodic step's own quantities (`timing.closure = "periodic"` only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub periodic: Option<PeriodicReport>,
@@ -223,6 +229,27 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
     let base_samples = problem.samples();
     let mut evaluated = problem.evaluate_gait(&sol.x);
     evaluations += 1;
+    // No feasible gait from the screened starts: search a coarse grid of the design space, and
+    // if it holds a feasible design, polish the best of them from that design's own swing (the
+    // swing's boundary problem has several solutions, and a start can land on the wrong
+    // branch); if not, the grid's least violation is the evidence reported with the status.
+    let mut evidence = None;
+    if !feasible(&sol) {
+        let (grid, best_feasible) = grid_search(problem);
+        evaluations += grid.designs_tried;
+        if let Some((x, rates)) = best_feasible {
+            problem.warm_start(rates);
+            if let Ok(restored) = run(problem, x, &settings.sqp) {
+                evaluations += restored.evaluations;
+                if feasible(&restored) {
+                    sol = restored;
+                    evaluated = problem.evaluate_gait(&sol.x);
+                    evaluations += 1;
+                }
+            }
+        }
+        evidence = Some(grid);
+    }
     for _ in 0..2 {
         let dips = matches!(&evaluated, Ok(e) if worst_dip(e).is_some());
         if !(feasible(&sol) && dips) {
@@ -260,8 +287,19 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
             o
         }
         Ok(e) => {
-            let mut o = report(problem, None, sol.status.label(), evaluations);
+            let grid_feasible = evidence.as_ref().and_then(|g| g.least_violation) == Some(0.0);
+            let status = match (&sol.status, no_walking_gait(problem, &e)) {
+                // A feasible design exists: not infeasible, a failure of the search.
+                (Status::Infeasible(_), _) if grid_feasible => format!(
+                    "failed: no feasible optimum reached although the evidence grid has a feasible design ({:?}); the swing's boundary problem has several solutions and the search crossed between them",
+                    evidence.as_ref().and_then(|g| g.at_design.clone()).unwrap_or_default()
+                ),
+                (Status::Infeasible(_), Some(why)) => format!("no walking gait: {why}"),
+                _ => sol.status.label(),
+            };
+            let mut o = report(problem, None, status, evaluations);
             o.margins = e.margins;
+            o.infeasibility = evidence;
             o
         }
         Err(err) => report(
@@ -271,6 +309,114 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
             evaluations,
         ),
     }
+}
+
+/// What a coarse grid of the design space found at a speed without a feasible gait.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct InfeasibilityEvidence {
+    /// The grid: step lengths as fractions of the leg length, and stance angles at toe-off as
+    /// fractions of `asin(S / 2L)` (unless the closure fixes the stance angle).
+    pub grid: String,
+    /// Designs tried, and those whose step could be solved at all.
+    pub designs_tried: usize,
+    /// Designs whose step could be solved.
+    pub designs_evaluated: usize,
+    /// The least total violation `sum max(0, -c_i)` over the evaluated designs (each constraint
+    /// in its own units), `null` if none could be evaluated.
+    pub least_violation: Option<f64>,
+    /// Where: the design (step length m, stance angle rad).
+    pub at_design: Option<Vec<f64>>,
+    /// The most violated constraint there, `name = value`.
+    pub most_violated_there: Option<String>,
+}
+
+/// Step-length fractions of the leg length on the evidence grid.
+const GRID_STEPS: [f64; 7] = [0.3, 0.45, 0.6, 0.75, 0.9, 1.05, 1.2];
+/// Stance-angle fractions of `asin(S / 2L)` on the evidence grid.
+const GRID_STANCE: [f64; 5] = [0.1, 0.3, 0.5, 0.7, 0.9];
+
+/// A feasible design and its swing's initial rates, rad/s.
+type FeasibleDesign = (DVector<f64>, nalgebra::Vector3<f64>);
+
+/// The evidence grid, and its feasible design of lowest cost with that design's initial swing
+/// rates (rad/s), if it has one.
+fn grid_search(problem: &GaitProblem) -> (InfeasibilityEvidence, Option<FeasibleDesign>) {
+    let l = problem.walker.body.leg_length();
+    let mut designs = Vec::new();
+    for &sf in &GRID_STEPS {
+        let s = sf * l;
+        if problem.dimension() == 1 {
+            designs.push(DVector::from_element(1, s));
+        } else {
+            for &af in &GRID_STANCE {
+                designs.push(DVector::from_vec(vec![s, af * (s / (2.0 * l)).min(1.0).asin()]));
+            }
+        }
+    }
+    let names = problem.constraint_names();
+    let mut evaluated = 0;
+    let mut least: Option<(f64, usize, String)> = None;
+    let mut best: Option<(f64, usize, nalgebra::Vector3<f64>)> = None;
+    for (i, x) in designs.iter().enumerate() {
+        let Ok(e) = problem.evaluate_gait(x) else { continue };
+        evaluated += 1;
+        let p = crate::sqp::Point {
+            objective: e.cost_per_m,
+            constraints: e.path.clone(),
+        };
+        let v = p.violation();
+        if least.as_ref().is_none_or(|l| v < l.0) {
+            let worst = (0..p.constraints.len())
+                .min_by(|&a, &b| p.constraints[a].total_cmp(&p.constraints[b]))
+                .map(|k| {
+                    format!(
+                        "{} = {:.4e}",
+                        names.get(k).map_or("?", |n| n.as_str()),
+                        p.constraints[k]
+                    )
+                })
+                .unwrap_or_default();
+            least = Some((v, i, worst));
+        }
+        if v == 0.0 && best.as_ref().is_none_or(|b| p.objective < b.0) {
+            best = Some((p.objective, i, e.step.shot.initial_rates));
+        }
+    }
+    let grid = if problem.dimension() == 1 {
+        format!("S/L in {GRID_STEPS:?}")
+    } else {
+        format!("S/L in {GRID_STEPS:?} x theta_i / asin(S/2L) in {GRID_STANCE:?}")
+    };
+    (
+        InfeasibilityEvidence {
+            grid,
+            designs_tried: designs.len(),
+            designs_evaluated: evaluated,
+            least_violation: least.as_ref().map(|l| l.0),
+            at_design: least.as_ref().map(|l| designs[l.1].iter().copied().collect()),
+            most_violated_there: least.map(|l| l.2),
+        },
+        best.map(|b| (designs[b.1].clone(), b.2)),
+    )
+}
+
+/// Why no walking gait exists, when the most violated constraint of the least-violating point
+/// is a foot that would have to pull on the ground: the stance foot in the swing
+/// (`stance_reaction`) or the new stance foot in double support (`double_support_front_reaction`),
+/// the walk-to-run transition of this model.
+fn no_walking_gait(problem: &GaitProblem, e: &Evaluation) -> Option<String> {
+    let names = problem.constraint_names();
+    let k = (0..e.path.len()).min_by(|&a, &b| e.path[a].total_cmp(&e.path[b]))?;
+    if e.path[k].is_nan() || e.path[k] >= 0.0 {
+        return None;
+    }
+    let name = names.get(k)?.split('@').next()?.to_string();
+    let foot = match name.as_str() {
+        "stance_reaction" => "the stance foot would leave the ground during the swing",
+        "double_support_front_reaction" => "the new stance foot would leave the ground in double support",
+        _ => return None,
+    };
+    Some(format!("{foot} ({name} = {:.4} body weights)", e.path[k]))
 }
 
 /// The path constraint that dips furthest below `-DIP_TOLERANCE`, if any.
@@ -308,6 +454,7 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, eva
         min_foot_height_m: None,
         released_foot_vertical_velocity_m_s: None,
         ledger: None,
+        infeasibility: None,
         periodic: None,
     };
     let Some(e) = e else { return o };

@@ -187,8 +187,30 @@ proptest! {
         if o.status == "optimal" {
             prop_assert!(check_periodic(&o, speed).is_ok(), "{:?}", check_periodic(&o, speed));
         } else {
-            let reason = o.status.strip_prefix("infeasible: ").or_else(|| o.status.strip_prefix("failed: "));
+            let reason = ["infeasible: ", "no walking gait: ", "failed: "]
+                .iter()
+                .find_map(|k| o.status.strip_prefix(k));
             prop_assert!(reason.is_some_and(|r| r.len() >= 10), "a status with its reason: {}", o.status);
         }
     }
+}
+
+#[test]
+fn above_its_top_speed_the_periodic_step_says_why_and_shows_the_evidence() {
+    let p = problem(
+        Body::from_height_mass(1.72, 70.2).unwrap(),
+        SwingParameters::thesis_improved(),
+        1.7,
+        CostTerm::THESIS.to_vec(),
+    );
+    let o = optimize(&p, &OptimizeSettings::default(), &[]);
+    assert!(
+        o.status.starts_with("infeasible: ") || o.status.starts_with("no walking gait: "),
+        "{}",
+        o.status
+    );
+    let g = o.infeasibility.expect("evidence");
+    assert_eq!(g.designs_tried, 35);
+    assert!(g.designs_evaluated > 0 && g.least_violation.unwrap() > 0.0, "{g:?}");
+    assert!(g.most_violated_there.is_some() && g.at_design.is_some_and(|x| x.len() == 2));
 }

@@ -54,10 +54,14 @@ proptest! {
         } else {
             // A status a user can act on: its kind, then a reason of some substance; an
             // infeasible point has no gait to report.
-            let reason = o.status.strip_prefix("infeasible: ").or_else(|| o.status.strip_prefix("failed: "));
+            let reason = ["infeasible: ", "no walking gait: ", "failed: "]
+                .iter()
+                .find_map(|k| o.status.strip_prefix(k));
             prop_assert!(o.status == "max-iterations" || reason.is_some_and(|r| r.len() >= 10), "a reason: {}", o.status);
-            if o.status.starts_with("infeasible") {
+            if o.status.starts_with("infeasible") || o.status.starts_with("no walking gait") {
                 prop_assert!(o.step_length_m.is_none() && o.cost_per_m.is_none(), "{o:?}");
+                let evidence = o.infeasibility.as_ref();
+                prop_assert!(evidence.is_some_and(|g| g.designs_tried > 0 && g.least_violation.is_none_or(|v| v > 0.0)), "{o:?}");
             }
         }
     }
