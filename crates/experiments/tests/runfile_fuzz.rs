@@ -105,8 +105,51 @@ fn mutated() -> impl Strategy<Value = Value> {
     })
 }
 
+/// Run files of valid form with values drawn from wide but mostly valid ranges (about one field
+/// in eight out of range), so that most of them are accepted and reach the model.
+fn plausible() -> impl Strategy<Value = Value> {
+    let closure = prop_oneof![
+        Just(json!({"closure": "mochon-mcmahon"})),
+        Just(json!({"closure": "hip-travel"})),
+        (0.3f64..1.1).prop_map(|f| json!({"closure": "fixed-fraction", "swing_fraction": f})),
+        Just(json!({"closure": "periodic"})),
+    ];
+    let cost = prop_oneof![
+        Just(json!(["heel_strike", "knee_lock", "friction"])),
+        Just(json!(["heel_strike", "swing_launch"])),
+        Just(json!(["friction", "anti_gravity_work"])),
+        Just(json!(["push_off", "toe_off_launch"])),
+    ];
+    (
+        (1.0f64..2.2, 35.0f64..140.0),
+        prop::array::uniform3(-0.05f64..1.0),
+        (-0.02f64..0.5, -0.02f64..0.5),
+        closure,
+        cost,
+        prop::collection::vec(0.3f64..2.5, 1..4),
+        prop::sample::select(vec!["adaptive", "dopri5", "rk4"]),
+    )
+        .prop_map(|((h, m), k, (b, c), timing, cost, speeds, method)| {
+            let mut speeds = speeds;
+            speeds.sort_by(f64::total_cmp);
+            speeds.dedup();
+            let integrator = if method == "rk4" {
+                json!({"method": "rk4", "step_s": 0.002})
+            } else {
+                json!({"method": method, "tolerance": 1e-9})
+            };
+            json!({"body": {"height_m": h, "mass_kg": m}, "anti_gravity": k, "hip_friction": b,
+                   "knee_friction": c, "timing": timing, "cost": cost, "speeds_m_s": speeds,
+                   "integrator": integrator})
+        })
+}
+
 fn check(text: &str) -> Result<(), TestCaseError> {
-    match parse("fuzz.json", text) {
+    let parsed = parse("fuzz.json", text);
+    if std::env::var_os("GAIT_SHARE").is_some() {
+        eprintln!("SHARE accepted {}", parsed.is_ok());
+    }
+    match parsed {
         Ok(loaded) => {
             // Accepted files resolve to a model, for the base and every variant.
             prop_assert!(loaded.run.walker().is_ok());
@@ -130,6 +173,11 @@ proptest! {
 
     #[test]
     fn mutated_run_files_never_panic(v in mutated()) {
+        check(&v.to_string())?;
+    }
+
+    #[test]
+    fn plausible_run_files_are_accepted_or_refused_with_a_field(v in plausible()) {
         check(&v.to_string())?;
     }
 

@@ -1,9 +1,42 @@
 //! `gait thesis`: every verdict REPORT.md states follows from the numbers it reports, every
 //! figure it embeds exists, and the physics behind the claims holds.
 
+use gait_model::impact::HeelStrike;
+use gait_model::shooting::CreepSettings;
+use gait_model::step::{solve_step, Step};
+use gait_model::walker::Walker;
 use serde_json::Value;
 use std::path::Path;
 use std::process::Command;
+
+/// The swing of `experiments/thesis/NAME.json`, solved by the model crate alone.
+fn solve(repo: &Path, name: &str) -> (Step, Walker) {
+    let path = repo.join(format!("experiments/thesis/{name}.json"));
+    let run = gait_experiments::runfile::load(path.to_str().unwrap()).unwrap().run;
+    let walker = run.walker().unwrap();
+    let deg = std::f64::consts::PI / 180.0;
+    let v = |a: [f64; 3]| nalgebra::Vector3::new(a[0], a[1], a[2]) * deg;
+    let boundary = gait_model::shooting::Boundary {
+        start: v(run.toe_off_deg.unwrap()),
+        target: v(run.heel_strike_deg.unwrap()),
+        duration: run.swing_time_s.unwrap(),
+    };
+    let guess = run
+        .initial_rates_guess_deg_s
+        .map(v)
+        .unwrap_or_else(|| boundary.straight_guess());
+    let settings = run.shooting_settings().unwrap();
+    let step = solve_step(
+        &walker,
+        &boundary,
+        run.heel_strike,
+        &guess,
+        &settings,
+        &CreepSettings::default(),
+    )
+    .unwrap();
+    (step, walker)
+}
 
 #[test]
 fn the_report_states_what_the_numbers_say() {
@@ -40,17 +73,36 @@ fn the_report_states_what_the_numbers_say() {
     let flattens = k_all.windows(2).all(|w| w[1] <= w[0] + 1e-6) && k_all[k_all.len() - 1] < k_all[0];
     let limbs = excess(&r["k_one_limb"]);
     let shank_tames = limbs[3] < limbs[0] && limbs[3] < limbs[1] && limbs[3] < limbs[2];
-    let dominant = |l: &Value| {
-        let hs = l["heel_strike_J"].as_f64().unwrap();
-        hs > l["knee_lock_J"].as_f64().unwrap() && hs > l["friction_J"].as_f64().unwrap()
+    // Four claims recomputed independently of the report: the two swings solved again here by
+    // the model crate from the run files. The two about k sweeps are checked against the
+    // report's own numbers above (a regression check: the sweeps are the report's).
+    let (free, improved) = (solve(&repo, "free"), solve(&repo, "improved"));
+    let dominant = |s: &gait_model::step::Step| {
+        let l = &s.ledger;
+        l.heel_strike > l.knee_lock && l.heel_strike > l.friction
     };
-    let heel_dominant = dominant(&r["ledger_free"]) && dominant(&r["ledger_improved"]);
-    let launch = r["ledger_improved"]["swing_launch_J"].as_f64().unwrap();
+    let peak_shank_rate = |s: &gait_model::step::Step| {
+        let t = s.shot.trajectory.duration();
+        (0..=1000)
+            .map(|k| s.shot.trajectory.at(t * k as f64 / 1000.0).1[2].abs())
+            .fold(0.0, f64::max)
+    };
+    // The energy supplied at toe-off: the swing leg's kinetic energy relative to the hip.
+    let w = improved.1.clone();
+    let (q0, v0) = (improved.0.shot.boundary.start, improved.0.shot.initial_rates);
+    let launch = w.chain.kinetic_energy_of(&[1, 2], &q0, &v0, Some(&w.hip_point()));
+    // The Euclidean and the mass-weighted projection of the same double-support constraints.
+    let before = improved.0.knee_lock.after;
+    let q1 = improved.0.shot.end.q;
+    let euclid = w.heel_strike(HeelStrike::ThesisEuclidean, &q1, &before).unwrap().loss;
+    let physical = w.heel_strike(HeelStrike::DoubleSupport, &q1, &before).unwrap().loss;
     let expected = [
         ("k_flattens", flattens),
         ("shank_k_tames", shank_tames),
-        ("heel_strike_dominant", heel_dominant),
+        ("shank_kick", peak_shank_rate(&free.0) > peak_shank_rate(&improved.0)),
+        ("heel_strike_dominant", dominant(&free.0) && dominant(&improved.0)),
         ("initial_energy_9J", (launch - 9.0).abs() <= 3.6),
+        ("euclidean_projection", (euclid - physical).abs() < 1e-6),
     ];
     let claims = r["claims"].as_array().unwrap();
     for (key, holds) in expected {

@@ -24,11 +24,12 @@ proptest! {
 
     #[test]
     fn a_step_is_consistent_or_an_error(
-        height in 0.2f64..3.5,
-        mass in 0.5f64..400.0,
-        k in prop::array::uniform3(0.0f64..1.2),
-        b in -0.1f64..3.0,
-        c in -0.1f64..3.0,
+        // Mostly valid inputs, so most cases reach the physics; one in five is absurd.
+        height in prop_oneof![4 => 1.0f64..2.2, 1 => 0.2f64..3.5],
+        mass in prop_oneof![4 => 30.0f64..150.0, 1 => 0.5f64..400.0],
+        k in prop_oneof![4 => prop::array::uniform3(0.0f64..0.95), 1 => prop::array::uniform3(0.0f64..1.2)],
+        b in prop_oneof![4 => 0.0f64..3.0, 1 => -0.1f64..3.0],
+        c in prop_oneof![4 => 0.0f64..3.0, 1 => -0.1f64..3.0],
         start in prop_oneof![3 => prop::array::uniform3(-25.0f64..25.0).prop_map(|d| [10.0 + d[0] * 0.4, -9.4 + d[1], -55.0 + d[2]]),
                              1 => prop::array::uniform3(-120.0f64..120.0)],
         target in prop_oneof![3 => prop::array::uniform3(-10.0f64..10.0).prop_map(|d| [-22.0 + d[0], 22.0 + d[1], 22.0 + d[2]]),
@@ -52,7 +53,11 @@ proptest! {
         let creep = CreepSettings { min_step_s: 5e-3, ..Default::default() };
         let settings = ShootingSettings { max_iterations: 20, ..Default::default() };
         let guess = if duration > 0.0 { boundary.straight_guess() } else { Vector3::zeros() };
-        if let Ok(step) = solve_step(&walker, &boundary, model, &guess, &settings, &creep) {
+        let solved = solve_step(&walker, &boundary, model, &guess, &settings, &creep);
+        if std::env::var_os("GAIT_SHARE").is_some() {
+            eprintln!("SHARE reached {}", solved.is_ok());
+        }
+        if let Ok(step) = solved {
             let l = step.ledger;
             let all = [l.friction, l.knee_lock, l.heel_strike, l.muscle_work, l.closure, l.initial_energy,
                 l.initial_kinetic, l.final_energy, l.swing_leg_initial_kinetic, l.swing_launch, l.total_loss,

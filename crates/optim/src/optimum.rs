@@ -216,12 +216,25 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
     let mut sol = match multistart(problem, &starts, keep, penalty, &settings.sqp) {
         Ok(sol) => sol,
         Err(e) => {
-            return report(
-                problem,
-                None,
-                format!("infeasible: no gait could be evaluated ({e})"),
-                starts.len(),
-            )
+            // No start could even be evaluated: the grid is the evidence, or the way in.
+            let (grid, best_feasible) = grid_search(problem);
+            let restored = best_feasible.and_then(|(x, rates)| {
+                problem.warm_start(rates);
+                run(problem, x, &settings.sqp).ok()
+            });
+            match restored {
+                Some(sol) => sol,
+                None => {
+                    let mut o = report(
+                        problem,
+                        None,
+                        format!("infeasible: no gait could be evaluated ({e})"),
+                        starts.len() + grid.designs_tried,
+                    );
+                    o.infeasibility = Some(grid);
+                    return o;
+                }
+            }
         }
     };
     let mut evaluations = sol.evaluations;
