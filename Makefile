@@ -41,10 +41,10 @@ test:
 	$(CARGO) test --workspace --release --locked
 
 ## The property tests and the run-file fuzzer with many more cases than `make test` runs
-## (GAIT_CASES: 20000 run files x 3 generators, 2000 swings, 250 optimisations).
+## (GAIT_CASES: 20000 run files x 4 generators, 2000 swings, 250 optimisations, 100 periodic ones).
 fuzz:
 	GAIT_CASES=20000 $(CARGO) test --workspace --release --locked --test runfile_fuzz
-	GAIT_CASES=2000 $(CARGO) test --workspace --release --locked --test properties
+	GAIT_CASES=2000 $(CARGO) test --workspace --release --locked --test properties --test periodic
 
 ## Criterion benchmarks: the thesis example's shooting solve and one optimisation at 1.3 m/s.
 bench:
