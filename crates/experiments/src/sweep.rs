@@ -613,16 +613,7 @@ fn draw_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) -> R
     }
     if let Some(p) = nearest(1.3) {
         if let (Some(e), Ok(walker)) = (re_evaluate(run, p), run.walker()) {
-            let frames: Vec<plot::StickFrame> = (0..8)
-                .map(|k| {
-                    let t = e.gait.swing_time * k as f64 / 7.0;
-                    plot::StickFrame {
-                        label: format!("t = {t:.3} s"),
-                        q: e.step.shot.trajectory.at(t).0,
-                        foot_angle: None,
-                    }
-                })
-                .collect();
+            let frames = swing_frames(&e, 8, "t =");
             let file = "stick_figure.svg".to_string();
             plot::stick_figure(
                 &out.join(&file),
@@ -730,16 +721,7 @@ fn periodic_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) 
         return Ok(files);
     };
     let Some(end) = e.step.periodic() else { return Ok(files) };
-    let mut frames: Vec<plot::StickFrame> = (0..5)
-        .map(|k| {
-            let t = e.gait.swing_time * k as f64 / 4.0;
-            plot::StickFrame {
-                label: format!("swing {t:.3} s"),
-                q: e.step.shot.trajectory.at(t).0,
-                foot_angle: None,
-            }
-        })
-        .collect();
+    let mut frames = swing_frames(&e, 5, "swing");
     let span = end.phase.path.landing_angle - end.phase.path.toe_off_angle;
     for k in 0..4 {
         let s = end.phase.sample(&walker, span * k as f64 / 3.0)?;
@@ -760,6 +742,20 @@ fn periodic_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) 
         &frames,
     )?;
     Ok(files)
+}
+
+/// `n` stick-figure frames evenly over the swing of `e`, captioned `"{caption} {t} s"`.
+fn swing_frames(e: &gait_optim::gait::Evaluation, n: usize, caption: &str) -> Vec<plot::StickFrame> {
+    (0..n)
+        .map(|k| {
+            let t = e.gait.swing_time * k as f64 / (n - 1) as f64;
+            plot::StickFrame {
+                label: format!("{caption} {t:.3} s"),
+                q: e.step.shot.trajectory.at(t).0,
+                foot_angle: None,
+            }
+        })
+        .collect()
 }
 
 fn cost_speed(p: &Value) -> f64 {
