@@ -163,9 +163,9 @@ pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<serde_jso
     let curve = |label: &str, traj: &gait_model::shooting::Trajectory<3>, j: usize| Curve {
         label: label.into(),
         runs: vec![(0..=100)
-            .map(|k| {
+            .filter_map(|k| {
                 let t = duration * k as f64 / 100.0;
-                (t, traj.at(t).0[j] * DEG)
+                Some((t, traj.at(t)?.0[j] * DEG))
             })
             .collect()],
     };

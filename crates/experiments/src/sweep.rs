@@ -597,10 +597,10 @@ fn draw_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) -> R
         if let Some(e) = re_evaluate(run, p) {
             let n = 60;
             let samples = (0..=n)
-                .map(|k| {
+                .filter_map(|k| {
                     let t = e.gait.swing_time * k as f64 / n as f64;
-                    let q = e.step.shot.trajectory.at(t).0 * (180.0 / std::f64::consts::PI);
-                    (t, [q[0], q[1], q[2]])
+                    let q = e.step.shot.trajectory.at(t)?.0 * (180.0 / std::f64::consts::PI);
+                    Some((t, [q[0], q[1], q[2]]))
                 })
                 .collect();
             series.push((format!("{:.2} m/s", cost_speed(p)), samples));
@@ -747,13 +747,13 @@ fn periodic_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) 
 /// `n` stick-figure frames evenly over the swing of `e`, captioned `"{caption} {t} s"`.
 fn swing_frames(e: &gait_optim::gait::Evaluation, n: usize, caption: &str) -> Vec<plot::StickFrame> {
     (0..n)
-        .map(|k| {
+        .filter_map(|k| {
             let t = e.gait.swing_time * k as f64 / (n - 1) as f64;
-            plot::StickFrame {
+            Some(plot::StickFrame {
                 label: format!("{caption} {t:.3} s"),
-                q: e.step.shot.trajectory.at(t).0,
+                q: e.step.shot.trajectory.at(t)?.0,
                 foot_angle: None,
-            }
+            })
         })
         .collect()
 }

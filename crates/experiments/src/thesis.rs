@@ -71,9 +71,9 @@ pub struct ThesisResults {
 fn shape(step: &Step) -> Shape {
     let t_end = step.shot.trajectory.duration();
     let samples: Vec<(f64, f64)> = (0..=400)
-        .map(|k| {
-            let (q, v, _) = step.shot.trajectory.at(t_end * k as f64 / 400.0);
-            (q[2] * DEG, v[2] * DEG)
+        .filter_map(|k| {
+            let (q, v, _) = step.shot.trajectory.at(t_end * k as f64 / 400.0)?;
+            Some((q[2] * DEG, v[2] * DEG))
         })
         .collect();
     let max = samples.iter().map(|s| s.0).fold(f64::NEG_INFINITY, f64::max);
@@ -81,7 +81,9 @@ fn shape(step: &Step) -> Shape {
     let kick = samples.iter().map(|s| s.1.abs()).fold(0.0, f64::max);
     Shape {
         kick_deg_s: kick,
-        excess_range_deg: max - min - (samples[400].0 - samples[0].0).abs(),
+        excess_range_deg: max
+            - min
+            - (samples.last().map_or(0.0, |s| s.0) - samples.first().map_or(0.0, |s| s.0)).abs(),
     }
 }
 
@@ -93,9 +95,9 @@ fn angle_curves(label: &str, traj: &Trajectory<3>, which: &[usize]) -> Vec<Curve
         .map(|&j| Curve {
             label: format!("{label} {}", names[j]),
             runs: vec![(0..=120)
-                .map(|k| {
+                .filter_map(|k| {
                     let t = t_end * k as f64 / 120.0;
-                    (t, traj.at(t).0[j] * DEG)
+                    Some((t, traj.at(t)?.0[j] * DEG))
                 })
                 .collect()],
         })
@@ -192,10 +194,10 @@ pub fn run(free: &Loaded, improved: &Loaded, out: &Path) -> Result<ThesisResults
     // Figure 5: a converged swing that is not a gait (the foot passes below the ground).
     let t_end = free_step.shot.trajectory.duration();
     let heights: Vec<(f64, f64, f64)> = (0..=200)
-        .map(|k| {
+        .filter_map(|k| {
             let t = t_end * k as f64 / 200.0;
-            let lm = walker.landmarks(&free_step.shot.trajectory.at(t).0);
-            (t, lm.toe.y, lm.sole.y)
+            let lm = walker.landmarks(&free_step.shot.trajectory.at(t)?.0);
+            Some((t, lm.toe.y, lm.sole.y))
         })
         .collect();
     let lowest = heights.iter().map(|h| h.1.min(h.2)).fold(f64::INFINITY, f64::min);

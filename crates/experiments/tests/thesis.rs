@@ -84,7 +84,7 @@ fn the_report_states_what_the_numbers_say() {
     let peak_shank_rate = |s: &gait_model::step::Step| {
         let t = s.shot.trajectory.duration();
         (0..=1000)
-            .map(|k| s.shot.trajectory.at(t * k as f64 / 1000.0).1[2].abs())
+            .map(|k| s.shot.trajectory.at(t * k as f64 / 1000.0).unwrap().1[2].abs())
             .fold(0.0, f64::max)
     };
     // The energy supplied at toe-off: the swing leg's kinetic energy relative to the hip.

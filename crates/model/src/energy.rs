@@ -175,9 +175,10 @@ pub fn anti_gravity_positive_work<const N: usize>(swing: &Swing<N>, trajectory: 
     if swing.k.iter().all(|&k| k == 0.0) {
         return 0.0;
     }
-    let powers = |t: f64| {
-        let (q, v, _) = trajectory.at(t);
-        swing.anti_gravity_powers(&q, &v)
+    // Every time sampled lies inside the swing (on or between its knots).
+    let powers = |t: f64| match trajectory.at(t) {
+        Some((q, v, _)) => swing.anti_gravity_powers(&q, &v),
+        None => SVector::repeat(f64::NAN),
     };
     const QUARTERS: usize = 4;
     let mut total = 0.0;

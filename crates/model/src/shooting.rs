@@ -408,10 +408,16 @@ impl<const N: usize> Trajectory<N> {
         &self.knots
     }
 
-    /// Angles (rad), rates (rad/s) and friction integral (J) at time `t` in `[0, T]` (clamped to
-    /// the interval), interpolated to the integrator's order.
-    pub fn at(&self, t: f64) -> (SVector<f64, N>, SVector<f64, N>, f64) {
-        let t = t.clamp(0.0, self.duration());
+    /// Angles (rad), rates (rad/s) and friction integral (J) at time `t` (s from the start),
+    /// interpolated to the integrator's order; `None` for a time outside `[0, T]` beyond rounding
+    /// (1e-12 of T): such a time is refused, never clamped to the swing's ends.
+    pub fn at(&self, t: f64) -> Option<(SVector<f64, N>, SVector<f64, N>, f64)> {
+        let end = self.duration();
+        let slack = 1e-12 * end.max(1.0);
+        if !(t >= -slack && t <= end + slack) || self.knots.len() < 2 {
+            return None;
+        }
+        let t = t.clamp(0.0, end);
         let i = self.knots.partition_point(|k| k.t <= t).clamp(1, self.knots.len() - 1);
         let (a, b) = (&self.knots[i - 1], &self.knots[i]);
         let mut q = SVector::zeros();
@@ -430,6 +436,6 @@ impl<const N: usize> Trajectory<N> {
         }
         let s = (t - a.t) / (b.t - a.t);
         let friction = a.x.friction + s * (b.x.friction - a.x.friction);
-        (q, v, friction)
+        Some((q, v, friction))
     }
 }

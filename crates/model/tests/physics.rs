@@ -121,7 +121,7 @@ fn anti_gravity_positive_work_matches_a_quadrature_of_the_dense_swing() {
     let h = b.duration / n as f64;
     let (mut positive, mut net) = (0.0, 0.0);
     for j in 0..=n {
-        let (q, v, _) = step.shot.trajectory.at(j as f64 * h);
+        let (q, v, _) = step.shot.trajectory.at(j as f64 * h).unwrap();
         let p = w.swing.anti_gravity_powers(&q, &v);
         let weight = if j == 0 || j == n { 0.5 * h } else { h };
         positive += weight * p.iter().map(|x| x.max(0.0)).sum::<f64>();
@@ -177,7 +177,7 @@ fn small_angle_pendulum_period() {
     let (mut lo, mut hi) = (0.25 * period, 0.75 * period);
     for _ in 0..80 {
         let mid = 0.5 * (lo + hi);
-        if traj.at(mid).1[0] < 0.0 {
+        if traj.at(mid).unwrap().1[0] < 0.0 {
             lo = mid
         } else {
             hi = mid
@@ -393,13 +393,15 @@ fn shooting_solution_replays_to_its_target() {
         &settings.integrator,
     )
     .unwrap();
-    let (q, _, _) = traj.at(b.duration);
+    let (q, _, _) = traj.at(b.duration).unwrap();
     assert!(
         (q - b.target).amax() < 1e-9,
         "replay misses by {}",
         (q - b.target).amax()
     );
-    assert!((traj.at(0.0).0 - b.start).amax() < 1e-15);
+    assert!((traj.at(0.0).unwrap().0 - b.start).amax() < 1e-15);
+    // A time outside the swing is refused, not clamped to its ends.
+    assert!(traj.at(-1e-3).is_none() && traj.at(b.duration + 1e-3).is_none() && traj.at(f64::NAN).is_none());
 }
 
 #[test]

@@ -147,7 +147,15 @@ impl SwingFit {
         let n = self.data.times.len();
         let mut r = DVector::zeros(2 * (n - 2));
         for i in 1..n - 1 {
-            let q = traj.at(self.data.times[i] - self.data.times[0]).0;
+            let t = self.data.times[i] - self.data.times[0];
+            let q = traj
+                .at(t)
+                .ok_or(OptimError::InvalidInput {
+                    field: "fit.swing",
+                    value: t,
+                    reason: "a measured sample lies outside the swing".into(),
+                })?
+                .0;
             r[2 * (i - 1)] = q[THIGH] - self.data.thigh[i];
             r[2 * (i - 1) + 1] = q[SHANK] - self.data.shank[i];
         }
@@ -427,7 +435,7 @@ mod tests {
         let mut thigh = Vec::new();
         let mut shank = Vec::new();
         for (i, &t) in times.iter().enumerate() {
-            let q = traj.at(t).0;
+            let q = traj.at(t).unwrap().0;
             let interior = i > 0 && i < n - 1;
             thigh.push(q[THIGH] + if interior { noise() } else { 0.0 });
             shank.push(q[SHANK] + if interior { noise() } else { 0.0 });

@@ -486,18 +486,19 @@ impl GaitProblem {
         // (t = 0) and the sole (t = T) touch the ground and the knee locks (t = T): a foot that
         // leaves or meets the ground from below shows as a negative margin there. The scale is
         // capped (END) so that interpolation error near the ends is not amplified without bound.
+        // Every sample lies inside the swing; a time outside it would be a NaN the SQP refuses.
         let height = |t: f64| {
-            let (q, _, _) = traj.at(t);
+            let Some((q, _, _)) = traj.at(t) else { return f64::NAN };
             let lm = w.landmarks(&q);
             lm.sole.y.min(lm.toe.y)
         };
         let clearance = |t: f64| height(t) * t_end * t_end / (4.0 * (t * (t_end - t) + END * t_end * t_end));
         let knee = |t: f64| {
-            let (q, _, _) = traj.at(t);
+            let Some((q, _, _)) = traj.at(t) else { return f64::NAN };
             (q[THIGH] - q[SHANK]) * t_end / (t_end - t + END * t_end)
         };
         let reaction = |t: f64| {
-            let (q, v, _) = traj.at(t);
+            let Some((q, v, _)) = traj.at(t) else { return f64::NAN };
             let a = w
                 .swing
                 .accelerations(&q, &v)

@@ -311,7 +311,7 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
                 _ => sol.status.label(),
             };
             let mut o = report(problem, None, status, evaluations);
-            o.margins = e.margins;
+            o.margins = finite(&e.margins);
             o.infeasibility = evidence;
             o
         }
@@ -432,6 +432,12 @@ fn no_walking_gait(problem: &GaitProblem, e: &Evaluation) -> Option<String> {
     Some(format!("{foot} ({name} = {:.4} body weights)", e.path[k]))
 }
 
+/// The margins that could be computed: a margin is NaN only where the model could not evaluate
+/// it (a singular mass matrix), and JSON would print that as `null` without saying so.
+fn finite(margins: &[Margin]) -> Vec<Margin> {
+    margins.iter().filter(|m| m.value.is_finite()).cloned().collect()
+}
+
 /// The path constraint that dips furthest below `-DIP_TOLERANCE`, if any.
 fn worst_dip(e: &Evaluation) -> Option<&Margin> {
     e.margins
@@ -497,7 +503,7 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, eva
     o.toe_off_deg = Some(arr(e.gait.boundary.start));
     o.heel_strike_deg = Some(arr(e.gait.boundary.target));
     o.initial_rates_deg_s = Some(arr(e.step.shot.initial_rates));
-    o.margins = e.margins.clone();
+    o.margins = finite(&e.margins);
     o.min_foot_height_m = Some(e.min_foot_height.0);
     o.released_foot_vertical_velocity_m_s = e.step.heel_strike().map(|h| h.released_foot_vertical_velocity);
     o.ledger = Some(e.step.ledger);
