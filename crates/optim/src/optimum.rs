@@ -1,5 +1,21 @@
 //! The energy-optimal gait at one speed: screen a grid of gaits, polish the best with the SQP,
 //! and report everything a researcher needs to judge the answer.
+//!
+//! What is tried, in order, and why:
+//! 1. The extra starts (in a sweep's second pass, the neighbouring speeds' optima, with their
+//!    swings' rates as the shooting's warm start), then the 5 x 4 screening grid; the `keep`
+//!    best by l1 merit are polished by the SQP. Neighbours first: they are usually on the right
+//!    branch of the swing's boundary problem already.
+//! 2. If the polished optimum dips between samples, the SQP is rerun with 4x, then 16x, the
+//!    samples.
+//! 3. If no feasible point was reached, a 7 x 5 evidence grid of the design space is evaluated.
+//!    Its feasible design of lowest cost, if any, is polished from that design's own swing (a
+//!    feasibility restoration that picks the branch the grid proved feasible). Otherwise the
+//!    grid's least violation is reported with the status: `no walking gait` when the most
+//!    violated constraint is a foot that would have to pull on the ground, else `infeasible`;
+//!    `failed` if the grid holds a feasible design the search still did not reach.
+//!
+//! Every step is deterministic, so results do not depend on the thread count.
 
 use crate::cost::CostTerm;
 use crate::gait::{Evaluation, GaitProblem, Margin};
