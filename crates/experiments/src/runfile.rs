@@ -373,7 +373,8 @@ fn check_body_form(path: &str, prefix: &str, body: &Value) -> Result<(), GaitErr
         });
     };
     let inner = format!("{field}.");
-    if obj.contains_key("height_m") || obj.contains_key("mass_kg") {
+    let scaled = obj.contains_key("height_m") || obj.contains_key("mass_kg");
+    if scaled {
         typed::<ScaledBody>(path, &inner, body).map(|_| ())
     } else {
         typed::<ExplicitBody>(path, &inner, body).map(|_| ())
@@ -383,11 +384,7 @@ fn check_body_form(path: &str, prefix: &str, body: &Value) -> Result<(), GaitErr
             path,
             reason: format!(
                 "{reason} (the {} body form)",
-                if obj.contains_key("height_m") || obj.contains_key("mass_kg") {
-                    "height/mass"
-                } else {
-                    "explicit"
-                }
+                if scaled { "height/mass" } else { "explicit" }
             ),
         },
         other => other,
@@ -472,30 +469,16 @@ impl RunFile {
         if self.cost.is_empty() {
             return Err(GaitError::field(f("cost"), "name at least one term"));
         }
-        if self.timing != Timing::Periodic {
-            if let Some(t) = self.cost.iter().find(|t| t.needs_double_support()) {
-                return Err(GaitError::field(
-                    f("cost"),
-                    format!(
-                        "`{}` needs double support: set timing.closure to \"periodic\"",
-                        t.name()
-                    ),
-                ));
-            }
-        } else if let Some((field, value, expected)) = self.body().ok().and_then(|b| b.stance_leg_mismatch()) {
-            return Err(GaitError::field(
-                f(field),
-                format!(
-                    "{value} differs from the straight thigh + shank ({expected:.6}): the periodic closure needs both legs alike (or use the height/mass body, which it derives)"
-                ),
-            ));
-        }
         // `gait calibrate` supplies the Kuo coefficient itself.
         let coefficient = self.kuo_coefficient.or(self.calibrate.as_ref().map(|_| 0.0));
-        CostModel::new(self.cost.clone(), coefficient).map_err(|e| match e {
+        let named = |e: OptimError| match e {
             OptimError::InvalidInput { field, reason, .. } => GaitError::field(f(field), reason),
             other => GaitError::field(f("cost"), other.to_string()),
-        })?;
+        };
+        let cost = CostModel::new(self.cost.clone(), coefficient).map_err(named)?;
+        if let Ok(body) = self.body() {
+            self.timing.check(&body, &cost).map_err(named)?;
+        }
         if let Some(s) = &self.speeds_m_s {
             speeds(s).map_err(|reason| GaitError::field(f("speeds_m_s"), reason))?;
         }

@@ -5,8 +5,9 @@
 use crate::error::GaitError;
 use crate::provenance::{ModelRecord, Provenance};
 use crate::runfile::{deg_vec, Loaded};
+use gait_model::double_support::duty_factor;
 use gait_model::energy::{Ledger, PeriodicLedger};
-use gait_model::shooting::{solve, Boundary, CreepSettings, Shot};
+use gait_model::shooting::{solve, Boundary, CreepSettings, ShootingSettings, Shot};
 use gait_model::step::{complete_periodic_step, complete_step, Step};
 use gait_model::walker::{Walker, STANCE};
 use gait_optim::gait::Timing;
@@ -115,10 +116,10 @@ pub struct DoubleSupportReport {
 /// swing then runs between the exact section-6 angles.
 fn periodic_step(
     walker: &Walker,
-    r: &crate::runfile::RunFile,
+    settings: &ShootingSettings,
     boundary: &Boundary<3>,
     guess: &Vector3<f64>,
-) -> Result<(Step, f64), GaitError> {
+) -> Result<Step, GaitError> {
     let l = walker.body.leg_length();
     let step_m = 2.0 * l * (-boundary.target[STANCE]).sin();
     let expected = walker.heel_strike_angles(step_m)?;
@@ -142,20 +143,23 @@ fn periodic_step(
             ),
         ));
     }
-    let settings = r.shooting_settings()?;
     let exact = Boundary {
         start: toe_off,
         target: expected,
         duration: boundary.duration,
     };
-    let (shot, creep) = solve(&walker.swing, &exact, guess, &settings, &CreepSettings::default())?;
-    Ok((
-        complete_periodic_step(walker, shot, creep, step_m, 0.0, &settings.integrator)?,
+    let (shot, creep) = solve(&walker.swing, &exact, guess, settings, &CreepSettings::default())?;
+    Ok(complete_periodic_step(
+        walker,
+        shot,
+        creep,
         step_m,
-    ))
+        0.0,
+        &settings.integrator,
+    )?)
 }
 
-fn double_support_report(walker: &Walker, step: &Step, step_m: f64) -> Result<Option<DoubleSupportReport>, GaitError> {
+fn double_support_report(walker: &Walker, step: &Step) -> Result<Option<DoubleSupportReport>, GaitError> {
     let Some(end) = step.periodic() else { return Ok(None) };
     let phase = &end.phase;
     let t = step.shot.boundary.duration;
@@ -176,11 +180,11 @@ fn double_support_report(walker: &Walker, step: &Step, step_m: f64) -> Result<Op
         ]);
     }
     Ok(Some(DoubleSupportReport {
-        step_length_m: step_m,
+        step_length_m: phase.path.step_length,
         duration_s: phase.duration,
         step_period_s: period,
-        speed_m_s: step_m / period,
-        duty_factor: (t + 2.0 * phase.duration) / (2.0 * period),
+        speed_m_s: phase.path.step_length / period,
+        duty_factor: duty_factor(t, phase.duration),
         push_off_force: phase.push_off_force,
         stance_rates_deg_s: [phase.landing.rate * DEG, phase.end_rate * DEG],
         energy: end.ledger,
@@ -221,11 +225,11 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
             sole.y
         ));
     }
-    let (step, step_m): (Step, f64) = if r.timing == Timing::Periodic {
-        periodic_step(&walker, r, &boundary, &guess)?
+    let step = if r.timing == Timing::Periodic {
+        periodic_step(&walker, &settings, &boundary, &guess)?
     } else {
         let (shot, creep) = solve(&walker.swing, &boundary, &guess, &settings, &CreepSettings::default())?;
-        (complete_step(&walker, shot, creep, r.heel_strike)?, f64::NAN)
+        complete_step(&walker, shot, creep, r.heel_strike)?
     };
     if r.heel_strike == gait_model::impact::HeelStrike::ThesisEuclidean && step.ledger.heel_strike < 0.0 {
         warnings.push(format!(
@@ -242,7 +246,7 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
             -h.released_foot_vertical_velocity
         ));
     }
-    let double_support = double_support_report(&walker, &step, step_m)?;
+    let double_support = double_support_report(&walker, &step)?;
     Ok(ShootReport {
         converged: true,
         initial_rates_deg_s: deg(&step.shot.initial_rates),

@@ -672,7 +672,12 @@ fn periodic_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Value) 
         .filter_map(|o| {
             let t = o.swing_time_s?;
             let period = 60.0 / o.cadence_steps_min;
-            Some((o.speed_m_s, t, period - t, (period + (period - t)) / (2.0 * period)))
+            Some((
+                o.speed_m_s,
+                t,
+                period - t,
+                gait_model::double_support::duty_factor(t, period - t),
+            ))
         })
         .collect();
     let grey = plotters::style::RGBColor(0, 0, 0);

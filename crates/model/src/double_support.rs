@@ -281,6 +281,13 @@ impl RearLegPath {
     }
 }
 
+/// The share of a stride a foot spends on the ground (stance over stride) for a symmetric gait
+/// of swing time `swing_s` and double-support time `double_support_s` (s): each foot stands
+/// through the other's swing and both double supports, `(T + 2 T_ds) / (2 (T + T_ds))`.
+pub fn duty_factor(swing_s: f64, double_support_s: f64) -> f64 {
+    (swing_s + 2.0 * double_support_s) / (2.0 * (swing_s + double_support_s))
+}
+
 /// The walker's mechanics reduced to the path at one point: `m s'' = grav + quad s'^2 + damp s' +
 /// tau` (MODEL.md section 9, with `m = G^T M G`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -419,13 +426,13 @@ pub struct Landing {
     pub loss: f64,
     /// Kinetic energy just before, J.
     pub kinetic_before: f64,
-    /// The impulse's vertical velocity change of the hip, m/s (for inspection).
+    /// The hip's velocity just after the impact, m/s (x forward, y up).
     pub hip_velocity_after: Vector2<f64>,
 }
 
 /// Both legs as thigh and shank, hanging from the hip in floating-base coordinates
 /// `Q = (x_hip, y_hip, B shank, B thigh, A thigh, A shank)`: B pivots on its sole at the origin.
-fn both_legs(body: &Body) -> (Chain<4>, nalgebra::Vector4<f64>) {
+fn both_legs(body: &Body) -> (Chain<4>, Vector4<f64>) {
     let links = vec![
         Link {
             parent: None,

@@ -42,6 +42,33 @@ fn default_fraction() -> f64 {
 }
 
 impl Timing {
+    /// Refuses what the closure cannot honour, naming the field: under `periodic` a body whose
+    /// stance leg is not its straight thigh + shank (both legs are the same leg); under the
+    /// others a cost term that needs double support.
+    pub fn check(&self, body: &gait_model::body::Body, cost: &CostModel) -> Result<(), OptimError> {
+        if *self == Timing::Periodic {
+            if let Some((field, value, expected)) = body.stance_leg_mismatch() {
+                return Err(OptimError::InvalidInput {
+                    field,
+                    value,
+                    reason: format!(
+                        "differs from the straight thigh + shank ({expected:.6}): the periodic closure needs both legs alike (a height/mass body gets it derived)"
+                    ),
+                });
+            }
+        } else if let Some(t) = cost.terms.iter().find(|t| t.needs_double_support()) {
+            return Err(OptimError::InvalidInput {
+                field: "cost",
+                value: f64::NAN,
+                reason: format!(
+                    "the term `{}` needs double support: use timing.closure = \"periodic\"",
+                    t.name()
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// The run-file name of the closure.
     pub fn name(&self) -> &'static str {
         match self {
@@ -53,41 +80,54 @@ impl Timing {
     }
 }
 
-/// The periodic swing time near the last solved design, `T(x) = T0 + g . (x - x0)`, with the
-/// gradient learnt by Broyden's rank-one update from one solve to the next. The optimiser's
-/// finite differences step one coordinate at a time, so the update learns each partial
-/// derivative in turn and the opposite step of a central difference starts next to its root.
+/// What the last periodic root solve leaves for the next: the swing time near the last solved
+/// design as `T(x) = T0 + g . (x - x0)`, with the gradient learnt by Broyden's rank-one update
+/// from one solve to the next (the optimiser's finite differences step one coordinate at a time,
+/// so the update learns each partial derivative in turn and the opposite step of a central
+/// difference starts next to its root), the secant slope `d(T + T_ds)/dT` and the
+/// double-support friction (J, the push-off solve's guess).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct SwingTimeModel {
+struct PeriodicWarmStart {
     /// Design `(S m, theta_i rad)` of the last solve.
     x: [f64; 2],
     /// Its swing time, s.
     time: f64,
     /// `dT/dx` estimate, s per design unit.
     gradient: [f64; 2],
+    /// The last secant slope of `T + T_ds - S/v` in `T`.
+    slope: f64,
+    /// The last double support's friction, J.
+    friction: f64,
 }
 
 /// Designs further apart than this (design units) teach the model nothing: a jump between
 /// screening candidates is not a derivative.
 const LOCAL: f64 = 0.02;
 
-impl SwingTimeModel {
+impl PeriodicWarmStart {
     fn predict(&self, x: &DVector<f64>) -> f64 {
         self.time + self.gradient[0] * (x[0] - self.x[0]) + self.gradient[1] * (x[1] - self.x[1])
     }
 
-    fn update(&mut self, x: [f64; 2], time: f64) {
+    /// The state after a solve at `x` that found swing time `time`.
+    fn after(self, x: [f64; 2], time: f64, slope: f64, friction: f64) -> Self {
         let dx = [x[0] - self.x[0], x[1] - self.x[1]];
         let n2 = dx[0] * dx[0] + dx[1] * dx[1];
+        let mut gradient = self.gradient;
         if n2 > LOCAL * LOCAL {
-            self.gradient = [0.0; 2];
+            gradient = [0.0; 2];
         } else if n2 > 0.0 {
-            let miss = time - (self.time + self.gradient[0] * dx[0] + self.gradient[1] * dx[1]);
-            self.gradient[0] += miss * dx[0] / n2;
-            self.gradient[1] += miss * dx[1] / n2;
+            let miss = time - (self.time + gradient[0] * dx[0] + gradient[1] * dx[1]);
+            gradient[0] += miss * dx[0] / n2;
+            gradient[1] += miss * dx[1] / n2;
         }
-        self.x = x;
-        self.time = time;
+        PeriodicWarmStart {
+            x,
+            time,
+            gradient,
+            slope,
+            friction,
+        }
     }
 }
 
@@ -163,12 +203,8 @@ pub struct GaitProblem {
     /// When set, evaluations after this instant fail with [`OptimError::TimeLimit`].
     deadline: Cell<Option<(Instant, f64)>>,
     warm: RefCell<Option<Vector3<f64>>>,
-    /// The periodic swing time as a local linear function of the design, for the next root
-    /// solve's start.
-    warm_time: Cell<Option<SwingTimeModel>>,
-    /// The last periodic root solve's slope `d(T + T_ds)/dT` and double-support friction (J):
-    /// the next solve's first secant step and push-off guess.
-    warm_periodic: Cell<Option<(f64, f64)>>,
+    /// What the last periodic root solve leaves for the next.
+    warm_periodic: Cell<Option<PeriodicWarmStart>>,
 }
 
 impl GaitProblem {
@@ -188,26 +224,7 @@ impl GaitProblem {
                 reason: "must lie in (0, 10) m/s".into(),
             });
         }
-        if timing == Timing::Periodic {
-            if let Some((field, value, expected)) = walker.body.stance_leg_mismatch() {
-                return Err(OptimError::InvalidInput {
-                    field,
-                    value,
-                    reason: format!(
-                        "the periodic closure needs the stance leg to be the straight thigh + shank ({expected:.6}): both legs are the same leg"
-                    ),
-                });
-            }
-        } else if let Some(t) = cost.terms.iter().find(|t| t.needs_double_support()) {
-            return Err(OptimError::InvalidInput {
-                field: "cost",
-                value: f64::NAN,
-                reason: format!(
-                    "the term `{}` needs double support: use timing.closure = \"periodic\"",
-                    t.name()
-                ),
-            });
-        }
+        timing.check(&walker.body, &cost)?;
         if let Timing::FixedFraction { swing_fraction } = timing {
             if !(swing_fraction.is_finite() && swing_fraction > 0.0 && swing_fraction <= 1.0) {
                 return Err(OptimError::InvalidInput {
@@ -228,7 +245,6 @@ impl GaitProblem {
             samples: Cell::new(32),
             deadline: Cell::new(None),
             warm: RefCell::new(None),
-            warm_time: Cell::new(None),
             warm_periodic: Cell::new(None),
         })
     }
@@ -310,7 +326,7 @@ impl GaitProblem {
             Timing::FixedFraction { swing_fraction } => swing_fraction * step / v,
             // A first guess only: `evaluate_gait` solves for it.
             Timing::Periodic => self
-                .warm_time
+                .warm_periodic
                 .get()
                 .map(|m| m.predict(x))
                 .filter(|t| *t > 0.0 && *t < step / v)
@@ -393,26 +409,27 @@ impl GaitProblem {
     fn periodic_step(&self, gait: &mut Gait) -> Result<Step, OptimError> {
         let period = gait.step_length / self.speed;
         let tolerance = 2e-10 * period;
+        let warm = self.warm_periodic.get();
+        // Each push-off solve starts from the friction of the one before.
+        let friction = Cell::new(warm.map_or(0.0, |w| w.friction));
         let residual = |t: f64| -> Result<(Step, f64), OptimError> {
             let b = Boundary {
                 duration: t,
                 ..gait.boundary
             };
             let (shot, creep) = self.swing(&b)?;
-            let friction = self.warm_periodic.get().map_or(0.0, |w| w.1);
             let step = complete_periodic_step(
                 &self.walker,
                 shot,
                 creep,
                 gait.step_length,
-                friction,
+                friction.get(),
                 &self.shooting.integrator,
             )?;
-            let (t_ds, ds_friction) = step
-                .periodic()
-                .map_or((f64::NAN, 0.0), |p| (p.phase.duration, p.phase.friction));
-            self.warm_periodic
-                .set(Some((self.warm_periodic.get().map_or(1.0, |w| w.0), ds_friction)));
+            let t_ds = step.periodic().map_or(f64::NAN, |p| {
+                friction.set(p.phase.friction);
+                p.phase.duration
+            });
             Ok((step, t + t_ds - period))
         };
         // The root lies in (0, S/v): T_ds > 0. Keep a bracket once the residual changes sign.
@@ -422,7 +439,7 @@ impl GaitProblem {
         let (mut step, mut h0) = residual(t0)?;
         // The first step takes the last root solve's slope dh/dT (1 at first: T_ds insensitive
         // to T); then secants.
-        let mut slope = self.warm_periodic.get().map_or(1.0, |w| w.0);
+        let mut slope = warm.map_or(1.0, |w| w.slope);
         for _ in 0..40 {
             if h0.abs() <= tolerance {
                 break;
@@ -455,23 +472,20 @@ impl GaitProblem {
             });
         }
         let x = [gait.step_length, gait.boundary.start[STANCE]];
-        let model = match self.warm_time.get() {
-            Some(mut m) => {
-                m.update(x, t0);
-                m
-            }
-            None => SwingTimeModel {
-                x,
-                time: t0,
-                gradient: [0.0; 2],
-            },
+        let t_ds = step.periodic().map_or(f64::NAN, |p| p.phase.duration);
+        let first = PeriodicWarmStart {
+            x,
+            time: t0,
+            gradient: [0.0; 2],
+            slope,
+            friction: friction.get(),
         };
-        self.warm_time.set(Some(model));
-        if let Some(p) = step.periodic() {
-            self.warm_periodic.set(Some((slope, p.phase.friction)));
-        }
+        self.warm_periodic
+            .set(Some(warm.map_or(first, |w| w.after(x, t0, slope, friction.get()))));
         gait.swing_time = t0;
-        gait.double_support_time = period - t0;
+        // The double support integrated, not `S/v - T`: the speed equality is then checked, not
+        // assumed, wherever `T + T_ds` is compared with `S/v`.
+        gait.double_support_time = t_ds;
         gait.boundary.duration = t0;
         Ok(step)
     }
@@ -592,28 +606,32 @@ impl GaitProblem {
         let centres: Vec<f64> = (0..m).map(|k| (k as f64 + 0.5) * span / m as f64).collect();
         let reaction = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| s.front_reaction / weight);
         // The heel is on the ground at heel strike: scaled like the swing's clearance near there.
-        let heel = |u: f64| {
-            phase
-                .sample(w, u)
-                .map_or(f64::NAN, |s| s.path.rear_heel_height * span / (u + END * span))
-        };
+        let heel_of =
+            |s: &gait_model::double_support::Sample, u: f64| s.path.rear_heel_height * span / (u + END * span);
+        let heel = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| heel_of(&s, u));
+        // The samples at the cell centres serve the heel, the stance rate and the loop margin.
+        let at_centres = centres
+            .iter()
+            .map(|&u| phase.sample(w, u))
+            .collect::<Result<Vec<_>, _>>()?;
         let h = span / m as f64;
-        let functions: [SampledConstraint; 2] = [(&reaction, &nodes, 0.0), (&heel, &centres, 1e-3 * h)];
-        for (c, (f, us, end)) in functions.iter().enumerate() {
-            let values: Vec<f64> = us.iter().map(|&u| f(u)).collect();
-            path.extend_from_slice(&values);
-            let (value, u) = refine_minimum(*f, us, &values, *end, span - *end);
+        // Each constraint: its samples into the SQP's vector, its refined minimum as a margin.
+        let mut record = |c: usize, f: &dyn Fn(f64) -> f64, us: &[f64], values: Vec<f64>, end: f64| {
+            let (value, u) = refine_minimum(f, us, &values, end, span - end);
+            path.extend(values);
             margins.push(Margin {
                 name: DOUBLE_SUPPORT_CONSTRAINTS[c],
                 value,
                 time_s: phase.at(u).map(|x| x.0),
                 units: DOUBLE_SUPPORT_UNITS[c],
             });
-        }
+        };
+        record(0, &reaction, &nodes, nodes.iter().map(|&u| reaction(u)).collect(), 0.0);
+        let heels = at_centres.iter().zip(&centres).map(|(s, &u)| heel_of(s, u)).collect();
+        record(1, &heel, &centres, heels, 1e-3 * h);
         let mut slowest = (-phase.landing.rate).min(-phase.end_rate);
         let mut closure = f64::INFINITY;
-        for &u in &centres {
-            let s = phase.sample(w, u)?;
+        for s in &at_centres {
             slowest = slowest.min(-s.rate);
             closure = closure.min(s.path.closure_margin);
         }
@@ -643,10 +661,6 @@ pub const RELEASED_FOOT: &str = "released_foot";
 
 /// Every margin, the lowest mid-swing foot height `(m, s)` and the constraints the SQP sees.
 type Margins = (Vec<Margin>, (f64, f64), DVector<f64>);
-
-/// A sampled constraint: its function, the sample points, and how far from the ends its
-/// refinement stays.
-type SampledConstraint<'a> = (&'a dyn Fn(f64) -> f64, &'a [f64], f64);
 
 /// Double support's sampled constraints (periodic step): the new stance foot's vertical ground
 /// reaction (body weights) and the rear heel's height (m, scaled near heel strike).

@@ -234,11 +234,7 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
         Ok(sol) => sol,
         Err(e) => {
             // No start could even be evaluated: the grid is the evidence, or the way in.
-            let (grid, best_feasible) = grid_search(problem);
-            let restored = best_feasible.and_then(|(x, rates)| {
-                problem.warm_start(rates);
-                run(problem, x, &settings.sqp).ok()
-            });
+            let (grid, restored) = restore(problem, &settings.sqp);
             match restored {
                 Some(sol) => sol,
                 None => {
@@ -265,17 +261,14 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
     // branch); if not, the grid's least violation is the evidence reported with the status.
     let mut evidence = None;
     if !feasible(&sol) {
-        let (grid, best_feasible) = grid_search(problem);
+        let (grid, restored) = restore(problem, &settings.sqp);
         evaluations += grid.designs_tried;
-        if let Some((x, rates)) = best_feasible {
-            problem.warm_start(rates);
-            if let Ok(restored) = run(problem, x, &settings.sqp) {
-                evaluations += restored.evaluations;
-                if feasible(&restored) {
-                    sol = restored;
-                    evaluated = problem.evaluate_gait(&sol.x);
-                    evaluations += 1;
-                }
+        if let Some(restored) = restored {
+            evaluations += restored.evaluations;
+            if feasible(&restored) {
+                sol = restored;
+                evaluated = problem.evaluate_gait(&sol.x);
+                evaluations += 1;
             }
         }
         evidence = Some(grid);
@@ -368,6 +361,22 @@ const GRID_STANCE: [f64; 5] = [0.1, 0.3, 0.5, 0.7, 0.9];
 /// A feasible design and its swing's initial rates, rad/s.
 type FeasibleDesign = (DVector<f64>, nalgebra::Vector3<f64>);
 
+/// Feasibility restoration: the evidence grid, and the SQP run from its feasible design of lowest
+/// cost, starting from that design's own swing, if the grid has one.
+fn restore(problem: &GaitProblem, settings: &SqpSettings) -> (InfeasibilityEvidence, Option<Solution>) {
+    let (grid, best_feasible) = grid_search(problem);
+    let restored = best_feasible.and_then(|(x, rates)| {
+        problem.warm_start(rates);
+        run(problem, x, settings).ok()
+    });
+    (grid, restored)
+}
+
+/// The index of the tightest (most violated) entry of `constraints`.
+fn tightest(constraints: &DVector<f64>) -> Option<usize> {
+    (0..constraints.len()).min_by(|&a, &b| constraints[a].total_cmp(&constraints[b]))
+}
+
 /// The evidence grid, and its feasible design of lowest cost with that design's initial swing
 /// rates (rad/s), if it has one.
 fn grid_search(problem: &GaitProblem) -> (InfeasibilityEvidence, Option<FeasibleDesign>) {
@@ -396,8 +405,7 @@ fn grid_search(problem: &GaitProblem) -> (InfeasibilityEvidence, Option<Feasible
         };
         let v = p.violation();
         if least.as_ref().is_none_or(|l| v < l.0) {
-            let worst = (0..p.constraints.len())
-                .min_by(|&a, &b| p.constraints[a].total_cmp(&p.constraints[b]))
+            let worst = tightest(&p.constraints)
                 .map(|k| {
                     format!(
                         "{} = {:.4e}",
@@ -436,7 +444,7 @@ fn grid_search(problem: &GaitProblem) -> (InfeasibilityEvidence, Option<Feasible
 /// the walk-to-run transition of this model.
 fn no_walking_gait(problem: &GaitProblem, e: &Evaluation) -> Option<String> {
     let names = problem.constraint_names();
-    let k = (0..e.path.len()).min_by(|&a, &b| e.path[a].total_cmp(&e.path[b]))?;
+    let k = tightest(&e.path)?;
     if e.path[k].is_nan() || e.path[k] >= 0.0 {
         return None;
     }
@@ -533,7 +541,7 @@ fn periodic_report(problem: &GaitProblem, e: &Evaluation, end: &gait_model::step
     let weight = w.chain.total_mass() * w.parameters.gravity;
     let phase = &end.phase;
     let (t, t_ds) = (e.gait.swing_time, e.gait.double_support_time);
-    let period = t + phase.duration;
+    let period = t + t_ds;
     let span = phase.path.landing_angle - phase.path.toe_off_angle;
     let (mut front, mut rear) = (f64::INFINITY, f64::INFINITY);
     let n = 64;
@@ -546,7 +554,7 @@ fn periodic_report(problem: &GaitProblem, e: &Evaluation, end: &gait_model::step
     let theta_rate = e.step.shot.initial_rates[gait_model::walker::STANCE];
     PeriodicReport {
         step_period_s: period,
-        duty_factor: (t + 2.0 * t_ds) / (2.0 * (t + t_ds)),
+        duty_factor: gait_model::double_support::duty_factor(t, t_ds),
         speed_residual: e.gait.step_length / period / problem.speed - 1.0,
         push_off_force: phase.push_off_force,
         landing_stance_rate_deg_s: phase.landing.rate * DEG,
