@@ -10,10 +10,12 @@
 
 use crate::error::GaitError;
 use crate::observed::{compare, data_sets, CurvePoint, DataSet};
+use crate::output::write_json;
 use crate::plot::{self, Curve, Scatter};
 use crate::provenance::{ModelRecord, Provenance};
+use crate::results::{curve_of, Point};
 use crate::runfile::{self, Loaded};
-use crate::sweep::{self, curve_of, write_json, SweepOptions};
+use crate::sweep::{self, SweepOptions};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::goldensectionsearch::GoldenSectionSearch;
 use gait_optim::cost::CostTerm;
@@ -89,7 +91,7 @@ impl Sweeps<'_> {
             ..Default::default()
         };
         let summary = sweep::run(&run, &self.work.join(format!("c={c:.6e}")), &options)?;
-        let points: Vec<&Value> = summary["points"].as_array().into_iter().flatten().collect();
+        let points: Vec<&Point> = summary.points.iter().collect();
         let curve = curve_of(&points);
         let n = curve.iter().filter(|p| p.1.is_some()).count();
         self.curves.borrow_mut().push((c, curve.clone(), n));

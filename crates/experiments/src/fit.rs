@@ -2,10 +2,10 @@
 //! (the run file's `fit` block), reported with uncertainties, beside the free pendulum's residual.
 
 use crate::error::GaitError;
+use crate::output::write_json;
 use crate::plot::{self, Curve, Scatter};
 use crate::provenance::Provenance;
 use crate::runfile::Loaded;
-use crate::sweep::write_json;
 use gait_model::walker::{SwingParameters, SHANK, THIGH};
 use gait_optim::fit::{fit, FitSettings, MeasuredSwing, Parameter, SwingFit};
 use plotters::style::RGBColor;

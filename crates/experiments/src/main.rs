@@ -164,7 +164,7 @@ fn main() -> ExitCode {
                 let summary = sweep::run(&l, std::path::Path::new(&out), &options)?;
                 Ok(format!(
                     "{}\nwrote {out}/summary.json and {out}/points.csv",
-                    sweep::render(&summary)
+                    summary.render()
                 ))
             }),
             Command::Thesis { free, improved, out } => runfile::load(&free).and_then(|f| {
@@ -214,7 +214,7 @@ fn main() -> ExitCode {
                 sweep::merge(&dirs, std::path::Path::new(&out)).map(|summary| {
                     format!(
                         "{}\nmerged {} shards into {out}/summary.json",
-                        sweep::render(&summary),
+                        summary.render(),
                         dirs.len()
                     )
                 })

@@ -2,7 +2,7 @@
 //! comparison of predictions with them: bias, RMSE and relative RMSE of cadence, step length and
 //! swing time at the observed speeds, the prediction interpolated linearly in speed.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One observed trial.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -112,7 +112,7 @@ fn errors(pairs: &[(f64, f64)]) -> Option<Errors> {
 }
 
 /// A variant's predictions compared with one data set.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Comparison {
     /// Observations in the data set.
     pub observations: usize,

@@ -4,9 +4,10 @@
 
 use crate::error::GaitError;
 use crate::observed::DataSet;
+use crate::results::{Point, Summary};
 use gait_model::walker::Walker;
+use gait_optim::optimum::Optimum;
 use plotters::prelude::*;
-use serde_json::Value;
 use std::path::Path;
 
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -162,14 +163,13 @@ fn draw_chart(
     Ok(())
 }
 
-/// Runs of `(speed, field)` over the optimal points of `variant` in the sweep's `points`;
-/// `field` may be nested (`terms_J_per_m/heel_strike`).
-pub fn runs(points: &[Value], variant: &str, field: &str) -> Vec<Vec<(f64, f64)>> {
+/// Runs of `(speed m/s, field(optimum))` over the optimal points of `variant` in the sweep's
+/// `points`: a point without an optimal gait, or without the field, ends a run.
+pub fn runs(points: &[Point], variant: &str, field: impl Fn(&Optimum) -> Option<f64>) -> Vec<Vec<(f64, f64)>> {
     let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
-    for p in points.iter().filter(|p| p["variant"] == variant) {
-        let y = p.pointer(&format!("/{field}")).and_then(Value::as_f64);
-        match (p["status"].as_str(), p["speed_m_s"].as_f64(), y) {
-            (Some("optimal"), Some(x), Some(y)) => out.last_mut().into_iter().for_each(|r| r.push((x, y))),
+    for p in points.iter().filter(|p| p.variant == variant) {
+        match (p.is_optimal(), field(&p.optimum)) {
+            (true, Some(y)) => out.last_mut().into_iter().for_each(|r| r.push((p.speed(), y))),
             _ => {
                 if !out.last().is_some_and(Vec::is_empty) {
                     out.push(Vec::new());
@@ -184,16 +184,15 @@ pub fn runs(points: &[Value], variant: &str, field: &str) -> Vec<Vec<(f64, f64)>
 /// The hypotheses ranked: each variant's cadence relative RMSE against the data set `data`, over
 /// the speeds it covers and at the speeds every variant covers (`errors.svg`). Variants without
 /// a compared observation are left out; nothing is drawn if none has one.
-pub fn error_figure(path: &Path, summary: &Value, data: &str) -> Result<bool, GaitError> {
+pub fn error_figure(path: &Path, summary: &Summary, data: &str) -> Result<bool, GaitError> {
     init_font();
-    let rows: Vec<(String, f64, Option<f64>)> = summary["variants"]
-        .as_array()
-        .into_iter()
-        .flatten()
+    let rows: Vec<(String, f64, Option<f64>)> = summary
+        .variants
+        .iter()
         .filter_map(|v| {
-            let all = v["against"][data]["cadence_rel_rmse"].as_f64()?;
-            let common = v["against_at_common_speeds"][data]["cadence_rel_rmse"].as_f64();
-            Some((v["name"].as_str().unwrap_or_default().to_string(), all, common))
+            let all = v.against.get(data)?.cadence_rel_rmse?;
+            let common = v.against_at_common_speeds.get(data).and_then(|c| c.cadence_rel_rmse);
+            Some((v.name.clone(), all, common))
         })
         .collect();
     if rows.is_empty() {
@@ -258,26 +257,24 @@ pub fn error_figure(path: &Path, summary: &Value, data: &str) -> Result<bool, Ga
     Ok(true)
 }
 
+/// A quantity read off an optimum.
+type Field = fn(&Optimum) -> Option<f64>;
+
 /// Step length, cadence and swing time against speed for every variant, with the data sets.
-pub fn speed_figures(dir: &Path, summary: &Value, sets: &[DataSet]) -> Result<Vec<String>, GaitError> {
-    let points = summary["points"].as_array().cloned().unwrap_or_default();
-    let names: Vec<String> = summary["variants"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .filter_map(|v| v["name"].as_str().map(String::from))
-        .collect();
+pub fn speed_figures(dir: &Path, summary: &Summary, sets: &[DataSet]) -> Result<Vec<String>, GaitError> {
     let mut written = Vec::new();
-    for (field, file, label, observed) in [
-        ("step_length_m", "step_length.svg", "step length (m)", 0usize),
-        ("cadence_steps_min", "cadence.svg", "cadence (steps/min)", 1),
-        ("swing_time_s", "swing_time.svg", "swing time (s)", 2),
-    ] {
-        let curves: Vec<Curve> = names
+    let fields: [(Field, &str, &str, usize); 3] = [
+        (|o| o.step_length_m, "step_length.svg", "step length (m)", 0),
+        (|o| o.cadence_steps_min, "cadence.svg", "cadence (steps/min)", 1),
+        (|o| o.swing_time_s, "swing_time.svg", "swing time (s)", 2),
+    ];
+    for (field, file, label, observed) in fields {
+        let curves: Vec<Curve> = summary
+            .variants
             .iter()
-            .map(|n| Curve {
-                label: n.clone(),
-                runs: runs(&points, n, field),
+            .map(|v| Curve {
+                label: v.name.clone(),
+                runs: runs(&summary.points, &v.name, field),
             })
             .filter(|c| !c.runs.is_empty())
             .collect();
@@ -321,11 +318,11 @@ pub fn speed_figures(dir: &Path, summary: &Value, sets: &[DataSet]) -> Result<Ve
 }
 
 /// Cost per metre against speed, split by term, for one variant.
-pub fn cost_figure(path: &Path, summary: &Value, variant: &str) -> Result<(), GaitError> {
-    let points = summary["points"].as_array().cloned().unwrap_or_default();
+pub fn cost_figure(path: &Path, summary: &Summary, variant: &str) -> Result<(), GaitError> {
+    let points = &summary.points;
     let mut curves = vec![Curve {
         label: "total (the cost)".into(),
-        runs: runs(&points, variant, "cost_J_per_m"),
+        runs: runs(points, variant, |o| o.cost_per_m),
     }];
     for term in [
         "heel_strike",
@@ -335,12 +332,11 @@ pub fn cost_figure(path: &Path, summary: &Value, variant: &str) -> Result<(), Ga
         "push_off",
         "toe_off_launch",
     ] {
-        let rs = runs(&points, variant, &format!("terms_J_per_m/{term}"));
+        let rs = runs(points, variant, |o| o.terms_per_m.get(term).copied());
         let in_cost = points
             .iter()
-            .find(|p| p["variant"] == variant)
-            .and_then(|p| p["cost_terms"].as_array())
-            .is_some_and(|c| c.iter().any(|t| t == term));
+            .find(|p| p.variant == variant)
+            .is_some_and(|p| p.optimum.cost_terms.iter().any(|t| t == term));
         let note = if in_cost { "" } else { ", not in this cost" };
         curves.push(Curve {
             label: format!("{term} (J/m{note})"),

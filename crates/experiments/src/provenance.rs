@@ -3,17 +3,17 @@
 
 use crate::runfile::{Loaded, RunFile};
 use gait_model::body::Body;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 /// The tool's name and version (from Cargo).
 pub const TOOL: &str = concat!("gaitopt ", env!("CARGO_PKG_VERSION"));
 
 /// The provenance block of an output file.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Provenance {
     /// `gaitopt <version>`.
-    pub tool: &'static str,
+    pub tool: String,
     /// The subcommand and its options, e.g. `sweep`.
     pub command: String,
     /// The run file's path as given on the command line.
@@ -26,7 +26,7 @@ impl Provenance {
     /// Provenance of `command` on `loaded`.
     pub fn new(command: &str, loaded: &Loaded) -> Self {
         Provenance {
-            tool: TOOL,
+            tool: TOOL.into(),
             command: command.into(),
             run_file: loaded.path.clone(),
             run: loaded.source.clone(),
@@ -35,7 +35,7 @@ impl Provenance {
 }
 
 /// The model a run resolved to: the explicit body (SI) and the parameters.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ModelRecord {
     /// Explicit segment data (m, kg, kg m^2).
     pub body: Body,
@@ -48,11 +48,11 @@ pub struct ModelRecord {
     /// m/s^2.
     pub gravity_m_s2: f64,
     /// The heel-strike model (`onto-double-support` under the periodic closure).
-    pub heel_strike: &'static str,
+    pub heel_strike: String,
     /// The timing closure.
     pub timing: gait_optim::gait::Timing,
     /// Cost terms.
-    pub cost: Vec<&'static str>,
+    pub cost: Vec<String>,
     /// Kuo's dimensionless swing-cost coefficient, if set.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kuo_coefficient: Option<f64>,
@@ -76,9 +76,10 @@ impl ModelRecord {
             heel_strike: match run.timing {
                 gait_optim::gait::Timing::Periodic => "onto-double-support",
                 _ => run.heel_strike.name(),
-            },
+            }
+            .into(),
             timing: run.timing,
-            cost: run.cost.iter().map(|c| c.name()).collect(),
+            cost: run.cost.iter().map(|c| c.name().to_string()).collect(),
             kuo_coefficient: run.kuo_coefficient,
             kuo_calibration: run.kuo_calibration.clone(),
             parameters_from_fit: run.parameters_from_fit.clone(),

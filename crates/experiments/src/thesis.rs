@@ -3,11 +3,11 @@
 //! claims. Every verdict in the report is computed here, so the report cannot drift from the code.
 
 use crate::error::GaitError;
+use crate::output::{write_atomic, write_json};
 use crate::plot::{self, Curve};
 use crate::provenance::Provenance;
 use crate::runfile::{deg_vec, Loaded, RunFile};
 use crate::shoot;
-use crate::sweep::{write_atomic, write_json};
 use gait_model::dynamics::{Flow, SwingState};
 use gait_model::energy::Ledger;
 use gait_model::impact::HeelStrike;

@@ -6,10 +6,10 @@ use crate::impact::ImpactEvent;
 use crate::shooting::Trajectory;
 use crate::walker::{Walker, SHANK, THIGH};
 use nalgebra::{SVector, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Every energy of one step, J. Potential energies are zero at the stance ankle's height.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Ledger {
     /// Energy dissipated by joint friction over the swing, `integral of D dt`.
     #[serde(rename = "friction_J")]
@@ -103,7 +103,7 @@ impl Ledger {
 /// friction_ds`: `balance_residual_J` is the difference, computed from independently obtained
 /// parts (the impact projection, the integrated double-support friction and muscle work, the
 /// launch's kinetic-energy jump), so it tests them.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PeriodicLedger {
     /// Push-off work `W_push = tau (theta_i - s+)`, signed (positive: the push accelerates the
     /// body forward).

@@ -11,6 +11,7 @@ use gait_model::step::{complete_periodic_step, complete_step, Step};
 use gait_model::walker::{Walker, SHANK, STANCE, THIGH};
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::cell::{Cell, RefCell};
 use std::time::{Duration, Instant};
 
@@ -147,17 +148,17 @@ pub struct Gait {
 }
 
 /// One constraint's tightest margin along the swing.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Margin {
     /// The constraint's name.
-    pub name: &'static str,
+    pub name: Cow<'static, str>,
     /// Its value (>= 0 when satisfied), in `units`.
     pub value: f64,
     /// Where it is tightest: s from toe-off along the swing, s from heel strike for the
     /// `double_support_*` constraints (`null` for a scalar constraint).
     pub time_s: Option<f64>,
     /// Units of `value`.
-    pub units: &'static str,
+    pub units: Cow<'static, str>,
 }
 
 /// A design point evaluated: the gait, its step, the cost and the constraint margins.
@@ -531,18 +532,18 @@ impl GaitProblem {
             let h = t_end / n as f64;
             let (value, time) = refine_minimum(*f, &times, &values, 1e-3 * h, t_end - 1e-3 * h);
             margins.push(Margin {
-                name: PATH_CONSTRAINTS[c],
+                name: Cow::Borrowed(PATH_CONSTRAINTS[c]),
                 value,
                 time_s: Some(time),
-                units: PATH_UNITS[c],
+                units: Cow::Borrowed(PATH_UNITS[c]),
             });
         }
         path[k * n] = gait.double_support_travel;
         margins.push(Margin {
-            name: "double_support",
+            name: Cow::Borrowed("double_support"),
             value: gait.double_support_travel,
             time_s: None,
-            units: "m",
+            units: Cow::Borrowed("m"),
         });
         // At the ends the margins above vanish; their rates decide: the toe must lift off, the
         // sole must come down onto the ground and the knee must be extending into the lock.
@@ -557,10 +558,10 @@ impl GaitProblem {
         {
             path[k * n + 1 + i] = value;
             margins.push(Margin {
-                name: END_CONSTRAINTS[i],
+                name: Cow::Borrowed(END_CONSTRAINTS[i]),
                 value,
                 time_s: None,
-                units,
+                units: Cow::Borrowed(units),
             });
         }
         // After a `transfer` heel strike the old stance foot must leave the ground, not enter it
@@ -568,10 +569,10 @@ impl GaitProblem {
         if let (HeelStrike::Transfer, Some(h)) = (self.heel_strike, step.heel_strike()) {
             path.push(h.released_foot_vertical_velocity);
             margins.push(Margin {
-                name: RELEASED_FOOT,
+                name: Cow::Borrowed(RELEASED_FOOT),
                 value: h.released_foot_vertical_velocity,
                 time_s: None,
-                units: "m/s",
+                units: Cow::Borrowed("m/s"),
             });
         }
         if let Some(end) = step.periodic() {
@@ -620,10 +621,10 @@ impl GaitProblem {
             let (value, u) = refine_minimum(f, us, &values, end, span - end);
             path.extend(values);
             margins.push(Margin {
-                name: DOUBLE_SUPPORT_CONSTRAINTS[c],
+                name: Cow::Borrowed(DOUBLE_SUPPORT_CONSTRAINTS[c]),
                 value,
                 time_s: phase.at(u).map(|x| x.0),
-                units: DOUBLE_SUPPORT_UNITS[c],
+                units: Cow::Borrowed(DOUBLE_SUPPORT_UNITS[c]),
             });
         };
         record(0, &reaction, &nodes, nodes.iter().map(|&u| reaction(u)).collect(), 0.0);
@@ -641,10 +642,10 @@ impl GaitProblem {
         for (i, (value, units)) in [(slowest, "rad/s"), (closure, "1")].into_iter().enumerate() {
             path.push(value);
             margins.push(Margin {
-                name: DOUBLE_SUPPORT_SCALARS[i],
+                name: Cow::Borrowed(DOUBLE_SUPPORT_SCALARS[i]),
                 value,
                 time_s: None,
-                units,
+                units: Cow::Borrowed(units),
             });
         }
         Ok(())

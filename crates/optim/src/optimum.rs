@@ -22,7 +22,7 @@ use crate::cost::CostTerm;
 use crate::gait::{Evaluation, GaitProblem, Margin};
 use crate::sqp::{multistart, run, ConstrainedProblem, Solution, SqpSettings, Status};
 use nalgebra::DVector;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// Settings of one optimisation. Defaults: a 5 x 4 screening grid (step length x share of the
@@ -56,7 +56,7 @@ impl Default for OptimizeSettings {
 
 /// The optimum at one speed in the form `gait optimize --json` prints. Gait fields are `None`
 /// when no feasible gait was found; `status` then says why.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Optimum {
     /// m/s.
     pub speed_m_s: f64,
@@ -85,13 +85,13 @@ pub struct Optimum {
     /// `cost_per_m / (MT g)`, dimensionless.
     pub cost_of_transport: Option<f64>,
     /// Every term (selected or not), J per step.
-    pub terms: BTreeMap<&'static str, f64>,
+    pub terms: BTreeMap<String, f64>,
     /// Every term per metre, J/m.
     #[allow(non_snake_case)]
     #[serde(rename = "terms_J_per_m")]
-    pub terms_per_m: BTreeMap<&'static str, f64>,
+    pub terms_per_m: BTreeMap<String, f64>,
     /// The terms the cost sums.
-    pub cost_terms: Vec<&'static str>,
+    pub cost_terms: Vec<String>,
     /// `[theta, phi, sigma]` at toe-off, deg.
     pub toe_off_deg: Option<[f64; 3]>,
     /// `[theta, phi, sigma]` at heel strike, deg.
@@ -125,9 +125,49 @@ pub struct Optimum {
     pub periodic: Option<PeriodicReport>,
 }
 
+impl Optimum {
+    /// A point at `speed_m_s` (m/s) that could not be optimised at all (the problem could not be
+    /// set up): status `failed: {reason}`, every gait field empty, no evaluations.
+    pub fn failed(speed_m_s: f64, reason: &str) -> Optimum {
+        Optimum {
+            speed_m_s,
+            status: format!("failed: {reason}"),
+            step_length_m: None,
+            cadence_steps_min: None,
+            swing_time_s: None,
+            double_support_s: None,
+            swing_hip_speed_ratio: None,
+            cost_per_m: None,
+            cost_of_transport: None,
+            terms: BTreeMap::new(),
+            terms_per_m: BTreeMap::new(),
+            cost_terms: Vec::new(),
+            toe_off_deg: None,
+            heel_strike_deg: None,
+            initial_rates_deg_s: None,
+            active_constraints: Vec::new(),
+            margins: Vec::new(),
+            kkt_residual: None,
+            design: None,
+            evaluations: 0,
+            sqp_iterations: 0,
+            min_foot_height_m: None,
+            released_foot_vertical_velocity_m_s: None,
+            ledger: None,
+            infeasibility: None,
+            periodic: None,
+        }
+    }
+
+    /// Whether the status is `optimal`.
+    pub fn is_optimal(&self) -> bool {
+        self.status == "optimal"
+    }
+}
+
 /// What the periodic step (MODEL.md section 9) adds to an optimum: its timing, push-off, both
 /// feet's reactions in double support and the energy balance of the whole step.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PeriodicReport {
     /// The step's period `T + T_ds`, s (equal to `S / v`).
     pub step_period_s: f64,
@@ -335,7 +375,7 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
 }
 
 /// What a coarse grid of the design space found at a speed without a feasible gait.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct InfeasibilityEvidence {
     /// The grid: step lengths as fractions of the leg length, and stance angles at toe-off as
     /// fractions of `asin(S / 2L)` (unless the closure fixes the stance angle).
@@ -474,32 +514,10 @@ fn worst_dip(e: &Evaluation) -> Option<&Margin> {
 /// The report of an evaluation (`None`: no feasible gait).
 pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, evaluations: usize) -> Optimum {
     let mut o = Optimum {
-        speed_m_s: problem.speed,
         status,
-        step_length_m: None,
-        cadence_steps_min: None,
-        swing_time_s: None,
-        double_support_s: None,
-        swing_hip_speed_ratio: None,
-        cost_per_m: None,
-        cost_of_transport: None,
-        terms: BTreeMap::new(),
-        terms_per_m: BTreeMap::new(),
-        cost_terms: problem.cost.terms.iter().map(|t| t.name()).collect(),
-        toe_off_deg: None,
-        heel_strike_deg: None,
-        initial_rates_deg_s: None,
-        active_constraints: Vec::new(),
-        margins: Vec::new(),
-        kkt_residual: None,
-        design: None,
+        cost_terms: problem.cost.terms.iter().map(|t| t.name().to_string()).collect(),
         evaluations,
-        sqp_iterations: 0,
-        min_foot_height_m: None,
-        released_foot_vertical_velocity_m_s: None,
-        ledger: None,
-        infeasibility: None,
-        periodic: None,
+        ..Optimum::failed(problem.speed, "")
     };
     let Some(e) = e else { return o };
     let s = e.gait.step_length;
@@ -521,8 +539,8 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, eva
             &e.step.ledger,
             e.step.periodic().map(|p| &p.ledger),
         ) {
-            o.terms.insert(t.name(), v);
-            o.terms_per_m.insert(t.name(), v / s);
+            o.terms.insert(t.name().to_string(), v);
+            o.terms_per_m.insert(t.name().to_string(), v / s);
         }
     }
     o.toe_off_deg = Some(arr(e.gait.boundary.start));

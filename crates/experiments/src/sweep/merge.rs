@@ -1,0 +1,98 @@
+//! `gait merge`: joins the shards of a sweep run as `gait sweep --shard K/N` into the result the
+//! unsharded sweep writes, byte for byte.
+
+use super::{finalise, linked_file_hashes};
+use crate::error::GaitError;
+use crate::results::{Point, Summary};
+use std::path::{Path, PathBuf};
+
+/// Reads the shard summary in `dir`.
+fn read_shard(dir: &Path) -> Result<(PathBuf, Summary), GaitError> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| GaitError::io(&path, e))?;
+    let summary: Summary = serde_json::from_str(&text).map_err(|e| GaitError::RunFile {
+        path: path.display().to_string(),
+        reason: format!("not a sweep summary of this version: {e}"),
+    })?;
+    Ok((path, summary))
+}
+
+/// Joins the shards' `summary.json` files in `dirs` into one result set in `out`, byte-identical
+/// to the unsharded sweep. Refuses shards of different run files, tool versions, builds or linked
+/// files, and names the variants no shard holds.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, GaitError> {
+    let shards = dirs.iter().map(|d| read_shard(d)).collect::<Result<Vec<_>, _>>()?;
+    let Some((first_path, first)) = shards.first() else {
+        return Err(GaitError::field("merge", "name at least one folder"));
+    };
+    let Some(first_shard) = &first.shard else {
+        return Err(not_a_shard(first_path));
+    };
+    for (path, s) in &shards {
+        let Some(shard) = &s.shard else {
+            return Err(not_a_shard(path));
+        };
+        for (field, same) in [
+            ("provenance.tool", s.provenance.tool == first.provenance.tool),
+            (
+                "provenance.run_file",
+                s.provenance.run_file == first.provenance.run_file,
+            ),
+            ("provenance.run", s.provenance.run == first.provenance.run),
+            ("shard.build", shard.build == first_shard.build),
+            ("shard.linked_files", shard.linked_files == first_shard.linked_files),
+        ] {
+            if !same {
+                return Err(GaitError::field(
+                    format!("merge: {}", path.display()),
+                    format!(
+                        "its {field} differs from {}'s: shards of different sweeps, builds or linked files",
+                        first_path.display()
+                    ),
+                ));
+            }
+        }
+    }
+    let run_file = &first.provenance.run_file;
+    let text = serde_json::to_string(&first.provenance.run).map_err(|e| GaitError::field("merge", e.to_string()))?;
+    let loaded = crate::runfile::parse(run_file, &text)?;
+    let variants = loaded.variants()?;
+    // The merged result is labelled with the linked files as they are now: they must be the
+    // ones the shards were computed with.
+    let now = linked_file_hashes(&variants)?;
+    if now != first_shard.linked_files {
+        return Err(GaitError::field(
+            "merge",
+            format!(
+                "the linked files (kuo_calibration, parameters_from_fit) have changed since the shards were computed: shards {:?}, now {now:?}",
+                first_shard.linked_files
+            ),
+        ));
+    }
+    let grid = &first.speeds_m_s;
+    let mut points: Vec<Point> = Vec::new();
+    let mut missing = Vec::new();
+    for (_, run) in &variants {
+        let name = run.name.clone().unwrap_or_default();
+        let mine: Vec<&Point> = shards.iter().flat_map(|(_, s)| s.points_of(&name)).collect();
+        if mine.len() != grid.len() {
+            missing.push(name);
+            continue;
+        }
+        points.extend(mine.into_iter().cloned());
+    }
+    if !missing.is_empty() {
+        return Err(GaitError::field(
+            "merge",
+            format!("no shard holds every point of: {}", missing.join(", ")),
+        ));
+    }
+    finalise(&loaded, &variants, grid, points, out, None, false)
+}
+
+fn not_a_shard(path: &Path) -> GaitError {
+    GaitError::field(
+        format!("merge: {}", path.display()),
+        "not a shard of `gait sweep --shard K/N` (no build record)",
+    )
+}

@@ -1,0 +1,381 @@
+//! `gait sweep`: every (variant, speed) point of a run file optimised in parallel, then a
+//! continuation pass that re-solves each speed from its neighbours' optima and keeps the better.
+//!
+//! Each finished point is written at once (atomically) under `DIR/points/`, keyed by the tool
+//! version, the variant's resolved run and the speed, so an interrupted sweep resumes where it
+//! stopped. Both passes read only results of the pass before, so the output is byte-identical
+//! whatever the number of threads. [`merge`] joins the shards of `--shard K/N` runs; [`figures`]
+//! draws a summary's figures.
+
+pub mod figures;
+pub mod merge;
+
+pub use merge::merge;
+
+use crate::error::GaitError;
+use crate::optimize::problem;
+use crate::output::{build, fnv1a, write_atomic, write_json};
+use crate::provenance::TOOL;
+use crate::results::{Point, ShardRecord, Summary};
+use crate::runfile::{speeds, Loaded, RunFile};
+use gait_optim::optimum::{optimize, OptimizeSettings, Optimum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use nalgebra::DVector;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// Options of a sweep run.
+#[derive(Clone, Debug, Default)]
+pub struct SweepOptions {
+    /// Stop after this many newly computed points (testing resumption); `None`: run to the end.
+    pub stop_after: Option<usize>,
+    /// Wall-clock limit per point and pass, s; a point past it is recorded as failed. `None`
+    /// (the default) keeps results independent of the machine's speed.
+    pub point_time_limit_s: Option<f64>,
+    /// `(K, N)`: run only the K-th (1-based) of N slices of the variants (variant index
+    /// `i` with `i % N == K - 1`); `gait merge` joins the slices.
+    pub shard: Option<(usize, usize)>,
+    /// Write no figures (the calibration's inner sweeps need only the summary).
+    pub skip_figures: bool,
+}
+
+/// One point of the sweep to compute.
+#[derive(Clone, Debug)]
+struct Task {
+    variant: usize,
+    name: String,
+    run: RunFile,
+    speed: f64,
+    key: String,
+}
+
+/// A point file: the key it was computed under and the point (`None`: the continuation pass
+/// had no optimal neighbour to start from, so nothing was solved).
+#[derive(Serialize, Deserialize)]
+struct PointFile {
+    key: String,
+    point: Option<Point>,
+}
+
+/// The folder of a variant's point files: its index and its name made file-safe.
+fn variant_dir(out: &Path, index: usize, name: &str) -> PathBuf {
+    let safe: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.+=".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    out.join("points").join(format!("{index:05}-{safe}"))
+}
+
+/// A point's file: the speed written exactly (shortest round-trip form), so that no two speeds
+/// share one.
+fn point_file(out: &Path, t: &Task, pass: u8) -> PathBuf {
+    variant_dir(out, t.variant, &t.name).join(format!("{}.pass{pass}.json", t.speed))
+}
+
+/// A finished point read back, if its file exists and carries `key`.
+fn cached(path: &Path, key: &str) -> Option<Option<Point>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let file: PointFile = serde_json::from_str(&text).ok()?;
+    (file.key == key).then_some(file.point)
+}
+
+fn store(path: &Path, key: &str, point: &Option<Point>) -> Result<(), GaitError> {
+    let file = PointFile {
+        key: key.to_string(),
+        point: point.clone(),
+    };
+    let text = serde_json::to_string(&file).map_err(|e| GaitError::field("output", e.to_string()))?;
+    write_atomic(path, &text)
+}
+
+/// Optimises one point; `neighbours` are optimal points of nearby speeds to start from (the
+/// continuation pass) or empty (the first pass, with the screening grid).
+fn solve(t: &Task, neighbours: &[&Point], time_limit_s: Option<f64>) -> Point {
+    let optimum = match problem(&t.run, t.speed) {
+        Err(e) => Optimum::failed(t.speed, &e.to_string()),
+        Ok(p) => {
+            let starts: Vec<DVector<f64>> = neighbours.iter().filter_map(|n| n.design()).collect();
+            if let Some(r) = neighbours.iter().find_map(|n| n.initial_rates()) {
+                p.warm_start(r);
+            }
+            optimize(&p, &pass_settings(!neighbours.is_empty(), time_limit_s), &starts)
+        }
+    };
+    Point {
+        variant: t.name.clone(),
+        pass: None,
+        optimum,
+    }
+}
+
+/// The optimiser's settings for a point: the screening grid in the first pass, only the
+/// neighbours' optima as starts in the continuation pass; the wall-clock limit in both (it is per
+/// point and pass).
+fn pass_settings(continuation: bool, time_limit_s: Option<f64>) -> OptimizeSettings {
+    if continuation {
+        OptimizeSettings {
+            step_fractions: vec![],
+            stance_fractions: vec![],
+            keep: 0,
+            time_limit_s,
+            ..Default::default()
+        }
+    } else {
+        OptimizeSettings {
+            time_limit_s,
+            ..Default::default()
+        }
+    }
+}
+
+/// Variants with their index in the run file.
+type Indexed = Vec<(usize, RunFile)>;
+
+/// The tasks of the variants of `loaded` in shard `options.shard`, in variant then speed order.
+fn tasks(
+    loaded: &Loaded,
+    grid: &[f64],
+    out: &Path,
+    options: &SweepOptions,
+) -> Result<(Indexed, Vec<Task>), GaitError> {
+    let (k, n) = options.shard.unwrap_or((1, 1));
+    if n == 0 || k == 0 || k > n {
+        return Err(GaitError::field("--shard", format!("{k}/{n}: K must lie in 1..=N")));
+    }
+    let variants: Vec<(usize, RunFile)> = loaded.variants()?.into_iter().filter(|(i, _)| i % n == k - 1).collect();
+    let mut tasks = Vec::new();
+    for (vi, run) in &variants {
+        let name = run.name.clone().unwrap_or_else(|| format!("variant{vi}"));
+        let canonical = serde_json::to_string(run).map_err(|e| GaitError::field("run", e.to_string()))?;
+        std::fs::create_dir_all(variant_dir(out, *vi, &name)).map_err(|e| GaitError::io(out, e))?;
+        for &speed in grid {
+            let key = fnv1a(format!("{TOOL}|{}|{canonical}|{speed:.12}", build()).as_bytes());
+            tasks.push(Task {
+                variant: *vi,
+                name: name.clone(),
+                run: run.clone(),
+                speed,
+                key,
+            });
+        }
+    }
+    Ok((variants, tasks))
+}
+
+fn progress_bar(len: usize) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(
+        Some(len as u64),
+        if std::io::stderr().is_terminal() {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        },
+    );
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} points, {elapsed} elapsed, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_prefix("sweep");
+    bar
+}
+
+fn stopped() -> GaitError {
+    GaitError::field("sweep", "stopped before the end (--stop-after); run again to resume")
+}
+
+/// Runs the sweep of `loaded` into `out`, returning the summary (also written to
+/// `out/summary.json`, with `out/points.csv`).
+pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Summary, GaitError> {
+    let spec = loaded
+        .run
+        .speeds_m_s
+        .as_ref()
+        .ok_or_else(|| GaitError::field("speeds_m_s", "required by `gait sweep`"))?;
+    let grid = speeds(spec).map_err(|r| GaitError::field("speeds_m_s", r))?;
+    let (variants, tasks) = tasks(loaded, &grid, out, options)?;
+    let bar = progress_bar(2 * tasks.len());
+    let computed = std::sync::atomic::AtomicUsize::new(0);
+    let budget = options.stop_after.unwrap_or(usize::MAX);
+    // One pass over every task; a task without starts in the continuation pass is not solved.
+    let pass = |n: u8, neighbours: &(dyn Fn(&Task) -> Vec<Point> + Sync)| -> Result<Vec<Option<Point>>, GaitError> {
+        tasks
+            .par_iter()
+            .map(|t| {
+                let path = point_file(out, t, n);
+                let key = format!("{}-{n}", t.key);
+                if let Some(p) = cached(&path, &key) {
+                    bar.inc(1);
+                    return Ok(p);
+                }
+                if computed.fetch_add(1, std::sync::atomic::Ordering::SeqCst) >= budget {
+                    return Err(stopped());
+                }
+                let nb = neighbours(t);
+                let p = (n == 1 || !nb.is_empty())
+                    .then(|| solve(t, &nb.iter().collect::<Vec<_>>(), options.point_time_limit_s));
+                store(&path, &key, &p)?;
+                bar.inc(1);
+                Ok(p)
+            })
+            .collect()
+    };
+    let first: Vec<Point> = pass(1, &|_| Vec::new())?.into_iter().flatten().collect();
+    if first.len() != tasks.len() {
+        return Err(GaitError::field(
+            "sweep",
+            "a first-pass point file holds no point: delete DIR/points",
+        ));
+    }
+    let index = |t: &Task, speed: f64| tasks.iter().position(|u| u.variant == t.variant && u.speed == speed);
+    let neighbours = |t: &Task| -> Vec<Point> {
+        let i = grid.iter().position(|&s| s == t.speed).unwrap_or(0);
+        [i.checked_sub(1), Some(i + 1)]
+            .iter()
+            .flatten()
+            .filter_map(|&j| grid.get(j))
+            .filter_map(|&s| index(t, s))
+            .map(|k| &first[k])
+            .filter(|p| p.is_optimal())
+            .cloned()
+            .collect()
+    };
+    let second = pass(2, &neighbours)?;
+    bar.finish_and_clear();
+    let points = first.iter().zip(second).map(|(a, b)| better_of(a, b)).collect();
+    finalise(
+        loaded,
+        &variants,
+        &grid,
+        points,
+        out,
+        options.shard,
+        options.skip_figures,
+    )
+}
+
+/// The better of a point's two passes: the continuation's if it is optimal and cheaper (beyond
+/// rounding), else the first's, so ties choose deterministically; its evaluations count both.
+fn better_of(first: &Point, second: Option<Point>) -> Point {
+    let spent = first.optimum.evaluations + second.as_ref().map_or(0, |b| b.optimum.evaluations);
+    let mut chosen = match second {
+        Some(b) if b.is_optimal() && (!first.is_optimal() || b.cost() < first.cost() - 1e-9 * first.cost().abs()) => {
+            Point { pass: Some(2), ..b }
+        }
+        _ => Point {
+            pass: Some(1),
+            ..first.clone()
+        },
+    };
+    chosen.optimum.evaluations = spent;
+    chosen
+}
+
+/// Writes `summary.json`, `points.csv` and the figures of `points` (in variant, then speed
+/// order) for `variants`; a shard's summary says which slice it is.
+fn finalise(
+    loaded: &Loaded,
+    variants: &[(usize, RunFile)],
+    grid: &[f64],
+    points: Vec<Point>,
+    out: &Path,
+    shard: Option<(usize, usize)>,
+    skip_figures: bool,
+) -> Result<Summary, GaitError> {
+    std::fs::create_dir_all(out).map_err(|e| GaitError::io(out, e))?;
+    let mut summary = Summary::new(loaded, variants, grid, points)?;
+    write_atomic(&out.join("points.csv"), &summary.csv())?;
+    if shard.is_none() && !skip_figures {
+        summary.figures = figures::draw(out, loaded, variants, &summary)?;
+    }
+    if let Some((index, count)) = shard {
+        // What `gait merge` must find equal in every shard, and equal to the linked files it
+        // reads when it labels the merged result.
+        summary.shard = Some(ShardRecord {
+            index,
+            count,
+            build: build().to_string(),
+            linked_files: linked_file_hashes(variants)?,
+        });
+    }
+    write_json(&out.join("summary.json"), &summary.to_json()?)?;
+    Ok(summary)
+}
+
+/// The content hash (FNV-1a) of every file the variants link to (`kuo_calibration`,
+/// `parameters_from_fit`), by path.
+fn linked_file_hashes(variants: &[(usize, RunFile)]) -> Result<BTreeMap<String, String>, GaitError> {
+    let mut out = BTreeMap::new();
+    for (_, run) in variants {
+        for file in [&run.kuo_calibration, &run.parameters_from_fit].into_iter().flatten() {
+            if !out.contains_key(file) {
+                let bytes = std::fs::read(file).map_err(|e| GaitError::io(file, e))?;
+                out.insert(file.clone(), fnv1a(&bytes));
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_passes_carry_the_point_time_limit() {
+        for continuation in [false, true] {
+            assert_eq!(pass_settings(continuation, Some(2.5)).time_limit_s, Some(2.5));
+            assert_eq!(pass_settings(continuation, None).time_limit_s, None);
+        }
+        assert!(pass_settings(true, None).step_fractions.is_empty());
+    }
+
+    #[test]
+    fn nearby_speeds_never_share_a_file() {
+        let task = |speed: f64| Task {
+            variant: 0,
+            name: "v".into(),
+            run: crate::runfile::parse("t.json", r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}}"#)
+                .unwrap()
+                .run,
+            speed,
+            key: String::new(),
+        };
+        let out = Path::new("/tmp/x");
+        assert_ne!(point_file(out, &task(1.00001), 1), point_file(out, &task(1.00002), 1));
+    }
+
+    #[test]
+    fn the_continuation_wins_only_when_optimal_and_cheaper() {
+        let point = |status: &str, cost: f64, evaluations: usize| {
+            let mut optimum = Optimum::failed(1.0, "");
+            optimum.status = status.into();
+            optimum.cost_per_m = Some(cost);
+            optimum.evaluations = evaluations;
+            Point {
+                variant: "v".into(),
+                pass: None,
+                optimum,
+            }
+        };
+        let first = point("optimal", 10.0, 5);
+        let cheaper = better_of(&first, Some(point("optimal", 9.0, 3)));
+        assert_eq!(
+            (cheaper.pass, cheaper.cost(), cheaper.optimum.evaluations),
+            (Some(2), 9.0, 8)
+        );
+        // A tie within rounding keeps the first pass, and so does a non-optimal continuation.
+        assert_eq!(better_of(&first, Some(point("optimal", 10.0 - 1e-12, 3))).pass, Some(1));
+        assert_eq!(better_of(&first, Some(point("max-iterations", 1.0, 3))).pass, Some(1));
+        let none = better_of(&first, None);
+        assert_eq!((none.pass, none.optimum.evaluations), (Some(1), 5));
+    }
+}
