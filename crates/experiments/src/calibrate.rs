@@ -14,43 +14,16 @@ use crate::output::write_json;
 use crate::plot::{self, Curve, Scatter};
 use crate::provenance::{ModelRecord, Provenance};
 use crate::results::{curve_of, Point};
-use crate::runfile::{self, Loaded};
+use crate::runfile::{self, CalibrateSpec, Loaded};
 use crate::sweep::{self, SweepOptions};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::goldensectionsearch::GoldenSectionSearch;
 use gait_optim::cost::CostTerm;
 use plotters::style::RGBColor;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use serde_json::{json, Value};
 use std::cell::RefCell;
 use std::path::Path;
-
-/// The run file's `calibrate` block.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CalibrateSpec {
-    /// `[lowest, highest]` Kuo coefficient searched (dimensionless, 0 < lowest < highest).
-    pub coefficient_range: [f64; 2],
-    /// Log-spaced coefficients of the bracketing scan (3 to 40). Default 9.
-    #[serde(default = "default_scan")]
-    pub scan_points: usize,
-    /// Relative width of the final bracket (golden section), in (0, 0.5). Default 0.02.
-    #[serde(default = "default_tolerance")]
-    pub tolerance: f64,
-    /// The data set calibrated on. Default `wbds_young_treadmill`.
-    #[serde(default = "default_data")]
-    pub data: String,
-}
-
-fn default_scan() -> usize {
-    9
-}
-fn default_tolerance() -> f64 {
-    0.02
-}
-fn default_data() -> String {
-    "wbds_young_treadmill".into()
-}
 
 /// One coefficient tried: the objective and how many observations it was measured on.
 #[derive(Clone, Debug, PartialEq, Serialize)]

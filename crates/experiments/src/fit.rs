@@ -9,26 +9,10 @@ use crate::runfile::Loaded;
 use gait_model::walker::{SwingParameters, SHANK, THIGH};
 use gait_optim::fit::{fit, FitSettings, MeasuredSwing, Parameter, SwingFit};
 use plotters::style::RGBColor;
-use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::path::Path;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
-
-/// The run file's `fit` block.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FitSpec {
-    /// The measured swing: CSV with `pct_swing`, `thigh_deg`, `shank_deg` (path relative to the
-    /// working folder); `--swing` overrides it.
-    pub swing: String,
-    /// Fitted parameters: any of `anti_gravity[0..2]`, `hip_friction`, `knee_friction`.
-    pub parameters: Vec<String>,
-    /// Lower bounds, one per parameter.
-    pub lower: Vec<f64>,
-    /// Upper bounds, one per parameter.
-    pub upper: Vec<f64>,
-}
 
 /// Reads a swing CSV: `pct_swing`, `thigh_deg`, `shank_deg` columns, `#` comments.
 pub fn read_swing(path: &str, duration: f64) -> Result<MeasuredSwing, GaitError> {

@@ -141,12 +141,7 @@ fn pass_settings(continuation: bool, time_limit_s: Option<f64>) -> OptimizeSetti
 type Indexed = Vec<(usize, RunFile)>;
 
 /// The tasks of the variants of `loaded` in shard `options.shard`, in variant then speed order.
-fn tasks(
-    loaded: &Loaded,
-    grid: &[f64],
-    out: &Path,
-    options: &SweepOptions,
-) -> Result<(Indexed, Vec<Task>), GaitError> {
+fn tasks(loaded: &Loaded, grid: &[f64], out: &Path, options: &SweepOptions) -> Result<(Indexed, Vec<Task>), GaitError> {
     let (k, n) = options.shard.unwrap_or((1, 1));
     if n == 0 || k == 0 || k > n {
         return Err(GaitError::field("--shard", format!("{k}/{n}: K must lie in 1..=N")));

@@ -1,0 +1,185 @@
+//! Variants and parameter grids: each declared variant laid over the base, then every grid
+//! combination laid over each variant, in a stable order.
+
+use super::{from_value, Loaded, RunFile};
+use crate::error::GaitError;
+use serde_json::{Map, Value};
+
+impl Loaded {
+    /// The variants in file order: `(index, run)` with each variant's fields laid over the base.
+    /// A file without variants has one, named `base`.
+    pub fn variants(&self) -> Result<Vec<(usize, RunFile)>, GaitError> {
+        let combos = self.grid_combinations()?;
+        let mut out = Vec::new();
+        let declared = !self.run.variants.is_empty();
+        for (i, base) in self.declared_variants()?.into_iter().enumerate() {
+            let prefix = if declared {
+                format!("variants[{i}].")
+            } else {
+                String::new()
+            };
+            for (label, assignments) in &combos {
+                let mut merged = base.clone();
+                for (path, value) in assignments {
+                    set_path(&mut merged, path, value.clone())
+                        .map_err(|r| GaitError::field(format!("grid.{path}"), r))?;
+                }
+                let name = match (label.is_empty(), base.get("name").and_then(Value::as_str)) {
+                    (true, Some(n)) => n.to_string(),
+                    (true, None) => "base".to_string(),
+                    (false, Some(n)) if !self.run.variants.is_empty() => format!("{n}/{label}"),
+                    (false, _) => label.clone(),
+                };
+                merged.insert("name".into(), Value::String(name.clone()));
+                let located = if label.is_empty() {
+                    self.path.clone()
+                } else {
+                    format!("{} (grid combination {label})", self.path)
+                };
+                let run = from_value(&located, &prefix, &Value::Object(merged))?;
+                out.push((out.len(), run));
+            }
+        }
+        Ok(out)
+    }
+
+    /// The grid's combinations in order: a label (`key=value,...`, empty without a grid) and the
+    /// assignments.
+    fn grid_combinations(&self) -> Result<Vec<Combination>, GaitError> {
+        let Some(grid) = &self.run.grid else {
+            return Ok(vec![(String::new(), Vec::new())]);
+        };
+        let mut combos: Vec<Combination> = vec![(String::new(), Vec::new())];
+        for (key, values) in grid {
+            if ["speeds_m_s", "variants", "name", "grid"].contains(&key.as_str()) {
+                return Err(GaitError::field(
+                    format!("grid.{key}"),
+                    "a grid varies model fields; speeds, variants and names are set outside it",
+                ));
+            }
+            let list = values
+                .as_array()
+                .filter(|l| !l.is_empty())
+                .ok_or_else(|| GaitError::field(format!("grid.{key}"), "must be a non-empty list of values"))?;
+            let mut next = Vec::new();
+            for (label, assignments) in &combos {
+                for v in list {
+                    let mut a = assignments.clone();
+                    a.push((key.clone(), v.clone()));
+                    let part = format!("{key}={v}");
+                    next.push((
+                        if label.is_empty() {
+                            part
+                        } else {
+                            format!("{label},{part}")
+                        },
+                        a,
+                    ));
+                }
+            }
+            combos = next;
+            if combos.len() > 1_000_000 {
+                return Err(GaitError::field("grid", "more than 1,000,000 combinations"));
+            }
+        }
+        Ok(combos)
+    }
+
+    /// The declared variants laid over the base, as JSON objects (the base alone if none).
+    fn declared_variants(&self) -> Result<Vec<Map<String, Value>>, GaitError> {
+        let mut base: Map<String, Value> = self.source.as_object().cloned().unwrap_or_default();
+        base.remove("variants");
+        base.remove("grid");
+        if self.run.variants.is_empty() {
+            return Ok(vec![base]);
+        }
+        let mut names = std::collections::BTreeSet::new();
+        let mut out = Vec::new();
+        for (i, v) in self.run.variants.iter().enumerate() {
+            let field = format!("variants[{i}]");
+            let obj = v
+                .as_object()
+                .ok_or_else(|| GaitError::field(&field, "must be an object"))?;
+            let name = obj
+                .get("name")
+                .and_then(Value::as_str)
+                .ok_or_else(|| GaitError::field(&field, "needs a `name` (string)"))?;
+            if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.+".contains(c)) {
+                return Err(GaitError::field(
+                    format!("{field}.name"),
+                    format!("`{name}`: use letters, digits and - _ . + only"),
+                ));
+            }
+            if !names.insert(name.to_string()) {
+                return Err(GaitError::field(
+                    format!("{field}.name"),
+                    format!("`{name}` is used twice"),
+                ));
+            }
+            for key in ["variants", "speeds_m_s", "grid"] {
+                if obj.contains_key(key) {
+                    return Err(GaitError::field(format!("{field}.{key}"), "a variant may not set it"));
+                }
+            }
+            let mut merged = base.clone();
+            for (k, val) in obj {
+                merged.insert(k.clone(), val.clone());
+            }
+            from_value(
+                &format!("{} (variant {name})", self.path),
+                &format!("{field}."),
+                &Value::Object(merged.clone()),
+            )?;
+            out.push(merged);
+        }
+        Ok(out)
+    }
+}
+
+/// One grid combination: its label (`key=value,...`) and the field assignments.
+type Combination = (String, Vec<(String, Value)>);
+
+/// Sets the field at `path` (`a.b`, `a[2]`, `a.b[0]`) of a run-file object to `value`.
+fn set_path(obj: &mut Map<String, Value>, path: &str, value: Value) -> Result<(), String> {
+    let mut parts = path.split('.').peekable();
+    let mut current: &mut Map<String, Value> = obj;
+    while let Some(part) = parts.next() {
+        let (name, index) = match part.split_once('[') {
+            Some((n, rest)) => {
+                let i: usize = rest
+                    .strip_suffix(']')
+                    .and_then(|x| x.parse().ok())
+                    .ok_or(format!("bad index in `{part}`"))?;
+                (n, Some(i))
+            }
+            None => (part, None),
+        };
+        let last = parts.peek().is_none();
+        match (index, last) {
+            (None, true) => {
+                current.insert(name.to_string(), value);
+                return Ok(());
+            }
+            (None, false) => {
+                current = current
+                    .entry(name.to_string())
+                    .or_insert_with(|| Value::Object(Map::new()))
+                    .as_object_mut()
+                    .ok_or(format!("`{name}` is not an object"))?;
+            }
+            (Some(i), true) => {
+                let slot = current
+                    .get_mut(name)
+                    .and_then(Value::as_array_mut)
+                    .and_then(|a| a.get_mut(i))
+                    .ok_or(format!(
+                        "`{name}` has no element {i} to set (state the whole list in the base file)"
+                    ))?;
+                *slot = value;
+                return Ok(());
+            }
+            (Some(_), false) => return Err(format!("`{part}`: only the last part of a path may be indexed")),
+        }
+    }
+    Err("empty field path".into())
+}

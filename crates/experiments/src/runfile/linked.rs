@@ -1,0 +1,83 @@
+//! The files a run file links to: `kuo_calibration` (a `gait calibrate` result) and
+//! `parameters_from_fit` (a `gait fit` result), read into the fields they set.
+
+use super::RunFile;
+use crate::error::GaitError;
+use serde_json::{Map, Value};
+
+/// A JSON file a run file links to, parsed; errors name `field`.
+fn read_linked(field: &str, file: &str) -> Result<Value, GaitError> {
+    let text =
+        std::fs::read_to_string(file).map_err(|e| GaitError::field(field, format!("cannot read {file}: {e}")))?;
+    serde_json::from_str(&text).map_err(|e| GaitError::field(field, format!("{file} is not valid JSON: {e}")))
+}
+
+impl RunFile {
+    /// Sets the fields that `kuo_calibration` and `parameters_from_fit` link to; `obj` is the run
+    /// as written, to refuse fields set both ways.
+    pub(crate) fn read_linked_files(&mut self, obj: &Map<String, Value>) -> Result<(), GaitError> {
+        if let Some(file) = &self.kuo_calibration {
+            if obj.contains_key("kuo_coefficient") {
+                return Err(GaitError::field(
+                    "kuo_coefficient",
+                    "set either kuo_coefficient or kuo_calibration, not both",
+                ));
+            }
+            let c = read_linked("kuo_calibration", file)?;
+            let value = c["kuo_coefficient"].as_f64().filter(|x| *x >= 0.0).ok_or_else(|| {
+                GaitError::field(
+                    "kuo_calibration",
+                    format!("{file} has no non-negative number `kuo_coefficient`"),
+                )
+            })?;
+            self.kuo_coefficient = Some(value);
+        }
+        if let Some(file) = self.parameters_from_fit.clone() {
+            let fit = read_linked("parameters_from_fit", &file)?;
+            let bad = |reason: String| GaitError::field("parameters_from_fit", format!("{file}: {reason}"));
+            let params = fit["parameters"]
+                .as_object()
+                .ok_or_else(|| bad("no `parameters` object".into()))?;
+            // Dynamic similarity: damping scales with M L^1.5 g^0.5; k is dimensionless.
+            let scale = |m: f64, l: f64, g: f64| m * l.powf(1.5) * g.sqrt();
+            let number = |k: &str| fit["body"][k].as_f64();
+            let fitted = match (number("mass_kg"), number("leg_length_m"), number("gravity_m_s2")) {
+                (Some(m), Some(l), Some(g)) => scale(m, l, g),
+                _ => return Err(bad(
+                    "no `body` with mass_kg, leg_length_m and gravity_m_s2 (write it with this version's `gait fit`)"
+                        .into(),
+                )),
+            };
+            let body = self.body().map_err(|e| GaitError::field("body", e.to_string()))?;
+            let here = scale(body.total_mass(), body.leg_length(), self.gravity_m_s2);
+            for (name, p) in params {
+                let value = p["value"]
+                    .as_f64()
+                    .ok_or_else(|| bad(format!("parameter `{name}` has no number `value`")))?;
+                let (key, slot) = match name.as_str() {
+                    "hip_friction" => ("hip_friction", &mut self.hip_friction),
+                    "knee_friction" => ("knee_friction", &mut self.knee_friction),
+                    n => match n.strip_prefix("anti_gravity[").and_then(|r| r.strip_suffix(']')) {
+                        Some(i) => match i.parse::<usize>().ok().filter(|&i| i < 3) {
+                            Some(i) => ("anti_gravity", &mut self.anti_gravity[i]),
+                            None => return Err(bad(format!("unknown parameter `{name}`"))),
+                        },
+                        None => return Err(bad(format!("unknown parameter `{name}`"))),
+                    },
+                };
+                if obj.contains_key(key) {
+                    return Err(GaitError::field(
+                        key,
+                        format!("set by parameters_from_fit ({file}): remove it from the run"),
+                    ));
+                }
+                *slot = if key == "anti_gravity" {
+                    value
+                } else {
+                    value * here / fitted
+                };
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,203 @@
+use super::*;
+use gait_model::body::Body;
+use gait_model::impact::HeelStrike;
+use gait_optim::cost::CostTerm;
+
+const BASE: &str = r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}}"#;
+
+fn err(text: &str) -> String {
+    parse("t.json", text).unwrap_err().to_string()
+}
+
+#[test]
+fn defaults_and_speed_ranges() {
+    let l = parse("t.json", BASE).unwrap();
+    assert_eq!(l.run.heel_strike, HeelStrike::Transfer);
+    assert_eq!(l.run.cost, CostTerm::THESIS.to_vec());
+    let s = speeds(&SpeedsSpec::Range(SpeedRange {
+        from: 0.6,
+        to: 2.0,
+        step: 0.05,
+    }))
+    .unwrap();
+    assert_eq!(s.len(), 29);
+    assert_eq!(s[28], 2.0);
+}
+
+#[test]
+fn errors_name_the_field() {
+    assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "knee_fricton": 1}"#).contains("knee_fricton"));
+    assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": -70.0}}"#).contains("body.mass_kg"));
+    assert!(
+        err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "anti_gravity": [0, 1.0, 0]}"#).contains("anti_gravity")
+    );
+    assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "hip_friction": -1}"#).contains("hip_friction"));
+    assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0, "legs": 2}}"#).contains("legs"));
+    assert!(err(r#"{"body": {"thigh_length_m": 0.4}}"#).contains("explicit"));
+    assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "speeds_m_s": [1.0, -1.0]}"#).contains("speeds_m_s"));
+    assert!(
+        err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "integrator": {"method": "euler"}}"#).contains("euler")
+    );
+    assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "toe_off_deg": [30, 0, 0]}"#).contains("toe_off_deg"));
+    assert!(
+        err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "variants": [{"name": "a", "hip_friction": -2}]}"#)
+            .contains("variants[0]")
+    );
+    assert!(
+        err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "variants": [{"name": "a"}, {"name": "a"}]}"#)
+            .contains("twice")
+    );
+    assert!(err("{").contains("JSON"));
+}
+
+#[test]
+fn linked_calibration_and_fit_files_set_their_fields() {
+    let dir = std::env::temp_dir().join(format!("gaitopt-linked-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let body = r#""body": {"height_m": 1.75, "mass_kg": 70.0}"#;
+    assert!(err(&format!(r#"{{{body}, "cost": ["heel_strike", "kuo_swing"]}}"#)).contains("kuo_coefficient"));
+    let kuo = file("kuo.json", r#"{"kuo_coefficient": 0.25}"#);
+    let l = parse("t.json", &format!(r#"{{{body}, "kuo_calibration": "{kuo}"}}"#)).unwrap();
+    assert_eq!(l.run.kuo_coefficient, Some(0.25));
+    assert!(err(&format!(
+        r#"{{{body}, "kuo_calibration": "{kuo}", "kuo_coefficient": 1}}"#
+    ))
+    .contains("not both"));
+    let missing = dir.join("none.json").display().to_string();
+    let e = err(&format!(r#"{{{body}, "kuo_calibration": "{missing}"}}"#));
+    assert!(e.contains("kuo_calibration") && e.contains("none.json"), "{e}");
+    // A fit to a body of half this mass and the same leg: frictions double, k is kept.
+    let b = Body::from_height_mass(1.75, 70.0).unwrap();
+    let fit = file(
+        "fit.json",
+        &format!(
+            r#"{{"body": {{"mass_kg": {}, "leg_length_m": {}, "gravity_m_s2": 9.81}},
+            "parameters": {{"anti_gravity[2]": {{"value": 0.4}}, "hip_friction": {{"value": 0.5}}}}}}"#,
+            0.5 * b.total_mass(),
+            b.leg_length()
+        ),
+    );
+    let l = parse("t.json", &format!(r#"{{{body}, "parameters_from_fit": "{fit}"}}"#)).unwrap();
+    assert_eq!(l.run.anti_gravity, [0.0, 0.0, 0.4]);
+    assert!((l.run.hip_friction - 1.0).abs() < 1e-12, "{}", l.run.hip_friction);
+    assert_eq!(l.run.knee_friction, 0.0);
+    let e = err(&format!(
+        r#"{{{body}, "parameters_from_fit": "{fit}", "hip_friction": 0.1}}"#
+    ));
+    assert!(e.contains("hip_friction") && e.contains("parameters_from_fit"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn grids_expand_in_a_stable_order() {
+    let l = parse(
+        "t.json",
+        r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "anti_gravity": [0, 0, 0],
+        "grid": {"knee_friction": [0.0, 0.5], "anti_gravity[2]": [0.1, 0.2, 0.3]},
+        "variants": [{"name": "a"}, {"name": "b", "hip_friction": 0.1}]}"#,
+    )
+    .unwrap();
+    let v = l.variants().unwrap();
+    assert_eq!(v.len(), 12);
+    // Keys alphabetical (anti_gravity[2] before knee_friction), the last fastest.
+    assert_eq!(v[0].1.name.as_deref(), Some("a/anti_gravity[2]=0.1,knee_friction=0.0"));
+    assert_eq!(v[1].1.knee_friction, 0.5);
+    assert_eq!(v[2].1.anti_gravity[2], 0.2);
+    assert_eq!(v[6].1.hip_friction, 0.1);
+    assert!(
+        err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "grid": {"anti_gravity[5]": [0.1]}}"#)
+            .contains("grid.anti_gravity[5]")
+    );
+    assert!(
+        err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "grid": {"knee_friction": []}}"#)
+            .contains("grid.knee_friction")
+    );
+    assert!(
+        err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "grid": {"knee_friction": [-1]}}"#)
+            .contains("knee_friction")
+    );
+}
+
+#[test]
+fn every_kind_of_serde_failure_names_the_whole_field_path() {
+    let body = r#""body": {"height_m": 1.75, "mass_kg": 70.0}"#;
+    // (fragment, field path, what serde says), at the top level and inside variants[1].
+    let cases = [
+        (r#""heel_strike": "bounce""#, "heel_strike", "unknown variant"),
+        (r#""toe_off_deg": [10, -9.4]"#, "toe_off_deg", "invalid length 2"),
+        (r#""cost": ["heel_strike", "bogus"]"#, "cost[1]", "unknown variant"),
+        (r#""hip_friction": "a lot""#, "hip_friction", "invalid type"),
+        (
+            r#""timing": {"closure": "weekly"}"#,
+            "timing.closure",
+            "unknown variant",
+        ),
+        (r#""knee_fricton": 1"#, "knee_fricton", "unknown field"),
+        (r#""body": {"height_m": 1.7}"#, "body", "missing field `mass_kg`"),
+        (
+            r#""body": {"height_m": 1.7, "mass_kg": 70, "legs": 2}"#,
+            "body.legs",
+            "unknown field",
+        ),
+        (
+            r#""integrator": {"method": "adaptive", "tolerance": "tight"}"#,
+            "integrator.tolerance",
+            "invalid type",
+        ),
+    ];
+    for (fragment, field, what) in cases {
+        let base = if fragment.starts_with(r#""body""#) {
+            format!("{{{fragment}}}")
+        } else {
+            format!("{{{body}, {fragment}}}")
+        };
+        let e = err(&base);
+        assert!(e.contains(&format!(": {field}: ")) && e.contains(what), "{e}");
+        let variant = format!(r#"{{{body}, "variants": [{{"name": "a"}}, {{"name": "b", {fragment}}}]}}"#);
+        let e = err(&variant);
+        assert!(e.contains(&format!("variants[1].{field}: ")) && e.contains(what), "{e}");
+    }
+    assert!(err(r#"{"anti_gravity": [0, 0, 0]}"#).contains("missing field `body`"));
+}
+
+#[test]
+fn settings_that_would_be_ignored_or_bent_are_refused() {
+    let base = r#""body": {"height_m": 1.75, "mass_kg": 70.0}"#;
+    for key in ["speeds_m_s", "variants", "name"] {
+        let e = err(&format!(r#"{{{base}, "grid": {{"{key}": [1, 2]}}}}"#));
+        assert!(e.contains(&format!("grid.{key}")), "{e}");
+    }
+    for list in ["[1.4, 1.0, 1.2]", "[1.0, 1.0]"] {
+        let e = err(&format!(r#"{{{base}, "speeds_m_s": {list}}}"#));
+        assert!(e.contains("speeds_m_s") && e.contains("increasing"), "{e}");
+    }
+    let e = err(&format!(
+        r#"{{{base}, "speeds_m_s": {{"from": 0.5, "to": 2.0, "step": 1e-300}}}}"#
+    ));
+    assert!(e.contains("speeds_m_s") && e.contains("at most"), "{e}");
+    let e = err(&format!(r#"{{{base}, "gravity_m_s2": 0}}"#));
+    assert!(e.contains("gravity_m_s2"), "{e}");
+    let e = err(&format!(
+        r#"{{{base}, "timing": {{"closure": "hip-travel", "swing_fraction": 0.5}}}}"#
+    ));
+    assert!(e.contains("timing.swing_fraction"), "{e}");
+}
+
+#[test]
+fn variants_override_the_base() {
+    let l = parse(
+        "t.json",
+        r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "knee_friction": 0.5,
+        "variants": [{"name": "free", "knee_friction": 0.0}, {"name": "same"}]}"#,
+    )
+    .unwrap();
+    let v = l.variants().unwrap();
+    assert_eq!(v[0].1.knee_friction, 0.0);
+    assert_eq!(v[1].1.knee_friction, 0.5);
+    assert_eq!(v[1].1.name.as_deref(), Some("same"));
+}

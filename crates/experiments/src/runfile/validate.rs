@@ -1,0 +1,183 @@
+//! What serde cannot check: ranges, units and cross-field rules, each error naming its field.
+
+use super::{deg_vec, typed, ExplicitBody, RunFile, ScaledBody, SpeedsSpec};
+use crate::error::GaitError;
+use gait_optim::cost::CostModel;
+use gait_optim::error::OptimError;
+use gait_optim::gait::Timing;
+use serde_json::Value;
+
+/// Gives the body's form errors their field path (serde's untagged enums cannot): the form is
+/// the height/mass one if either of its fields is present, else the explicit one.
+pub(crate) fn check_body_form(path: &str, prefix: &str, body: &Value) -> Result<(), GaitError> {
+    let field = format!("{prefix}body");
+    let Some(obj) = body.as_object() else {
+        return Err(GaitError::RunFile {
+            path: path.into(),
+            reason: format!("{field}: must be an object"),
+        });
+    };
+    let inner = format!("{field}.");
+    let scaled = obj.contains_key("height_m") || obj.contains_key("mass_kg");
+    if scaled {
+        typed::<ScaledBody>(path, &inner, body).map(|_| ())
+    } else {
+        typed::<ExplicitBody>(path, &inner, body).map(|_| ())
+    }
+    .map_err(|e| match e {
+        GaitError::RunFile { path, reason } => GaitError::RunFile {
+            path,
+            reason: format!(
+                "{reason} (the {} body form)",
+                if scaled { "height/mass" } else { "explicit" }
+            ),
+        },
+        other => other,
+    })
+}
+
+pub(crate) fn check(field: &str, value: f64, ok: bool, reason: &str) -> Result<(), GaitError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(GaitError::field(field, format!("{value} {reason}")))
+    }
+}
+
+impl RunFile {
+    /// Validates what serde cannot: ranges, units and cross-field consistency. `prefix` names
+    /// the variant in errors.
+    pub fn validate(&self, prefix: &str) -> Result<(), GaitError> {
+        let f = |name: &str| format!("{prefix}{name}");
+        self.walker().map_err(|e| GaitError::field(f("model"), e.to_string()))?;
+        for (i, k) in self.anti_gravity.iter().enumerate() {
+            check(
+                &f(&format!("anti_gravity[{i}]")),
+                *k,
+                (0.0..1.0).contains(k),
+                "must lie in [0, 1)",
+            )?;
+        }
+        check(
+            &f("hip_friction"),
+            self.hip_friction,
+            self.hip_friction >= 0.0,
+            "must be >= 0 N m s/rad",
+        )?;
+        check(
+            &f("knee_friction"),
+            self.knee_friction,
+            self.knee_friction >= 0.0,
+            "must be >= 0 N m s/rad",
+        )?;
+        self.shooting_settings()
+            .map_err(|e| GaitError::field(f("integrator"), e.to_string()))?;
+        if let Some(t) = self.swing_time_s {
+            check(&f("swing_time_s"), t, t > 0.0 && t <= 5.0, "must lie in (0, 5] s")?;
+        }
+        for (name, angles) in [
+            ("toe_off_deg", self.toe_off_deg),
+            ("heel_strike_deg", self.heel_strike_deg),
+        ] {
+            if let Some(a) = angles {
+                for (i, x) in a.iter().enumerate() {
+                    check(
+                        &f(&format!("{name}[{i}]")),
+                        *x,
+                        x.abs() <= 180.0,
+                        "must lie in [-180, 180] deg",
+                    )?;
+                }
+            }
+        }
+        if let Some(g) = self.initial_rates_guess_deg_s {
+            for (i, x) in g.iter().enumerate() {
+                check(
+                    &f(&format!("initial_rates_guess_deg_s[{i}]")),
+                    *x,
+                    x.abs() <= 1e5,
+                    "must be within 1e5 deg/s",
+                )?;
+            }
+        }
+        if let Some(v) = self.speed_m_s {
+            check(&f("speed_m_s"), v, v > 0.0 && v < 10.0, "must lie in (0, 10) m/s")?;
+        }
+        if let Timing::FixedFraction { swing_fraction } = self.timing {
+            check(
+                &f("timing.swing_fraction"),
+                swing_fraction,
+                swing_fraction > 0.0 && swing_fraction <= 1.0,
+                "must lie in (0, 1]",
+            )?;
+        }
+        if self.cost.is_empty() {
+            return Err(GaitError::field(f("cost"), "name at least one term"));
+        }
+        // `gait calibrate` supplies the Kuo coefficient itself.
+        let coefficient = self.kuo_coefficient.or(self.calibrate.as_ref().map(|_| 0.0));
+        let named = |e: OptimError| match e {
+            OptimError::InvalidInput { field, reason, .. } => GaitError::field(f(field), reason),
+            other => GaitError::field(f("cost"), other.to_string()),
+        };
+        let cost = CostModel::new(self.cost.clone(), coefficient).map_err(named)?;
+        if let Ok(body) = self.body() {
+            self.timing.check(&body, &cost).map_err(named)?;
+        }
+        if let Some(s) = &self.speeds_m_s {
+            speeds(s).map_err(|reason| GaitError::field(f("speeds_m_s"), reason))?;
+        }
+        if let Some(toe_off) = self.toe_off_deg {
+            let w = self.walker().map_err(|e| GaitError::field(f("model"), e.to_string()))?;
+            let lm = w.landmarks(&deg_vec(toe_off));
+            if lm.sole.y < -1e-9 {
+                return Err(GaitError::field(
+                    f("toe_off_deg"),
+                    format!("puts the swing sole {:.4} m below the ground", -lm.sole.y),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The speeds of a `speeds_m_s` field, ascending as written; ranges inclusive of `to`
+/// (within 1e-9 m/s), each rounded to 1e-9 so that 0.6 + 28 * 0.05 prints as 2.0.
+pub fn speeds(s: &SpeedsSpec) -> Result<Vec<f64>, String> {
+    let list = match s {
+        SpeedsSpec::List(l) => l.clone(),
+        SpeedsSpec::Range(r) => {
+            if !(r.from.is_finite() && r.to.is_finite() && r.step.is_finite() && r.step > 0.0 && r.to >= r.from) {
+                return Err(format!(
+                    "range {{from: {}, to: {}, step: {}}} needs a positive step and to >= from",
+                    r.from, r.to, r.step
+                ));
+            }
+            // Counted in floating point first: a tiny step must not overflow the conversion.
+            let count = ((r.to - r.from) / r.step + 1e-9).floor() + 1.0;
+            if count.is_nan() || count > 10_000.0 {
+                return Err(format!("{count:.0} speeds: at most 10000"));
+            }
+            let n = count as usize;
+            (0..n)
+                .map(|i| ((r.from + i as f64 * r.step) * 1e9).round() / 1e9)
+                .collect()
+        }
+    };
+    if list.is_empty() {
+        return Err("no speeds".into());
+    }
+    for v in &list {
+        if !(v.is_finite() && *v > 0.0 && *v < 10.0) {
+            return Err(format!("speed {v} must lie in (0, 10) m/s"));
+        }
+    }
+    // The comparison with data interpolates along the list, and a speed names its point files.
+    if let Some(w) = list.windows(2).find(|w| w[1] <= w[0]) {
+        return Err(format!(
+            "speeds must be strictly increasing: {} is followed by {}",
+            w[0], w[1]
+        ));
+    }
+    Ok(list)
+}
