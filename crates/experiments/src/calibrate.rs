@@ -21,7 +21,7 @@ use argmin::solver::goldensectionsearch::GoldenSectionSearch;
 use gait_optim::cost::CostTerm;
 use plotters::style::RGBColor;
 use serde::Serialize;
-use serde_json::{json, Value};
+use serde_json::json;
 use std::cell::RefCell;
 use std::path::Path;
 
@@ -36,6 +36,81 @@ pub struct Trial {
     pub compared: usize,
     /// Speeds with an optimal gait, of the sweep's.
     pub optimal_points: usize,
+}
+
+/// One fold of the two-fold cross-validation by subject.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Fold {
+    /// `odd-numbered subjects` or `even-numbered subjects`.
+    pub calibrated_on: String,
+    /// The other half.
+    pub judged_on: String,
+    /// The coefficient calibrated on `calibrated_on` (dimensionless).
+    pub kuo_coefficient: f64,
+    /// Whether it is at an end of the searched range.
+    pub at_bound: bool,
+    /// Its cadence relative RMSE on the subjects it was calibrated on.
+    pub calibration_cadence_rel_rmse: Option<f64>,
+    /// Its trial on the held-out subjects.
+    pub held_out: Trial,
+    /// The held-out subjects without the Kuo term (coefficient 0).
+    pub held_out_without_kuo_term: Trial,
+}
+
+/// `kuo.json`: the calibrated coefficient, how well it does, and what produced it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Calibration {
+    /// The calibrated Kuo coefficient (dimensionless): what `kuo_calibration` reads.
+    pub kuo_coefficient: f64,
+    /// Whether it is at an end of the searched range.
+    pub at_bound: bool,
+    /// Its cadence relative RMSE against the data set.
+    pub cadence_rel_rmse: Option<f64>,
+    /// Observations compared.
+    pub compared: usize,
+    /// Observations in the data set.
+    pub observations: usize,
+    /// The data set's name.
+    pub data: String,
+    /// The data set's citation.
+    pub citation: String,
+    /// The same model without the Kuo term.
+    pub without_kuo_term: Trial,
+    /// The two folds, for a data set with numbered subjects (`null` otherwise).
+    pub cross_validation: Option<Vec<Fold>>,
+    /// Every coefficient tried, ascending.
+    pub trials: Vec<Trial>,
+    /// The model calibrated, with the coefficient.
+    pub model: ModelRecord,
+    /// What produced it.
+    pub provenance: Provenance,
+}
+
+impl Calibration {
+    /// A short text summary: the coefficient, its error and the folds'.
+    pub fn render(&self) -> String {
+        let rel = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4}"));
+        let mut text = format!(
+            "kuo_coefficient {} (cadence relative RMSE {} on {} observations of {}; without the term {}{})\n",
+            self.kuo_coefficient,
+            rel(self.cadence_rel_rmse),
+            self.compared,
+            self.data,
+            rel(self.without_kuo_term.cadence_rel_rmse),
+            if self.at_bound { "; at the end of the range" } else { "" }
+        );
+        for fold in self.cross_validation.iter().flatten() {
+            text += &format!(
+                "  calibrated on the {}: c = {}, held-out error {} on the {} (without the term {})\n",
+                fold.calibrated_on,
+                fold.kuo_coefficient,
+                rel(fold.held_out.cadence_rel_rmse),
+                fold.judged_on,
+                rel(fold.held_out_without_kuo_term.cadence_rel_rmse),
+            );
+        }
+        text
+    }
 }
 
 /// The optimal-gait curves of the run at each coefficient swept so far: one sweep per
@@ -164,7 +239,7 @@ fn subset(data: &DataSet, keep: impl Fn(u32) -> bool) -> DataSet {
 
 /// Calibrates the run's Kuo coefficient and writes `kuo.json` and `calibration.svg` into `out`
 /// (sweeps cached under `out/work/`). Returns the calibration file's content.
-pub fn run(loaded: &Loaded, out: &Path) -> Result<Value, GaitError> {
+pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
     let r = &loaded.run;
     let spec = r
         .calibrate
@@ -222,19 +297,19 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Value, GaitError> {
             let on = subset(&data, |s| s % 2 == parity);
             let off = subset(&data, |s| s % 2 != parity);
             let (c, at_bound) = search(&sweeps, &on, &spec)?;
-            folds.push(json!({
-                "calibrated_on": format!("{train}-numbered subjects"),
-                "judged_on": format!("{test}-numbered subjects"),
-                "kuo_coefficient": c,
-                "at_bound": at_bound,
-                "calibration_cadence_rel_rmse": sweeps.trial(c, &on)?.cadence_rel_rmse,
-                "held_out": sweeps.trial(c, &off)?,
-                "held_out_without_kuo_term": sweeps.trial(0.0, &off)?,
-            }));
+            folds.push(Fold {
+                calibrated_on: format!("{train}-numbered subjects"),
+                judged_on: format!("{test}-numbered subjects"),
+                kuo_coefficient: c,
+                at_bound,
+                calibration_cadence_rel_rmse: sweeps.trial(c, &on)?.cadence_rel_rmse,
+                held_out: sweeps.trial(c, &off)?,
+                held_out_without_kuo_term: sweeps.trial(0.0, &off)?,
+            });
         }
-        Value::Array(folds)
+        Some(folds)
     } else {
-        Value::Null
+        None
     };
     let tried: Vec<f64> = sweeps.curves.borrow().iter().map(|t| t.0).collect();
     let mut trials: Vec<Trial> = tried
@@ -265,20 +340,22 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Value, GaitError> {
     )?;
     let mut model_run = r.clone();
     model_run.kuo_coefficient = Some(coefficient);
-    let report = json!({
-        "kuo_coefficient": coefficient,
-        "at_bound": at_bound,
-        "cadence_rel_rmse": chosen.cadence_rel_rmse,
-        "compared": chosen.compared,
-        "observations": data.observations.len(),
-        "data": data.name,
-        "citation": data.citation,
-        "without_kuo_term": without,
-        "cross_validation": folds,
-        "trials": trials,
-        "model": ModelRecord::of(&model_run)?,
-        "provenance": Provenance::new("calibrate", loaded),
-    });
-    write_json(&out.join("kuo.json"), &report)?;
+    let report = Calibration {
+        kuo_coefficient: coefficient,
+        at_bound,
+        cadence_rel_rmse: chosen.cadence_rel_rmse,
+        compared: chosen.compared,
+        observations: data.observations.len(),
+        data: data.name.into(),
+        citation: data.citation.into(),
+        without_kuo_term: without,
+        cross_validation: folds,
+        trials,
+        model: ModelRecord::of(&model_run)?,
+        provenance: Provenance::new("calibrate", loaded),
+    };
+    // Keys sorted, as every JSON file of the project.
+    let json = serde_json::to_value(&report).map_err(|e| GaitError::field("output", e.to_string()))?;
+    write_json(&out.join("kuo.json"), &json)?;
     Ok(report)
 }

@@ -5,11 +5,12 @@ use crate::error::GaitError;
 use crate::output::write_json;
 use crate::plot::{self, Curve, Scatter};
 use crate::provenance::Provenance;
-use crate::runfile::Loaded;
+use crate::runfile::{FitSpec, Loaded};
+use gait_model::shooting::Trajectory;
 use gait_model::walker::{SwingParameters, SHANK, THIGH};
 use gait_optim::fit::{fit, FitSettings, MeasuredSwing, Parameter, SwingFit};
 use plotters::style::RGBColor;
-use serde_json::json;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -65,13 +66,55 @@ pub fn read_swing(path: &str, duration: f64) -> Result<MeasuredSwing, GaitError>
     Ok(data)
 }
 
-/// Fits the run file's swing and writes `fit.json` and `fit.svg` into `out`.
-pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<serde_json::Value, GaitError> {
-    let r = &loaded.run;
-    let spec = r
-        .fit
-        .clone()
-        .ok_or_else(|| GaitError::field("fit", "required by `gait fit`"))?;
+/// One fitted parameter in `fit.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FittedParameter {
+    /// The fitted value (k dimensionless; b, c in N m s/rad).
+    pub value: f64,
+    /// One standard deviation from the Jacobian at the fit; `null` where it is undefined.
+    pub uncertainty: Option<f64>,
+    /// Why the uncertainty is undefined, when it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty_undefined: Option<String>,
+    /// Whether the value sits at a bound (its uncertainty then does not describe the fit).
+    pub at_bound: bool,
+}
+
+/// The body a fit was made with: what `parameters_from_fit` scales the frictions by (dynamic
+/// similarity).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FitBody {
+    /// Whole-body mass, kg.
+    pub mass_kg: f64,
+    /// Leg length (thigh + shank), m.
+    pub leg_length_m: f64,
+    /// m/s^2.
+    pub gravity_m_s2: f64,
+}
+
+/// `fit.json`: the fitted parameters, the residuals and what produced them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FitReport {
+    /// By name (`anti_gravity[1]`, `hip_friction`, ...).
+    pub parameters: std::collections::BTreeMap<String, FittedParameter>,
+    /// The body fitted.
+    pub body: FitBody,
+    /// RMS of the angle residuals at the fit, deg.
+    pub residual_rms_deg: f64,
+    /// RMS of the free pendulum's (every parameter zero) residuals, deg.
+    pub free_pendulum_rms_deg: f64,
+    /// Levenberg-Marquardt iterations.
+    pub iterations: usize,
+    /// Residual evaluations.
+    pub evaluations: usize,
+    /// The measured swing's file.
+    pub swing: String,
+    /// What produced it.
+    pub provenance: Provenance,
+}
+
+/// The parameters and bounds of a `fit` block, checked.
+fn parameters(spec: &FitSpec) -> Result<Vec<Parameter>, GaitError> {
     let parameters: Vec<Parameter> = spec
         .parameters
         .iter()
@@ -108,6 +151,62 @@ pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<serde_jso
             "one finite bound pair, lower <= upper, per parameter",
         ));
     }
+    Ok(parameters)
+}
+
+/// `fit.svg`: the measured swing against the fitted model and the free pendulum.
+fn figure(
+    path: &Path,
+    data: &MeasuredSwing,
+    duration: f64,
+    fitted: &Trajectory<3>,
+    free: &Trajectory<3>,
+) -> Result<(), GaitError> {
+    let curve = |label: &str, traj: &Trajectory<3>, j: usize| Curve {
+        label: label.into(),
+        runs: vec![(0..=100)
+            .filter_map(|k| {
+                let t = duration * k as f64 / 100.0;
+                Some((t, traj.at(t)?.0[j] * DEG))
+            })
+            .collect()],
+    };
+    let measured = |j: &[f64]| data.times.iter().zip(j).map(|(t, a)| (*t, a * DEG)).collect::<Vec<_>>();
+    plot::line_chart(
+        path,
+        "Measured swing against the fitted model and the free pendulum",
+        "time from toe-off (s)",
+        "angle from vertical (deg)",
+        &[
+            curve("fitted thigh", fitted, THIGH),
+            curve("fitted shank", fitted, SHANK),
+            curve("free thigh", free, THIGH),
+            curve("free shank", free, SHANK),
+        ],
+        &[
+            Scatter {
+                label: "measured thigh",
+                points: measured(&data.thigh),
+                colour: RGBColor(0, 0, 0),
+            },
+            Scatter {
+                label: "measured shank",
+                points: measured(&data.shank),
+                colour: RGBColor(120, 120, 120),
+            },
+        ],
+    )
+}
+
+/// Fits the run file's swing (the measured swing at `swing`, else the `fit` block's) and writes
+/// `fit.json` and `fit.svg` into `out`.
+pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<FitReport, GaitError> {
+    let r = &loaded.run;
+    let spec = r
+        .fit
+        .clone()
+        .ok_or_else(|| GaitError::field("fit", "required by `gait fit`"))?;
+    let parameters = parameters(&spec)?;
     let duration = r
         .swing_time_s
         .ok_or_else(|| GaitError::field("swing_time_s", "required by `gait fit`"))?;
@@ -128,89 +227,61 @@ pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<serde_jso
         knee_friction: 0.0,
         gravity: r.gravity_m_s2,
     };
+    let body = r.body()?;
     let problem = SwingFit::new(
-        r.body()?,
+        body.clone(),
         base,
         parameters,
         stance,
         data.clone(),
         r.shooting_settings()?,
     )?;
+    let zero = vec![0.0; spec.parameters.len()];
     let free_rms = problem
-        .residuals(&vec![0.0; spec.parameters.len()])
+        .residuals(&zero)
         .map(|res| (res.norm_squared() / res.len() as f64).sqrt() * DEG)?;
-    let free_traj = problem.simulate(&vec![0.0; spec.parameters.len()])?;
     let start: Vec<f64> = spec.lower.iter().zip(&spec.upper).map(|(l, u)| 0.5 * (l + u)).collect();
     let result = fit(&problem, &start, &spec.lower, &spec.upper, &FitSettings::default())?;
-    let fitted = problem.simulate(&result.values)?;
     std::fs::create_dir_all(out).map_err(|e| GaitError::io(out, e))?;
-    let curve = |label: &str, traj: &gait_model::shooting::Trajectory<3>, j: usize| Curve {
-        label: label.into(),
-        runs: vec![(0..=100)
-            .filter_map(|k| {
-                let t = duration * k as f64 / 100.0;
-                Some((t, traj.at(t)?.0[j] * DEG))
-            })
-            .collect()],
-    };
-    let measured = |j: &[f64]| data.times.iter().zip(j).map(|(t, a)| (*t, a * DEG)).collect::<Vec<_>>();
-    plot::line_chart(
+    figure(
         &out.join("fit.svg"),
-        "Measured swing against the fitted model and the free pendulum",
-        "time from toe-off (s)",
-        "angle from vertical (deg)",
-        &[
-            curve("fitted thigh", &fitted, THIGH),
-            curve("fitted shank", &fitted, SHANK),
-            curve("free thigh", &free_traj, THIGH),
-            curve("free shank", &free_traj, SHANK),
-        ],
-        &[
-            Scatter {
-                label: "measured thigh",
-                points: measured(&data.thigh),
-                colour: RGBColor(0, 0, 0),
-            },
-            Scatter {
-                label: "measured shank",
-                points: measured(&data.shank),
-                colour: RGBColor(120, 120, 120),
-            },
-        ],
+        &data,
+        duration,
+        &problem.simulate(&result.values)?,
+        &problem.simulate(&zero)?,
     )?;
-    let params: serde_json::Map<String, serde_json::Value> = spec
+    let fitted = spec
         .parameters
         .iter()
         .zip(result.values.iter().zip(&result.uncertainty))
         .zip(spec.lower.iter().zip(&spec.upper))
         .map(|((n, (v, u)), (lo, hi))| {
-            // At a bound the Jacobian's uncertainty does not describe the fit: flag it.
-            let at_bound = (v - lo).abs() < 1e-9 || (hi - v).abs() < 1e-9;
-            let entry = match u {
-                Ok(sd) => json!({"value": v, "uncertainty": sd, "at_bound": at_bound}),
-                Err(why) => {
-                    json!({"value": v, "uncertainty": null, "uncertainty_undefined": why, "at_bound": at_bound})
-                }
+            let entry = FittedParameter {
+                value: *v,
+                uncertainty: u.as_ref().ok().copied(),
+                uncertainty_undefined: u.as_ref().err().map(|why| why.to_string()),
+                // At a bound the Jacobian's uncertainty does not describe the fit: flag it.
+                at_bound: (v - lo).abs() < 1e-9 || (hi - v).abs() < 1e-9,
             };
             (n.clone(), entry)
         })
         .collect();
-    let body = r.body()?;
-    let report = json!({
-        "parameters": params,
-        // What `parameters_from_fit` scales the frictions by (dynamic similarity).
-        "body": {
-            "mass_kg": body.total_mass(),
-            "leg_length_m": body.leg_length(),
-            "gravity_m_s2": r.gravity_m_s2,
+    let report = FitReport {
+        parameters: fitted,
+        body: FitBody {
+            mass_kg: body.total_mass(),
+            leg_length_m: body.leg_length(),
+            gravity_m_s2: r.gravity_m_s2,
         },
-        "residual_rms_deg": result.rms * DEG,
-        "free_pendulum_rms_deg": free_rms,
-        "iterations": result.iterations,
-        "evaluations": result.evaluations,
-        "swing": path,
-        "provenance": Provenance::new("fit", loaded),
-    });
-    write_json(&out.join("fit.json"), &report)?;
+        residual_rms_deg: result.rms * DEG,
+        free_pendulum_rms_deg: free_rms,
+        iterations: result.iterations,
+        evaluations: result.evaluations,
+        swing: path,
+        provenance: Provenance::new("fit", loaded),
+    };
+    // Keys sorted, as every JSON file of the project.
+    let json = serde_json::to_value(&report).map_err(|e| GaitError::field("output", e.to_string()))?;
+    write_json(&out.join("fit.json"), &json)?;
     Ok(report)
 }

@@ -23,6 +23,7 @@
 //! ```
 
 pub mod calibrate;
+pub mod cli;
 pub mod error;
 pub mod fit;
 pub mod observed;

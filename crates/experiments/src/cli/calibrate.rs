@@ -1,0 +1,21 @@
+//! `gait calibrate RUN [--out DIR]`.
+
+use crate::error::GaitError;
+use crate::{calibrate, runfile};
+use std::path::Path;
+
+/// Arguments of `gait calibrate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The run file (JSON) with a `calibrate` block, one model and speeds_m_s.
+    pub run: String,
+    /// Output folder (kuo.json, calibration.svg; sweeps cached under work/).
+    #[arg(long, default_value = "results/calibration")]
+    pub out: String,
+}
+
+/// Calibrates the Kuo coefficient; the result in short.
+pub fn run(args: Args) -> Result<String, GaitError> {
+    let r = calibrate::run(&runfile::load(&args.run)?, Path::new(&args.out))?;
+    Ok(r.render() + &format!("wrote {0}/kuo.json and {0}/calibration.svg", args.out))
+}

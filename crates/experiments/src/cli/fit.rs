@@ -1,0 +1,24 @@
+//! `gait fit RUN [--swing CSV] [--out DIR]`.
+
+use crate::error::GaitError;
+use crate::{fit, runfile};
+use std::path::Path;
+
+/// Arguments of `gait fit`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The run file (JSON) with a `fit` block.
+    pub run: String,
+    /// The measured swing CSV (default: the fit block's `swing`).
+    #[arg(long)]
+    pub swing: Option<String>,
+    /// Output folder (fit.json, fit.svg).
+    #[arg(long, default_value = "results/fit")]
+    pub out: String,
+}
+
+/// Fits the swing; the fit report as JSON.
+pub fn run(args: Args) -> Result<String, GaitError> {
+    let report = fit::run(&runfile::load(&args.run)?, args.swing.as_deref(), Path::new(&args.out))?;
+    super::json(&report)
+}

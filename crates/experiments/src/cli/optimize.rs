@@ -1,0 +1,27 @@
+//! `gait optimize RUN [--speed V] [--json]`.
+
+use crate::error::GaitError;
+use crate::{optimize, runfile};
+
+/// Arguments of `gait optimize`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The run file (JSON).
+    pub run: String,
+    /// Walking speed, m/s (default: the run file's speed_m_s).
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The optimal gait at one speed, as text or JSON.
+pub fn run(args: Args) -> Result<String, GaitError> {
+    let report = optimize::run(&runfile::load(&args.run)?, args.speed)?;
+    if args.json {
+        super::json(&report)
+    } else {
+        Ok(optimize::render(&report.optimum))
+    }
+}
