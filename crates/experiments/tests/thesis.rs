@@ -135,3 +135,129 @@ fn the_report_states_what_the_numbers_say() {
     assert!(report.contains("Table 1") && report.contains("Table 2") && report.contains("Table 3"));
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The numbers of a `data/thesis/` table, row by row (the first column of Table 3 is a name).
+fn thesis_csv(repo: &Path, file: &str) -> Vec<Vec<String>> {
+    std::fs::read_to_string(repo.join("data/thesis").join(file))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split(',').map(|c| c.trim().to_string()).collect())
+        .collect()
+}
+
+#[test]
+fn the_thesis_tables_stand_beside_ours_as_the_committed_csvs_give_them() {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let out = std::env::temp_dir().join(format!("gaitopt-thesis-tables-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let run = Command::new(env!("CARGO_BIN_EXE_gait"))
+        .current_dir(&repo)
+        .args(["thesis", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let p = &v["results"]["published"];
+    let num = |s: &str| s.parse::<f64>().unwrap();
+    let two = |x: f64| format!("{x:.2}");
+
+    // Table 1: every thesis shot as the CSV gives it, in results.json and in the report's row.
+    let t1 = thesis_csv(&repo, "table1_shooting.csv");
+    assert_eq!(p["table1_thesis"].as_array().unwrap().len(), t1.len());
+    for (row, shot) in t1.iter().zip(p["table1_thesis"].as_array().unwrap()) {
+        for j in 0..3 {
+            assert_eq!(shot["initial_rates_deg_s"][j].as_f64().unwrap(), num(&row[1 + j]));
+            assert_eq!(shot["final_angles_deg"][j].as_f64().unwrap(), num(&row[4 + j]));
+        }
+        let cells = format!(
+            "| {} | {}, {}, {} | {}, {}, {} |",
+            row[0],
+            two(num(&row[1])),
+            two(num(&row[2])),
+            two(num(&row[3])),
+            two(num(&row[4])),
+            two(num(&row[5])),
+            two(num(&row[6]))
+        );
+        assert!(report.contains(&cells), "the report lacks Table 1's row {cells}");
+    }
+    // Ours from the thesis's first guess reaches the heel-strike angles, and the same swing as
+    // creeping does (Table 2's 0.40 s row): one solution found two ways.
+    let ours = p["table1"].as_array().unwrap();
+    assert!(p["table1_failure"].is_null());
+    for j in 0..3 {
+        // The same first guess (to the degree-radian round trip).
+        assert!((ours[0]["initial_rates_deg_s"][j].as_f64().unwrap() - num(&t1[0][1 + j])).abs() < 1e-9);
+    }
+    let last = ours.last().unwrap();
+    let target = [-22.02, 22.02, 22.02];
+    for j in 0..3 {
+        assert!((last["final_angles_deg"][j].as_f64().unwrap() - target[j]).abs() < 1e-6);
+    }
+    let creep = p["table2"].as_array().unwrap();
+    let creep_040 = creep.iter().find(|r| r["swing_time_s"] == 0.4).unwrap();
+    for j in 0..3 {
+        let a = last["initial_rates_deg_s"][j].as_f64().unwrap();
+        let b = creep_040["initial_rates_deg_s"][j].as_f64().unwrap();
+        assert!(
+            (a - b).abs() < 1e-5,
+            "Table 1 and Table 2 disagree at 0.40 s: {a} vs {b}"
+        );
+    }
+
+    // Table 2: the thesis's rows in results.json and in the report, ours beside them.
+    let t2 = thesis_csv(&repo, "table2_creeping.csv");
+    for (row, rates) in t2.iter().zip(p["table2_thesis"].as_array().unwrap()) {
+        assert_eq!(rates["swing_time_s"].as_f64().unwrap(), num(&row[0]));
+        let cells = format!(
+            "| {} | {}, {}, {} |",
+            two(num(&row[0])),
+            two(num(&row[1])),
+            two(num(&row[2])),
+            two(num(&row[3]))
+        );
+        assert!(report.contains(&cells), "the report lacks Table 2's row {cells}");
+    }
+    assert_eq!(creep.len(), t2.len(), "ours covers the thesis's swing times");
+
+    // Table 3: the thesis's rows; ours in the same terms, `remained` by the thesis's definition
+    // and `initial` the ledger's launch energy.
+    let t3 = thesis_csv(&repo, "table3_energy.csv");
+    let keys = [
+        "friction_loss_j",
+        "knee_lock_loss_j",
+        "heel_strike_loss_j",
+        "remained_energy_j",
+        "initial_energy_j",
+    ];
+    for (row, entry) in t3.iter().zip(p["table3_thesis"].as_array().unwrap()) {
+        assert_eq!(entry[0].as_str().unwrap(), row[0]);
+        for (j, k) in keys.iter().enumerate() {
+            assert_eq!(entry[1][k].as_f64().unwrap(), num(&row[1 + j]));
+        }
+        let cells = format!(
+            "| {}: thesis | {} |",
+            row[0],
+            row[1..].iter().map(|c| two(num(c))).collect::<Vec<_>>().join(" | ")
+        );
+        assert!(report.contains(&cells), "the report lacks Table 3's row {cells}");
+    }
+    let launch = [
+        v["results"]["ledger_free"]["swing_launch_J"].as_f64().unwrap(),
+        v["results"]["ledger_improved"]["swing_launch_J"].as_f64().unwrap(),
+    ];
+    for table in ["table3", "table3_transfer"] {
+        for (i, entry) in p[table].as_array().unwrap().iter().enumerate() {
+            let e = |k: &str| entry[1][k].as_f64().unwrap();
+            assert_eq!(e("initial_energy_j"), launch[i]);
+            let remained =
+                e("initial_energy_j") - e("friction_loss_j") - e("knee_lock_loss_j") - e("heel_strike_loss_j");
+            assert!((e("remained_energy_j") - remained).abs() < 1e-12);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
