@@ -6,7 +6,7 @@ use gait_model::shooting::CreepSettings;
 use gait_model::step::{solve_step, Step};
 use gait_model::walker::Walker;
 use serde_json::Value;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The swing of `experiments/thesis/NAME.json`, solved by the model crate alone.
@@ -38,21 +38,27 @@ fn solve(repo: &Path, name: &str) -> (Step, Walker) {
     (step, walker)
 }
 
-#[test]
-fn the_report_states_what_the_numbers_say() {
+/// Runs `gait thesis` into a fresh folder named by `tag`: the repository, the folder, REPORT.md
+/// and results.json.
+fn run_thesis(tag: &str) -> (PathBuf, PathBuf, String, Value) {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let out = std::env::temp_dir().join(format!("gaitopt-thesis-{}", std::process::id()));
+    let out = std::env::temp_dir().join(format!("gaitopt-thesis-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let run = Command::new(env!("CARGO_BIN_EXE_gait"))
         .current_dir(&repo)
-        .arg("thesis")
-        .arg("--out")
+        .args(["thesis", "--out"])
         .arg(&out)
         .output()
         .unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     let v: Value = serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    (repo, out, report, v)
+}
+
+#[test]
+fn the_report_states_what_the_numbers_say() {
+    let (repo, out, report, v) = run_thesis("report");
     let r = &v["results"];
 
     // Every embedded figure was written.
@@ -149,18 +155,7 @@ fn thesis_csv(repo: &Path, file: &str) -> Vec<Vec<String>> {
 
 #[test]
 fn the_thesis_tables_stand_beside_ours_as_the_committed_csvs_give_them() {
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let out = std::env::temp_dir().join(format!("gaitopt-thesis-tables-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let run = Command::new(env!("CARGO_BIN_EXE_gait"))
-        .current_dir(&repo)
-        .args(["thesis", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
-    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
-    let v: Value = serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let (repo, out, report, v) = run_thesis("tables");
     let p = &v["results"]["published"];
     let num = |s: &str| s.parse::<f64>().unwrap();
     let two = |x: f64| format!("{x:.2}");
