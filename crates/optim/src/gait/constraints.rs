@@ -1,0 +1,293 @@
+//! The gait's constraints: sampled along the dense swing and double support for the SQP, and
+//! their tightest margins for the report.
+
+use super::{Gait, GaitProblem, Margin};
+use crate::error::OptimError;
+use gait_model::double_support::DoubleSupportPhase;
+use gait_model::impact::HeelStrike;
+use gait_model::step::Step;
+use gait_model::walker::{SHANK, THIGH};
+use nalgebra::{DVector, Vector3};
+use std::borrow::Cow;
+
+impl GaitProblem {
+    /// The constraint margins along the swing, and the path constraints sampled for the SQP.
+    pub(super) fn margins(&self, gait: &Gait, step: &Step) -> Result<Margins, OptimError> {
+        let w = &self.walker;
+        let t_end = gait.swing_time;
+        let traj = &step.shot.trajectory;
+        let weight = w.chain.total_mass() * w.parameters.gravity;
+        // Each margin is scaled so that it does not vanish at the swing's ends, where the toe
+        // (t = 0) and the sole (t = T) touch the ground and the knee locks (t = T): a foot that
+        // leaves or meets the ground from below shows as a negative margin there. The scale is
+        // capped (END) so that interpolation error near the ends is not amplified without bound.
+        // Every sample lies inside the swing; a time outside it would be a NaN the SQP refuses.
+        let height = |t: f64| {
+            let Some((q, _, _)) = traj.at(t) else { return f64::NAN };
+            let lm = w.landmarks(&q);
+            lm.sole.y.min(lm.toe.y)
+        };
+        let clearance = |t: f64| height(t) * t_end * t_end / (4.0 * (t * (t_end - t) + END * t_end * t_end));
+        let knee = |t: f64| {
+            let Some((q, _, _)) = traj.at(t) else { return f64::NAN };
+            (q[THIGH] - q[SHANK]) * t_end / (t_end - t + END * t_end)
+        };
+        let reaction = |t: f64| {
+            let Some((q, v, _)) = traj.at(t) else { return f64::NAN };
+            let a = w
+                .swing
+                .accelerations(&q, &v)
+                .unwrap_or_else(|| Vector3::repeat(f64::NAN));
+            w.ground_reaction(&q, &v, &a).y / weight
+        };
+        let n = self.samples.get().max(8);
+        let times: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) * t_end / n as f64).collect();
+        let k = PATH_CONSTRAINTS.len();
+        let mut path = vec![0.0; k * n + 1 + END_CONSTRAINTS.len()];
+        let mut margins = Vec::new();
+        let functions: [&dyn Fn(f64) -> f64; 3] = [&clearance, &knee, &reaction];
+        for (c, f) in functions.iter().enumerate() {
+            let values: Vec<f64> = times.iter().map(|&t| f(t)).collect();
+            path[c * n..(c + 1) * n].copy_from_slice(&values);
+            let h = t_end / n as f64;
+            let (value, time) = refine_minimum(*f, &times, &values, 1e-3 * h, t_end - 1e-3 * h);
+            margins.push(Margin {
+                name: Cow::Borrowed(PATH_CONSTRAINTS[c]),
+                value,
+                time_s: Some(time),
+                units: Cow::Borrowed(PATH_UNITS[c]),
+            });
+        }
+        path[k * n] = gait.double_support_travel;
+        margins.push(Margin {
+            name: Cow::Borrowed("double_support"),
+            value: gait.double_support_travel,
+            time_s: None,
+            units: Cow::Borrowed("m"),
+        });
+        // At the ends the margins above vanish; their rates decide: the toe must lift off, the
+        // sole must come down onto the ground and the knee must be extending into the lock.
+        let (q0, v0) = (gait.boundary.start, step.shot.initial_rates);
+        let (q1, v1) = (step.shot.end.q, step.shot.end.v);
+        let toe_lift = w.foot_vertical_velocities(&q0, &v0).1;
+        let heel_descent = -w.foot_vertical_velocities(&q1, &v1).0;
+        let knee_rate = v1[SHANK] - v1[THIGH];
+        for (i, (value, units)) in [(toe_lift, "m/s"), (heel_descent, "m/s"), (knee_rate, "rad/s")]
+            .into_iter()
+            .enumerate()
+        {
+            path[k * n + 1 + i] = value;
+            margins.push(Margin {
+                name: Cow::Borrowed(END_CONSTRAINTS[i]),
+                value,
+                time_s: None,
+                units: Cow::Borrowed(units),
+            });
+        }
+        // After a `transfer` heel strike the old stance foot must leave the ground, not enter it
+        // (MODEL.md section 5).
+        if let (HeelStrike::Transfer, Some(h)) = (self.heel_strike, step.heel_strike()) {
+            path.push(h.released_foot_vertical_velocity);
+            margins.push(Margin {
+                name: Cow::Borrowed(RELEASED_FOOT),
+                value: h.released_foot_vertical_velocity,
+                time_s: None,
+                units: Cow::Borrowed("m/s"),
+            });
+        }
+        if let Some(end) = step.periodic() {
+            self.double_support_margins(&end.phase, &mut margins, &mut path)?;
+        }
+        let heights: Vec<f64> = times.iter().map(|&t| height(t)).collect();
+        let lowest = lowest_interior_minimum(&heights, t_end);
+        Ok((margins, lowest, DVector::from_vec(path)))
+    }
+
+    /// Samples of double support's path constraints per constraint (half the swing's, at least 8).
+    pub(super) fn double_support_samples(&self) -> usize {
+        (self.samples.get() / 2).max(8)
+    }
+
+    /// Double support's constraints (the periodic step, MODEL.md section 9): B's vertical ground
+    /// reaction and A's heel height, each sampled at the cell centres of `u = s+ - s`, then the
+    /// slowest stance rate and the loop closure's smallest margin over the samples and both ends.
+    fn double_support_margins(
+        &self,
+        phase: &DoubleSupportPhase,
+        margins: &mut Vec<Margin>,
+        path: &mut Vec<f64>,
+    ) -> Result<(), OptimError> {
+        let w = &self.walker;
+        let weight = w.chain.total_mass() * w.parameters.gravity;
+        let span = phase.path.landing_angle - phase.path.toe_off_angle;
+        let m = self.double_support_samples();
+        // The reaction does not vanish at either end, so its samples include both; the heel is on
+        // the ground at heel strike, so its samples are the cell centres.
+        let nodes: Vec<f64> = (0..m).map(|k| k as f64 * span / (m - 1) as f64).collect();
+        let centres: Vec<f64> = (0..m).map(|k| (k as f64 + 0.5) * span / m as f64).collect();
+        let reaction = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| s.front_reaction / weight);
+        // The heel is on the ground at heel strike: scaled like the swing's clearance near there.
+        let heel_of =
+            |s: &gait_model::double_support::Sample, u: f64| s.path.rear_heel_height * span / (u + END * span);
+        let heel = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| heel_of(&s, u));
+        // The samples at the cell centres serve the heel, the stance rate and the loop margin.
+        let at_centres = centres
+            .iter()
+            .map(|&u| phase.sample(w, u))
+            .collect::<Result<Vec<_>, _>>()?;
+        let h = span / m as f64;
+        // Each constraint: its samples into the SQP's vector, its refined minimum as a margin.
+        let mut record = |c: usize, f: &dyn Fn(f64) -> f64, us: &[f64], values: Vec<f64>, end: f64| {
+            let (value, u) = refine_minimum(f, us, &values, end, span - end);
+            path.extend(values);
+            margins.push(Margin {
+                name: Cow::Borrowed(DOUBLE_SUPPORT_CONSTRAINTS[c]),
+                value,
+                time_s: phase.at(u).map(|x| x.0),
+                units: Cow::Borrowed(DOUBLE_SUPPORT_UNITS[c]),
+            });
+        };
+        record(0, &reaction, &nodes, nodes.iter().map(|&u| reaction(u)).collect(), 0.0);
+        let heels = at_centres.iter().zip(&centres).map(|(s, &u)| heel_of(s, u)).collect();
+        record(1, &heel, &centres, heels, 1e-3 * h);
+        let mut slowest = (-phase.landing.rate).min(-phase.end_rate);
+        let mut closure = f64::INFINITY;
+        for s in &at_centres {
+            slowest = slowest.min(-s.rate);
+            closure = closure.min(s.path.closure_margin);
+        }
+        for angle in [phase.path.landing_angle, phase.path.toe_off_angle] {
+            closure = closure.min(phase.path.at(angle)?.closure_margin);
+        }
+        for (i, (value, units)) in [(slowest, "rad/s"), (closure, "1")].into_iter().enumerate() {
+            path.push(value);
+            margins.push(Margin {
+                name: Cow::Borrowed(DOUBLE_SUPPORT_SCALARS[i]),
+                value,
+                time_s: None,
+                units: Cow::Borrowed(units),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Constraints on the rates at the swing's ends: toe vertical velocity at toe-off, minus the
+/// sole's at heel strike, knee extension rate at the lock.
+pub const END_CONSTRAINTS: [&str; 3] = ["toe_lift_off", "heel_descent", "knee_lock_rate"];
+
+/// The `transfer` heel strike's constraint: the released foot's vertical velocity (m/s) after the
+/// impact, >= 0.
+pub const RELEASED_FOOT: &str = "released_foot";
+
+/// Every margin, the lowest mid-swing foot height `(m, s)` and the constraints the SQP sees.
+type Margins = (Vec<Margin>, (f64, f64), DVector<f64>);
+
+/// Double support's sampled constraints (periodic step): the new stance foot's vertical ground
+/// reaction (body weights) and the rear heel's height (m, scaled near heel strike).
+pub const DOUBLE_SUPPORT_CONSTRAINTS: [&str; 2] = ["double_support_front_reaction", "double_support_rear_heel"];
+const DOUBLE_SUPPORT_UNITS: [&str; 2] = ["body weights", "m"];
+/// Double support's scalar constraints: the slowest stance rate `-s'` (rad/s, > 0: no stall) and
+/// the rear leg's loop-closure margin (> 0: it reaches its toe all along).
+pub const DOUBLE_SUPPORT_SCALARS: [&str; 2] = ["double_support_stance_rate", "double_support_loop"];
+
+/// Caps the end scaling of the path margins at 1/END (see [`GaitProblem::evaluate_gait`]).
+const END: f64 = 1e-3;
+
+/// Path constraints, each sampled at the cell centres of the swing for the SQP.
+pub const PATH_CONSTRAINTS: [&str; 3] = ["foot_clearance", "knee_extension", "stance_reaction"];
+const PATH_UNITS: [&str; 3] = ["m", "rad", "body weights"];
+
+/// Sampled local minima at or below this value (in the constraint's units) are refined between
+/// samples, besides the lowest sample: a constraint near activity can dip below zero between any
+/// two samples, not only next to its lowest one.
+const REFINE_BELOW: f64 = 0.05;
+
+/// The minimum of `f` on `[lo, hi]` from its values at the increasing sample points `times`:
+/// golden section between the neighbours of the lowest sample and of every other sampled local
+/// minimum at or below [`REFINE_BELOW`] (an end sample counts, bracketed by `lo` or `hi`).
+/// Returns `(value, where)`.
+fn refine_minimum(f: &dyn Fn(f64) -> f64, times: &[f64], values: &[f64], lo: f64, hi: f64) -> (f64, f64) {
+    let n = values.len();
+    let lowest = (0..n).min_by(|&i, &j| values[i].total_cmp(&values[j])).unwrap_or(0);
+    let mut best = (values[lowest], times[lowest]);
+    for k in 0..n {
+        let local = (k == 0 || values[k] <= values[k - 1]) && (k + 1 == n || values[k] <= values[k + 1]);
+        if !(k == lowest || (local && values[k] <= REFINE_BELOW)) {
+            continue;
+        }
+        let a = if k == 0 { lo } else { times[k - 1] };
+        let b = if k + 1 == n { hi } else { times[k + 1] };
+        let (v, t) = golden_section(f, a, b);
+        if v < best.0 {
+            best = (v, t);
+        }
+    }
+    best
+}
+
+/// The minimum of `f` on `[a, b]` by 30 golden-section steps: `(value, where)`.
+fn golden_section(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..30 {
+        if f1 < f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - g * (b - a);
+            f1 = f(x1);
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + g * (b - a);
+            f2 = f(x2);
+        }
+    }
+    // The bracket's ends themselves: the minimum of a monotone stretch sits on one.
+    [(f1, x1), (f2, x2), (f(a), a), (f(b), b)]
+        .into_iter()
+        .min_by(|p, q| p.0.total_cmp(&q.0))
+        .unwrap_or((f1, x1))
+}
+
+/// The lowest interior local minimum of sampled `values` on `(0, t_end)` (the foot's mid-swing
+/// clearance), or the lowest sample if there is none.
+fn lowest_interior_minimum(values: &[f64], t_end: f64) -> (f64, f64) {
+    let n = values.len();
+    let h = t_end / n as f64;
+    let interior = (1..n.saturating_sub(1)).filter(|&k| values[k] <= values[k - 1] && values[k] <= values[k + 1]);
+    let k = interior
+        .min_by(|&i, &j| values[i].total_cmp(&values[j]))
+        .or_else(|| (0..n).min_by(|&i, &j| values[i].total_cmp(&values[j])))
+        .unwrap_or(0);
+    (values[k], (k as f64 + 0.5) * h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_dip_between_samples_is_found_near_any_near_active_minimum() {
+        // Two local minima of the samples: the lowest sample (0.02 at t = 0.25) sits on a shallow
+        // valley, while a narrow dip to -0.01 hides between the samples near t = 0.7, where the samples
+        // read 0.04, not the lowest. Refining only around the lowest sample misses it.
+        let f = |t: f64| {
+            let shallow = 0.02 + 2.0 * (t - 0.25).powi(2);
+            let dip = 0.04 - 0.05 * (-((t - 0.71) / 0.01).powi(2)).exp();
+            shallow.min(dip)
+        };
+        let times: Vec<f64> = (0..10).map(|k| (k as f64 + 0.5) / 10.0).collect();
+        let values: Vec<f64> = times.iter().map(|&t| f(t)).collect();
+        let (value, at) = refine_minimum(&f, &times, &values, 1e-3, 1.0 - 1e-3);
+        assert!(value < -0.009 && (at - 0.71).abs() < 0.005, "{value} at {at}");
+        // A minimum at an end of a monotone stretch is found at the bracket's end.
+        let g = |t: f64| t;
+        let nodes: Vec<f64> = (0..5).map(|k| k as f64 / 4.0).collect();
+        let gv: Vec<f64> = nodes.iter().map(|&t| g(t)).collect();
+        assert_eq!(refine_minimum(&g, &nodes, &gv, 0.0, 1.0), (0.0, 0.0));
+    }
+}
