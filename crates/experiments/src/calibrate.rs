@@ -14,7 +14,7 @@ use crate::output::write_json;
 use crate::plot::{self, Curve, Scatter};
 use crate::provenance::{ModelRecord, Provenance};
 use crate::results::{curve_of, Point};
-use crate::runfile::{self, CalibrateSpec, Loaded};
+use crate::runfile::{self, CalibrateSpec, Loaded, RunFile};
 use crate::sweep::{self, SweepOptions};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::goldensectionsearch::GoldenSectionSearch;
@@ -237,14 +237,8 @@ fn subset(data: &DataSet, keep: impl Fn(u32) -> bool) -> DataSet {
     }
 }
 
-/// Calibrates the run's Kuo coefficient and writes `kuo.json` and `calibration.svg` into `out`
-/// (sweeps cached under `out/work/`). Returns the calibration file's content.
-pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
-    let r = &loaded.run;
-    let spec = r
-        .calibrate
-        .clone()
-        .ok_or_else(|| GaitError::field("calibrate", "required by `gait calibrate`"))?;
+/// Checks the `calibrate` block `spec` of run `r`; returns the data set it names.
+fn check(r: &RunFile, spec: &CalibrateSpec) -> Result<DataSet, GaitError> {
     let [lo, hi] = spec.coefficient_range;
     if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi && hi <= 1e6) {
         return Err(GaitError::field(
@@ -280,6 +274,18 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
     if !r.variants.is_empty() || r.grid.is_some() {
         return Err(GaitError::field("variants", "calibrate one model: no variants or grid"));
     }
+    Ok(data)
+}
+
+/// Calibrates the run's Kuo coefficient and writes `kuo.json` and `calibration.svg` into `out`
+/// (sweeps cached under `out/work/`). Returns the calibration file's content.
+pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
+    let r = &loaded.run;
+    let spec = r
+        .calibrate
+        .clone()
+        .ok_or_else(|| GaitError::field("calibrate", "required by `gait calibrate`"))?;
+    let data = check(r, &spec)?;
     let work = out.join("work");
     let sweeps = Sweeps {
         loaded,

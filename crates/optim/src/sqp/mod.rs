@@ -8,9 +8,13 @@
 //! region shrinks. The iteration is driven by argmin's `Executor`, and [`multistart`] runs it from
 //! several screened starting points.
 
+mod drivers;
+
+pub use drivers::{multistart, run};
+
 use crate::error::OptimError;
 use crate::qp;
-use argmin::core::{Error as ArgminError, Executor, IterState, Problem, Solver, State, TerminationReason, KV};
+use argmin::core::{Error as ArgminError, IterState, Problem, Solver, State, TerminationReason, KV};
 use nalgebra::{DMatrix, DVector};
 
 /// An optimisation problem: objective and inequality constraints `c(x) >= 0` within bounds.
@@ -342,10 +346,59 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         let point = self.point.clone();
         let lower = DVector::from_fn(n, |i, _| (self.lower[i] - self.x[i]).max(-self.radius));
         let upper = DVector::from_fn(n, |i, _| (self.upper[i] - self.x[i]).min(self.radius));
-        // Solve the QP; while slacks are in use and the step is not held by the trust region,
-        // the penalty may be too small to make the linearised constraints worth meeting: raise
-        // it, as long as that actually reduces the linearised violation (it cannot when the
-        // linearisations contradict each other).
+        let s = match self.subproblem(&point, &lower, &upper) {
+            Ok(s) => s,
+            Err(status) => return self.stop(state, status),
+        };
+        self.multipliers = s.multipliers.clone();
+        // Only multipliers of constraints the step can meet measure the price of feasibility;
+        // an elastic constraint's multiplier is the penalty itself.
+        let price = (0..s.slack.len())
+            .filter(|&i| s.slack[i] <= 1e-9)
+            .map(|i| s.multipliers[i])
+            .fold(0.0, f64::max);
+        self.penalty = self.penalty.max(1.5 * price).min(MAX_PENALTY);
+        self.kkt = self.kkt_residual(&s, &point);
+        let feasible = point.violation() <= self.settings.feasibility_tolerance;
+        if feasible && self.kkt <= self.settings.kkt_tolerance {
+            return self.stop(state, Status::Optimal);
+        }
+        let d = &s.step;
+        let linear = &point.constraints + &self.jacobian * d;
+        let linear_violation: f64 = linear.iter().map(|c| (-c).max(0.0)).sum();
+        let predicted = -(self.gradient.dot(d) + 0.5 * d.dot(&(&self.hessian * d)))
+            + self.penalty * (point.violation() - linear_violation);
+        let stalled = d.amax() <= self.settings.step_tolerance || predicted <= 1e-14 * (1.0 + point.objective.abs());
+        if stalled
+            || (!feasible
+                && point.violation() - linear_violation <= 1e-12 * point.violation()
+                && d.amax() < 0.5 * self.radius)
+        {
+            return self.stop(state, self.stalled_status(feasible, &point));
+        }
+        self.try_step(problem, d, predicted);
+        if self.radius < self.settings.min_radius {
+            let point = self.point.clone();
+            let status = self.stalled_status(point.violation() <= self.settings.feasibility_tolerance, &point);
+            return self.stop(state, status);
+        }
+        let merit = self.merit(&self.point);
+        Ok((state.param(self.x.clone()).cost(merit), None))
+    }
+}
+
+impl Sqp {
+    /// The QP subproblem at `point` within the step bounds `lower`, `upper`. While slacks are in
+    /// use and the step is not held by the trust region, the penalty may be too small to make the
+    /// linearised constraints worth meeting: it is raised, as long as that actually reduces the
+    /// linearised violation (it cannot when the linearisations contradict each other). The error
+    /// is the status to stop with.
+    fn subproblem(
+        &mut self,
+        point: &Point,
+        lower: &DVector<f64>,
+        upper: &DVector<f64>,
+    ) -> Result<qp::QpSolution, Status> {
         let mut sol: Option<qp::QpSolution> = None;
         for _ in 0..4 {
             let sub = qp::Subproblem {
@@ -354,8 +407,8 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
                 constraints: &point.constraints,
                 jacobian: &self.jacobian,
                 penalty: self.penalty,
-                lower: &lower,
-                upper: &upper,
+                lower,
+                upper,
             };
             let s = match (qp::solve(&sub), &sol) {
                 (Ok(s), _) => s,
@@ -363,7 +416,7 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
                     self.penalty /= 10.0;
                     break;
                 }
-                (Err(e), None) => return self.stop(state, Status::Failed(e.to_string())),
+                (Err(e), None) => return Err(Status::Failed(e.to_string())),
             };
             if let Some(prev) = &sol {
                 if s.slack.sum() > 0.9 * prev.slack.sum() {
@@ -383,20 +436,15 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
             }
             self.penalty *= 10.0;
         }
-        let Some(s) = sol else {
-            return self.stop(state, Status::Failed("no QP subproblem could be solved".into()));
-        };
-        self.multipliers = s.multipliers.clone();
-        // Only multipliers of constraints the step can meet measure the price of feasibility;
-        // an elastic constraint's multiplier is the penalty itself.
-        let price = (0..s.slack.len())
-            .filter(|&i| s.slack[i] <= 1e-9)
-            .map(|i| s.multipliers[i])
-            .fold(0.0, f64::max);
-        self.penalty = self.penalty.max(1.5 * price).min(MAX_PENALTY);
-        // KKT residual: Lagrangian gradient with true-bound multipliers, violation, complementarity.
+        sol.ok_or_else(|| Status::Failed("no QP subproblem could be solved".into()))
+    }
+
+    /// The KKT residual at `point` with the subproblem's multipliers: the Lagrangian gradient
+    /// with the true bounds' multipliers, the violation and the complementarity, relative to the
+    /// gradient's scale so that the test means the same in any units.
+    fn kkt_residual(&self, s: &qp::QpSolution, point: &Point) -> f64 {
         let mut lg = self.lagrangian_gradient(&self.gradient, &self.jacobian);
-        for j in 0..n {
+        for j in 0..self.x.len() {
             if self.upper[j] - self.x[j] <= self.radius {
                 lg[j] += s.bound_multipliers.0[j];
             }
@@ -407,65 +455,45 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         let complementarity = (0..point.constraints.len())
             .map(|i| (s.multipliers[i] * point.constraints[i]).abs())
             .fold(0.0, f64::max);
-        // Relative to the gradient's scale, so that the test means the same in any units.
         let scale = 1.0 + self.gradient.amax();
-        self.kkt = (lg.amax() / scale).max(point.violation()).max(complementarity / scale);
-        let feasible = point.violation() <= self.settings.feasibility_tolerance;
-        if feasible && self.kkt <= self.settings.kkt_tolerance {
-            return self.stop(state, Status::Optimal);
-        }
-        let d = &s.step;
-        let linear = &point.constraints + &self.jacobian * d;
-        let linear_violation: f64 = linear.iter().map(|c| (-c).max(0.0)).sum();
-        let predicted = -(self.gradient.dot(d) + 0.5 * d.dot(&(&self.hessian * d)))
-            + self.penalty * (point.violation() - linear_violation);
-        let stalled = d.amax() <= self.settings.step_tolerance || predicted <= 1e-14 * (1.0 + point.objective.abs());
-        if stalled
-            || (!feasible
-                && point.violation() - linear_violation <= 1e-12 * point.violation()
-                && d.amax() < 0.5 * self.radius)
-        {
-            return self.stop(state, self.stalled_status(feasible, &point));
-        }
+        (lg.amax() / scale).max(point.violation()).max(complementarity / scale)
+    }
+
+    /// Tries the step `d` whose merit reduction the model predicts as `predicted`: accepted (with
+    /// a BFGS update, and a larger radius after a very good step) if it achieves a tenth of it,
+    /// otherwise the radius shrinks.
+    fn try_step<O: ConstrainedProblem>(&mut self, problem: &mut Problem<O>, d: &DVector<f64>, predicted: f64) {
         let trial_x = &self.x + d;
-        let merit_now = self.merit(&point);
-        match self.evaluate(problem, &trial_x) {
-            Ok(trial) => {
-                let ratio = (merit_now - self.merit(&trial)) / predicted;
-                if ratio >= 0.1 {
-                    let old_gradient = self.lagrangian_gradient(&self.gradient, &self.jacobian);
-                    let old = (
-                        self.x.clone(),
-                        self.point.clone(),
-                        self.gradient.clone(),
-                        self.jacobian.clone(),
-                    );
-                    self.x = trial_x;
-                    self.point = trial;
-                    if self.differentiate(problem).is_err() {
-                        // No derivatives at the new point: stay at the old one, with a smaller step.
-                        (self.x, self.point, self.gradient, self.jacobian) = old;
-                        self.radius = 0.25 * d.amax();
-                    } else {
-                        let y0 = self.lagrangian_gradient(&self.gradient, &self.jacobian) - old_gradient;
-                        self.bfgs_update(d, &y0);
-                        if ratio > 0.75 && d.amax() > 0.9 * self.radius {
-                            self.radius *= 2.0;
-                        }
-                    }
-                } else {
-                    self.radius = 0.25 * d.amax();
-                }
+        let merit_now = self.merit(&self.point);
+        let Ok(trial) = self.evaluate(problem, &trial_x) else {
+            self.radius = 0.25 * d.amax();
+            return;
+        };
+        let ratio = (merit_now - self.merit(&trial)) / predicted;
+        if ratio < 0.1 {
+            self.radius = 0.25 * d.amax();
+            return;
+        }
+        let old_gradient = self.lagrangian_gradient(&self.gradient, &self.jacobian);
+        let old = (
+            self.x.clone(),
+            self.point.clone(),
+            self.gradient.clone(),
+            self.jacobian.clone(),
+        );
+        self.x = trial_x;
+        self.point = trial;
+        if self.differentiate(problem).is_err() {
+            // No derivatives at the new point: stay at the old one, with a smaller step.
+            (self.x, self.point, self.gradient, self.jacobian) = old;
+            self.radius = 0.25 * d.amax();
+        } else {
+            let y0 = self.lagrangian_gradient(&self.gradient, &self.jacobian) - old_gradient;
+            self.bfgs_update(d, &y0);
+            if ratio > 0.75 && d.amax() > 0.9 * self.radius {
+                self.radius *= 2.0;
             }
-            Err(_) => self.radius = 0.25 * d.amax(),
         }
-        if self.radius < self.settings.min_radius {
-            let point = self.point.clone();
-            let status = self.stalled_status(point.violation() <= self.settings.feasibility_tolerance, &point);
-            return self.stop(state, status);
-        }
-        let merit = self.merit(&self.point);
-        Ok((state.param(self.x.clone()).cost(merit), None))
     }
 }
 
@@ -515,199 +543,5 @@ impl Sqp {
     }
 }
 
-/// Runs the SQP from `start` through argmin's executor.
-pub fn run<O: ConstrainedProblem>(
-    problem: O,
-    start: DVector<f64>,
-    settings: &SqpSettings,
-) -> Result<Solution, OptimError> {
-    let dimension = problem.bounds().0.len();
-    if start.len() != dimension {
-        return Err(OptimError::InvalidInput {
-            field: "start",
-            value: start.len() as f64,
-            reason: format!("the problem has {dimension} variables"),
-        });
-    }
-    let result = Executor::new(problem, Sqp::new(*settings))
-        .configure(|s| s.param(start).max_iters(settings.max_iterations))
-        .timer(false)
-        .run()
-        .map_err(|e| OptimError::Qp(format!("the SQP could not start: {e}")))?;
-    let iterations = result.state().get_iter();
-    let mut sol = result
-        .solver()
-        .solution()
-        .ok_or_else(|| OptimError::Qp("no point was evaluated".into()))?;
-    sol.iterations = iterations;
-    Ok(sol)
-}
-
-/// Multistart: evaluates every candidate, keeps the `keep` best by l1 merit (penalty `penalty`)
-/// and runs the SQP from each in order; returns the best feasible solution (lowest objective),
-/// else the least infeasible one. Candidates that fail to evaluate are skipped. The evaluation
-/// count covers the screening too.
-pub fn multistart<O: ConstrainedProblem>(
-    problem: &O,
-    candidates: &[DVector<f64>],
-    keep: usize,
-    penalty: f64,
-    settings: &SqpSettings,
-) -> Result<Solution, OptimError> {
-    let mut screened: Vec<(f64, usize)> = Vec::new();
-    let mut last_error = None;
-    for (i, c) in candidates.iter().enumerate() {
-        match problem.evaluate(c) {
-            Ok(p) if p.objective.is_finite() => screened.push((p.objective + penalty * p.violation(), i)),
-            Ok(_) => {}
-            Err(e) => last_error = Some(e),
-        }
-    }
-    screened.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut best: Option<Solution> = None;
-    let mut evaluations = candidates.len();
-    for &(_, i) in screened.iter().take(keep.max(1)) {
-        match run(problem, candidates[i].clone(), settings) {
-            Ok(sol) => {
-                evaluations += sol.evaluations;
-                if best
-                    .as_ref()
-                    .is_none_or(|b| better(&sol, b, settings.feasibility_tolerance))
-                {
-                    best = Some(sol);
-                }
-            }
-            Err(e) => last_error = Some(e),
-        }
-    }
-    match best {
-        Some(mut b) => {
-            b.evaluations = evaluations;
-            Ok(b)
-        }
-        None => Err(last_error.unwrap_or_else(|| OptimError::Qp("no candidate could be evaluated".into()))),
-    }
-}
-
-fn better(a: &Solution, b: &Solution, tol: f64) -> bool {
-    let (fa, fb) = (a.point.violation() <= tol, b.point.violation() <= tol);
-    match (fa, fb) {
-        (true, false) => true,
-        (false, true) => false,
-        (true, true) => a.point.objective < b.point.objective,
-        (false, false) => a.point.violation() < b.point.violation(),
-    }
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    struct Quadratic;
-    impl ConstrainedProblem for Quadratic {
-        fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
-            (DVector::from_element(2, -5.0), DVector::from_element(2, 5.0))
-        }
-        fn constraint_names(&self) -> Vec<String> {
-            vec!["sum".into()]
-        }
-        // min (x-2)^2 + (y-1)^2 s.t. x + y <= 1: optimum (1, 0), multiplier 2.
-        fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
-            Ok(Point {
-                objective: (x[0] - 2.0).powi(2) + (x[1] - 1.0).powi(2),
-                constraints: DVector::from_vec(vec![1.0 - x[0] - x[1]]),
-            })
-        }
-    }
-
-    #[test]
-    fn convex_problem_reaches_its_kkt_point() {
-        let s = run(&Quadratic, DVector::from_vec(vec![-3.0, 4.0]), &SqpSettings::default()).unwrap();
-        assert_eq!(s.status, Status::Optimal, "{s:?}");
-        assert!((s.x[0] - 1.0).abs() < 1e-5 && s.x[1].abs() < 1e-5, "{}", s.x);
-        assert!((s.multipliers[0] - 2.0).abs() < 1e-3 && s.kkt_residual < 1e-5);
-        assert_eq!(s.active, vec!["sum".to_string()]);
-    }
-
-    /// Rosenbrock inside the disc x^2 + y^2 <= 1.5: optimum near (0.9072, 0.8228) on the circle.
-    struct Rosenbrock;
-    impl ConstrainedProblem for Rosenbrock {
-        fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
-            (DVector::from_element(2, -2.0), DVector::from_element(2, 2.0))
-        }
-        fn constraint_names(&self) -> Vec<String> {
-            vec!["disc".into()]
-        }
-        fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
-            Ok(Point {
-                objective: (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2),
-                constraints: DVector::from_vec(vec![1.5 - x[0] * x[0] - x[1] * x[1]]),
-            })
-        }
-    }
-
-    #[test]
-    fn constrained_rosenbrock() {
-        let s = run(
-            &Rosenbrock,
-            DVector::from_vec(vec![-1.2, 1.0]),
-            &SqpSettings {
-                max_iterations: 200,
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        assert_eq!(s.status, Status::Optimal, "{s:?}");
-        // On the circle, the tangential derivative of f vanishes: check it independently.
-        let (x, y) = (s.x[0], s.x[1]);
-        assert!((x * x + y * y - 1.5).abs() < 1e-6);
-        let gx = -2.0 * (1.0 - x) - 400.0 * x * (y - x * x);
-        let gy = 200.0 * (y - x * x);
-        assert!(
-            (gx * (-y) + gy * x).abs() < 1e-4,
-            "tangential gradient {}",
-            gx * (-y) + gy * x
-        );
-        assert!((x - 0.9072).abs() < 1e-3 && (y - 0.8228).abs() < 1e-3, "{x} {y}");
-    }
-
-    /// min -x - y on the box [0, 1]^2 with a failure region: the optimum sits on both bounds.
-    struct OnBound;
-    impl ConstrainedProblem for OnBound {
-        fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
-            (DVector::zeros(2), DVector::from_element(2, 1.0))
-        }
-        fn constraint_names(&self) -> Vec<String> {
-            vec!["y_below_x_plus_half".into()]
-        }
-        fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
-            if x[0] < 0.1 && x[1] > 0.9 {
-                return Err(OptimError::Qp("a hole in the domain".into()));
-            }
-            Ok(Point {
-                objective: -2.0 * x[0] - x[1],
-                constraints: DVector::from_vec(vec![x[0] + 0.5 - x[1]]),
-            })
-        }
-    }
-
-    #[test]
-    fn optimum_on_a_bound_names_it() {
-        let s = multistart(
-            &OnBound,
-            &[DVector::from_vec(vec![0.2, 0.1]), DVector::from_vec(vec![0.05, 0.95])],
-            2,
-            10.0,
-            &SqpSettings::default(),
-        )
-        .unwrap();
-        assert_eq!(s.status, Status::Optimal, "{s:?}");
-        assert!((s.x[0] - 1.0).abs() < 1e-7 && (s.x[1] - 1.0).abs() < 1e-7, "{}", s.x);
-        assert!(
-            s.active.contains(&"upper:0".to_string()) && s.active.contains(&"upper:1".to_string()),
-            "{:?}",
-            s.active
-        );
-        assert!(s.kkt_residual < 1e-5);
-    }
-}
+mod tests;

@@ -1,0 +1,442 @@
+//! Integrators: the thesis's fixed-step fourth-order Runge-Kutta, and two adaptive embedded
+//! Runge-Kutta methods with error control: Dormand-Prince 8(5,3) (DOP853, the default: at the
+//! tight tolerances shooting needs it takes a fraction of the steps) and Dormand-Prince 5(4).
+//! All have dense output (quintic Hermite interpolation of the angles from angles, rates and
+//! accelerations at every step) and right-hand-side counters.
+
+mod dop853;
+mod dopri5;
+
+use crate::error::ModelError;
+use dop853::dop853_step;
+use dopri5::dopri_step;
+use serde::{Deserialize, Serialize};
+
+/// A state that Runge-Kutta stages can be formed from.
+pub trait OdeState: Copy {
+    /// `self += a * x`.
+    fn axpy(&mut self, a: f64, x: &Self);
+    /// The zero state.
+    fn zero() -> Self;
+}
+
+/// An autonomous or time-dependent ODE `x' = f(t, x)`.
+pub trait OdeSystem {
+    /// The integrated state.
+    type State: OdeState;
+    /// `f(t, x)`.
+    fn derivative(&self, t: f64, x: &Self::State) -> Self::State;
+    /// Scaled error norm of the local error estimate `err` between `y0` and `y1` for tolerance
+    /// `tol`; a step is accepted when it is <= 1.
+    fn error_norm(&self, err: &Self::State, y0: &Self::State, y1: &Self::State, tol: f64) -> f64;
+    /// Physical sanity of a state; `Err(reason)` stops the integration as a blow-up.
+    fn check(&self, x: &Self::State) -> Result<(), String>;
+}
+
+/// The integration method, as a run file's `integrator` states it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Method {
+    /// Classical fourth-order Runge-Kutta with steps of at most `step_s` seconds, shortened
+    /// evenly so that the swing ends on a step (the thesis's method).
+    Rk4 {
+        /// Largest step, s.
+        step_s: f64,
+    },
+    /// Dormand-Prince 8(5,3) with the local error per step held below `tolerance` (rad on the
+    /// angles, rad/s on the rates, mixed absolute/relative).
+    Adaptive {
+        /// Local error tolerance, rad.
+        tolerance: f64,
+    },
+    /// Dormand-Prince 5(4), the same error control at fifth order.
+    Dopri5 {
+        /// Local error tolerance, rad.
+        tolerance: f64,
+    },
+}
+
+impl Method {
+    /// The local error tolerance of an adaptive method (`None` for RK4).
+    pub fn tolerance(&self) -> Option<f64> {
+        match *self {
+            Method::Rk4 { .. } => None,
+            Method::Adaptive { tolerance } | Method::Dopri5 { tolerance } => Some(tolerance),
+        }
+    }
+
+    /// The same method with tolerance `tolerance` (RK4 is returned unchanged).
+    pub fn with_tolerance(self, tolerance: f64) -> Self {
+        match self {
+            Method::Rk4 { .. } => self,
+            Method::Adaptive { .. } => Method::Adaptive { tolerance },
+            Method::Dopri5 { .. } => Method::Dopri5 { tolerance },
+        }
+    }
+}
+
+/// Integrator settings. Defaults: adaptive with tolerance 1e-11 rad (tight enough for shooting
+/// residuals of 1e-10 rad), at most 100 000 steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntegratorSettings {
+    /// The method.
+    pub method: Method,
+    /// Step budget before the integration is abandoned.
+    pub max_steps: usize,
+}
+
+impl Default for IntegratorSettings {
+    fn default() -> Self {
+        IntegratorSettings {
+            method: Method::Adaptive { tolerance: 1e-11 },
+            max_steps: 100_000,
+        }
+    }
+}
+
+impl IntegratorSettings {
+    /// Checks the settings, naming the run-file field at fault.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let (field, value, ok) = match self.method {
+            Method::Rk4 { step_s } => ("integrator.step_s", step_s, step_s > 1e-7 && step_s <= 1.0),
+            Method::Adaptive { tolerance } | Method::Dopri5 { tolerance } => {
+                ("integrator.tolerance", tolerance, (1e-14..=1e-2).contains(&tolerance))
+            }
+        };
+        if !(value.is_finite() && ok) {
+            let reason = match self.method {
+                Method::Rk4 { .. } => "the RK4 step must lie in (1e-7, 1] s",
+                Method::Adaptive { .. } | Method::Dopri5 { .. } => "the tolerance must lie in [1e-14, 1e-2] rad",
+            };
+            return Err(ModelError::InvalidInput {
+                field,
+                value,
+                reason: reason.into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// One accepted step's end point: time (s), state and its derivative.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Knot<S> {
+    /// s.
+    pub t: f64,
+    /// The state.
+    pub x: S,
+    /// Its time derivative.
+    pub dx: S,
+}
+
+/// The result of one integration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Integration<S> {
+    /// State at the end time.
+    pub x: S,
+    /// Right-hand-side evaluations used.
+    pub rhs_evaluations: usize,
+    /// Accepted steps.
+    pub steps: usize,
+}
+
+/// Integrates `system` from `(t0, x0)` to `t1 > t0`. If `knots` is given, the start and every
+/// accepted step's end point are pushed to it for dense output.
+pub fn integrate<S: OdeSystem>(
+    system: &S,
+    settings: &IntegratorSettings,
+    t0: f64,
+    x0: S::State,
+    t1: f64,
+    mut knots: Option<&mut Vec<Knot<S::State>>>,
+) -> Result<Integration<S::State>, ModelError> {
+    system.check(&x0).map_err(|reason| ModelError::BlowUp {
+        time_s: t0,
+        reason: format!("at the start: {reason}"),
+    })?;
+    let f0 = system.derivative(t0, &x0);
+    if !system.error_norm(&f0, &x0, &x0, 1.0).is_finite() {
+        return Err(ModelError::BlowUp {
+            time_s: t0,
+            reason: "the initial derivative is non-finite (singular mass matrix?)".into(),
+        });
+    }
+    if let Some(k) = knots.as_deref_mut() {
+        k.push(Knot { t: t0, x: x0, dx: f0 });
+    }
+    let mut out = Integration {
+        x: x0,
+        rhs_evaluations: 1,
+        steps: 0,
+    };
+    match settings.method {
+        Method::Rk4 { step_s } => rk4(system, settings, (t0, t1), step_s, f0, &mut out, knots)?,
+        Method::Adaptive { tolerance } | Method::Dopri5 { tolerance } => {
+            let high_order = matches!(settings.method, Method::Adaptive { .. });
+            adaptive(system, settings, (t0, t1), (tolerance, high_order), f0, &mut out, knots)?
+        }
+    }
+    Ok(out)
+}
+
+/// The fixed-step RK4 integration of `out.x` over `span` with a step near `step_s` (s),
+/// `f0` the derivative at the start.
+fn rk4<S: OdeSystem>(
+    system: &S,
+    settings: &IntegratorSettings,
+    (t0, t1): (f64, f64),
+    step_s: f64,
+    mut f0: S::State,
+    out: &mut Integration<S::State>,
+    mut knots: Option<&mut Vec<Knot<S::State>>>,
+) -> Result<(), ModelError> {
+    let span = t1 - t0;
+    let n = (span / step_s).ceil().max(1.0) as usize;
+    if n > settings.max_steps {
+        return Err(ModelError::IntegratorFailed {
+            time_s: t0,
+            reason: format!("{n} RK4 steps exceed the budget of {}", settings.max_steps),
+        });
+    }
+    let h = span / n as f64;
+    for i in 0..n {
+        let t = t0 + i as f64 * h;
+        let x = out.x;
+        let k1 = f0;
+        let k2 = system.derivative(t + 0.5 * h, &stage(&x, &[(0.5 * h, &k1)]));
+        let k3 = system.derivative(t + 0.5 * h, &stage(&x, &[(0.5 * h, &k2)]));
+        let k4 = system.derivative(t + h, &stage(&x, &[(h, &k3)]));
+        out.x = stage(&x, &[(h / 6.0, &k1), (h / 3.0, &k2), (h / 3.0, &k3), (h / 6.0, &k4)]);
+        let tn = if i + 1 == n { t1 } else { t0 + (i + 1) as f64 * h };
+        system
+            .check(&out.x)
+            .map_err(|reason| ModelError::BlowUp { time_s: tn, reason })?;
+        f0 = system.derivative(tn, &out.x);
+        out.rhs_evaluations += 4;
+        out.steps += 1;
+        if let Some(k) = knots.as_deref_mut() {
+            k.push(Knot {
+                t: tn,
+                x: out.x,
+                dx: f0,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The adaptive integration of `out.x` over `span` to `tolerance`, by DOP853 if `high_order`
+/// else Dormand-Prince 5(4); `f0` the derivative at the start.
+fn adaptive<S: OdeSystem>(
+    system: &S,
+    settings: &IntegratorSettings,
+    (t0, t1): (f64, f64),
+    (tolerance, high_order): (f64, bool),
+    mut f0: S::State,
+    out: &mut Integration<S::State>,
+    mut knots: Option<&mut Vec<Knot<S::State>>>,
+) -> Result<(), ModelError> {
+    let span = t1 - t0;
+    let exponent = if high_order { 1.0 / 8.0 } else { 1.0 / 5.0 };
+    let mut t = t0;
+    let mut h = (0.01 * span).min(span);
+    let mut attempts = 0usize;
+    while t < t1 {
+        attempts += 1;
+        if attempts > settings.max_steps {
+            return Err(ModelError::IntegratorFailed {
+                time_s: t,
+                reason: format!("step budget of {} exhausted", settings.max_steps),
+            });
+        }
+        let last = t + h >= t1 - 1e-14 * span;
+        if last {
+            h = t1 - t;
+        }
+        let (x1, f1, e) = if high_order {
+            let (x1, f1, err5, err3) = dop853_step(system, t, &out.x, &f0, h);
+            out.rhs_evaluations += 12;
+            // Hairer's combined estimate: |err5|^2 / sqrt(|err5|^2 + 0.01 |err3|^2).
+            let e5 = system.error_norm(&err5, &out.x, &x1, tolerance);
+            let e3 = system.error_norm(&err3, &out.x, &x1, tolerance);
+            let d = (e5 * e5 + 0.01 * e3 * e3).sqrt();
+            (x1, f1, if d > 0.0 { e5 * e5 / d } else { 0.0 })
+        } else {
+            let (x1, f1, err) = dopri_step(system, t, &out.x, &f0, h);
+            out.rhs_evaluations += 6;
+            let e = system.error_norm(&err, &out.x, &x1, tolerance);
+            (x1, f1, e)
+        };
+        if !e.is_finite() {
+            // A non-finite stage: shrink hard; if it persists the step underflows below.
+            h *= 0.1;
+        } else if e <= 1.0 {
+            t = if last { t1 } else { t + h };
+            system
+                .check(&x1)
+                .map_err(|reason| ModelError::BlowUp { time_s: t, reason })?;
+            out.x = x1;
+            f0 = f1;
+            out.steps += 1;
+            if let Some(k) = knots.as_deref_mut() {
+                k.push(Knot { t, x: x1, dx: f1 });
+            }
+            h *= (0.9 * e.powf(-exponent)).clamp(0.2, 5.0);
+        } else {
+            h *= (0.9 * e.powf(-exponent)).clamp(0.1, 0.9);
+        }
+        if h < 1e-13 * span.max(1.0) && t < t1 {
+            return Err(ModelError::BlowUp {
+                time_s: t,
+                reason: format!("step size underflow ({h:.2e} s): the trajectory is singular"),
+            });
+        }
+    }
+    Ok(())
+}
+
+fn stage<S: OdeState>(x: &S, terms: &[(f64, &S)]) -> S {
+    let mut y = *x;
+    for (a, k) in terms {
+        y.axpy(*a, k);
+    }
+    y
+}
+
+/// Quintic Hermite interpolation on `[t0, t1]` of a coordinate with values `p`, first
+/// derivatives `d` and second derivatives `a` at both ends; returns value and first derivative.
+pub fn hermite5(t0: f64, t1: f64, p: [f64; 2], d: [f64; 2], a: [f64; 2], t: f64) -> (f64, f64) {
+    let h = t1 - t0;
+    let s = (t - t0) / h;
+    let (s2, s3) = (s * s, s * s * s);
+    let (s4, s5) = (s3 * s, s3 * s2);
+    let h00 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5;
+    let h10 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
+    let h20 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5);
+    let h01 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
+    let h11 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5;
+    let h21 = 0.5 * (s3 - 2.0 * s4 + s5);
+    let dh00 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4;
+    let dh10 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4;
+    let dh20 = 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4);
+    let dh01 = -dh00;
+    let dh11 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4;
+    let dh21 = 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4);
+    let value = h00 * p[0] + h * h10 * d[0] + h * h * h20 * a[0] + h01 * p[1] + h * h11 * d[1] + h * h * h21 * a[1];
+    let rate = dh00 * p[0] / h + dh10 * d[0] + h * dh20 * a[0] + dh01 * p[1] / h + dh11 * d[1] + h * dh21 * a[1];
+    (value, rate)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Clone, Copy)]
+    struct Scalar(f64);
+    impl OdeState for Scalar {
+        fn axpy(&mut self, a: f64, x: &Self) {
+            self.0 += a * x.0;
+        }
+        fn zero() -> Self {
+            Scalar(0.0)
+        }
+    }
+    /// x' = cos(t) x: x = exp(sin t).
+    struct Growth;
+    impl OdeSystem for Growth {
+        type State = Scalar;
+        fn derivative(&self, t: f64, x: &Scalar) -> Scalar {
+            Scalar(t.cos() * x.0)
+        }
+        fn error_norm(&self, e: &Scalar, a: &Scalar, b: &Scalar, tol: f64) -> f64 {
+            e.0.abs() / (tol * (1.0 + a.0.abs().max(b.0.abs())))
+        }
+        fn check(&self, x: &Scalar) -> Result<(), String> {
+            if x.0.is_finite() {
+                Ok(())
+            } else {
+                Err("nan".into())
+            }
+        }
+    }
+
+    #[test]
+    fn adaptive_meets_tolerance_on_an_analytic_solution() {
+        for tol in [1e-6, 1e-9, 1e-12] {
+            let s = IntegratorSettings {
+                method: Method::Adaptive { tolerance: tol },
+                max_steps: 100_000,
+            };
+            let r = integrate(&Growth, &s, 0.0, Scalar(1.0), 3.0, None).unwrap();
+            let exact = 3.0f64.sin().exp();
+            assert!((r.x.0 - exact).abs() < 50.0 * tol, "tol {tol}: error {}", r.x.0 - exact);
+        }
+    }
+
+    #[test]
+    fn both_adaptive_methods_meet_tolerance_and_dop853_takes_fewer_steps() {
+        let exact = 3.0f64.sin().exp();
+        let mut steps = Vec::new();
+        for method in [
+            Method::Adaptive { tolerance: 1e-11 },
+            Method::Dopri5 { tolerance: 1e-11 },
+        ] {
+            let s = IntegratorSettings {
+                method,
+                max_steps: 100_000,
+            };
+            let r = integrate(&Growth, &s, 0.0, Scalar(1.0), 3.0, None).unwrap();
+            assert!((r.x.0 - exact).abs() < 1e-9, "{method:?}: error {}", r.x.0 - exact);
+            steps.push(r.steps);
+        }
+        assert!(
+            steps[0] * 3 < steps[1],
+            "DOP853 {} steps, DOPRI5 {}",
+            steps[0],
+            steps[1]
+        );
+    }
+
+    #[test]
+    fn dop853_is_eighth_order() {
+        // Fixed steps: run the adaptive method with a huge tolerance and compare step halvings
+        // through the tableau directly.
+        let run = |n: usize| {
+            let h = 2.0 / n as f64;
+            let mut x = Scalar(1.0);
+            for i in 0..n {
+                let t = i as f64 * h;
+                let f = Growth.derivative(t, &x);
+                x = dop853_step(&Growth, t, &x, &f, h).0;
+            }
+            (x.0 - 2.0f64.sin().exp()).abs()
+        };
+        let ratio = run(10) / run(20);
+        assert!(ratio > 150.0 && ratio < 600.0, "error ratio {ratio}, 256 expected");
+    }
+
+    #[test]
+    fn rk4_is_fourth_order() {
+        let err = |h: f64| {
+            let s = IntegratorSettings {
+                method: Method::Rk4 { step_s: h },
+                max_steps: 100_000,
+            };
+            (integrate(&Growth, &s, 0.0, Scalar(1.0), 2.0, None).unwrap().x.0 - 2.0f64.sin().exp()).abs()
+        };
+        let ratio = err(0.02) / err(0.01);
+        assert!((ratio - 16.0).abs() < 1.0, "error ratio {ratio}");
+    }
+
+    #[test]
+    fn hermite_reproduces_quintics() {
+        let p = |t: f64| 1.0 + 2.0 * t - t * t + 0.5 * t.powi(3) - 0.3 * t.powi(4) + 0.1 * t.powi(5);
+        let d = |t: f64| 2.0 - 2.0 * t + 1.5 * t * t - 1.2 * t.powi(3) + 0.5 * t.powi(4);
+        let a = |t: f64| -2.0 + 3.0 * t - 3.6 * t * t + 2.0 * t.powi(3);
+        let (t0, t1) = (0.3, 1.7);
+        for t in [0.3, 0.5, 1.0, 1.6, 1.7] {
+            let (v, r) = hermite5(t0, t1, [p(t0), p(t1)], [d(t0), d(t1)], [a(t0), a(t1)], t);
+            assert!((v - p(t)).abs() < 1e-12 && (r - d(t)).abs() < 1e-11, "t = {t}");
+        }
+    }
+}

@@ -1,0 +1,91 @@
+//! Drivers of the SQP: one run through argmin's executor, and the multistart that keeps the
+//! best of several.
+
+use super::{ConstrainedProblem, Solution, Sqp, SqpSettings};
+use crate::error::OptimError;
+use argmin::core::{Executor, State};
+use nalgebra::DVector;
+
+/// Runs the SQP from `start` through argmin's executor.
+pub fn run<O: ConstrainedProblem>(
+    problem: O,
+    start: DVector<f64>,
+    settings: &SqpSettings,
+) -> Result<Solution, OptimError> {
+    let dimension = problem.bounds().0.len();
+    if start.len() != dimension {
+        return Err(OptimError::InvalidInput {
+            field: "start",
+            value: start.len() as f64,
+            reason: format!("the problem has {dimension} variables"),
+        });
+    }
+    let result = Executor::new(problem, Sqp::new(*settings))
+        .configure(|s| s.param(start).max_iters(settings.max_iterations))
+        .timer(false)
+        .run()
+        .map_err(|e| OptimError::Qp(format!("the SQP could not start: {e}")))?;
+    let iterations = result.state().get_iter();
+    let mut sol = result
+        .solver()
+        .solution()
+        .ok_or_else(|| OptimError::Qp("no point was evaluated".into()))?;
+    sol.iterations = iterations;
+    Ok(sol)
+}
+
+/// Multistart: evaluates every candidate, keeps the `keep` best by l1 merit (penalty `penalty`)
+/// and runs the SQP from each in order; returns the best feasible solution (lowest objective),
+/// else the least infeasible one. Candidates that fail to evaluate are skipped. The evaluation
+/// count covers the screening too.
+pub fn multistart<O: ConstrainedProblem>(
+    problem: &O,
+    candidates: &[DVector<f64>],
+    keep: usize,
+    penalty: f64,
+    settings: &SqpSettings,
+) -> Result<Solution, OptimError> {
+    let mut screened: Vec<(f64, usize)> = Vec::new();
+    let mut last_error = None;
+    for (i, c) in candidates.iter().enumerate() {
+        match problem.evaluate(c) {
+            Ok(p) if p.objective.is_finite() => screened.push((p.objective + penalty * p.violation(), i)),
+            Ok(_) => {}
+            Err(e) => last_error = Some(e),
+        }
+    }
+    screened.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut best: Option<Solution> = None;
+    let mut evaluations = candidates.len();
+    for &(_, i) in screened.iter().take(keep.max(1)) {
+        match run(problem, candidates[i].clone(), settings) {
+            Ok(sol) => {
+                evaluations += sol.evaluations;
+                if best
+                    .as_ref()
+                    .is_none_or(|b| better(&sol, b, settings.feasibility_tolerance))
+                {
+                    best = Some(sol);
+                }
+            }
+            Err(e) => last_error = Some(e),
+        }
+    }
+    match best {
+        Some(mut b) => {
+            b.evaluations = evaluations;
+            Ok(b)
+        }
+        None => Err(last_error.unwrap_or_else(|| OptimError::Qp("no candidate could be evaluated".into()))),
+    }
+}
+
+fn better(a: &Solution, b: &Solution, tol: f64) -> bool {
+    let (fa, fb) = (a.point.violation() <= tol, b.point.violation() <= tol);
+    match (fa, fb) {
+        (true, false) => true,
+        (false, true) => false,
+        (true, true) => a.point.objective < b.point.objective,
+        (false, false) => a.point.violation() < b.point.violation(),
+    }
+}
