@@ -1,7 +1,8 @@
 //! Variants and parameter grids: each declared variant laid over the base, then every grid
 //! combination laid over each variant, in a stable order.
 
-use super::{from_value, Loaded, RunFile};
+use super::parse::{from_value, Loaded};
+use super::schema::RunFile;
 use crate::error::GaitError;
 use serde_json::{Map, Value};
 

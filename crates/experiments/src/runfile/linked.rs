@@ -1,7 +1,7 @@
 //! The files a run file links to: `kuo_calibration` (a `gait calibrate` result) and
 //! `parameters_from_fit` (a `gait fit` result), read into the fields they set.
 
-use super::RunFile;
+use super::schema::RunFile;
 use crate::error::GaitError;
 use serde_json::{Map, Value};
 

@@ -1,7 +1,6 @@
 //! The model a run file describes: its body, swing parameters, walker and shooting settings.
 
-use super::validate::check;
-use super::{BodySpec, RunFile};
+use super::schema::{BodySpec, RunFile};
 use crate::error::GaitError;
 use gait_model::body::Body;
 use gait_model::integrate::{IntegratorSettings, Method};
@@ -83,12 +82,12 @@ impl RunFile {
                 ));
             }
         };
-        check(
-            "integrator.tolerance",
-            tolerance,
-            (1e-13..=1e-3).contains(&tolerance),
-            "must lie in [1e-13, 1e-3] rad",
-        )?;
+        if !(1e-13..=1e-3).contains(&tolerance) {
+            return Err(GaitError::field(
+                "integrator.tolerance",
+                format!("{tolerance} must lie in [1e-13, 1e-3] rad"),
+            ));
+        }
         let integrator = IntegratorSettings {
             method,
             ..Default::default()

@@ -1,40 +1,11 @@
 //! What serde cannot check: ranges, units and cross-field rules, each error naming its field.
 
-use super::{deg_vec, typed, ExplicitBody, RunFile, ScaledBody, SpeedsSpec};
+use super::model::deg_vec;
+use super::schema::{RunFile, SpeedsSpec};
 use crate::error::GaitError;
 use gait_optim::cost::CostModel;
 use gait_optim::error::OptimError;
 use gait_optim::gait::Timing;
-use serde_json::Value;
-
-/// Gives the body's form errors their field path (serde's untagged enums cannot): the form is
-/// the height/mass one if either of its fields is present, else the explicit one.
-pub(crate) fn check_body_form(path: &str, prefix: &str, body: &Value) -> Result<(), GaitError> {
-    let field = format!("{prefix}body");
-    let Some(obj) = body.as_object() else {
-        return Err(GaitError::RunFile {
-            path: path.into(),
-            reason: format!("{field}: must be an object"),
-        });
-    };
-    let inner = format!("{field}.");
-    let scaled = obj.contains_key("height_m") || obj.contains_key("mass_kg");
-    if scaled {
-        typed::<ScaledBody>(path, &inner, body).map(|_| ())
-    } else {
-        typed::<ExplicitBody>(path, &inner, body).map(|_| ())
-    }
-    .map_err(|e| match e {
-        GaitError::RunFile { path, reason } => GaitError::RunFile {
-            path,
-            reason: format!(
-                "{reason} (the {} body form)",
-                if scaled { "height/mass" } else { "explicit" }
-            ),
-        },
-        other => other,
-    })
-}
 
 pub(crate) fn check(field: &str, value: f64, ok: bool, reason: &str) -> Result<(), GaitError> {
     if value.is_finite() && ok {

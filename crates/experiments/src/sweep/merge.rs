@@ -1,7 +1,7 @@
 //! `gait merge`: joins the shards of a sweep run as `gait sweep --shard K/N` into the result the
 //! unsharded sweep writes, byte for byte.
 
-use super::{finalise, linked_file_hashes};
+use super::finalise::{finalise, linked_file_hashes};
 use crate::error::GaitError;
 use crate::results::{Point, Summary};
 use std::path::{Path, PathBuf};

@@ -4,26 +4,27 @@
 //! Each finished point is written at once (atomically) under `DIR/points/`, keyed by the tool
 //! version, the variant's resolved run and the speed, so an interrupted sweep resumes where it
 //! stopped. Both passes read only results of the pass before, so the output is byte-identical
-//! whatever the number of threads. [`merge`] joins the shards of `--shard K/N` runs; [`figures`]
+//! whatever the number of threads. [`merge()`] joins the shards of `--shard K/N` runs; [`figures`]
 //! draws a summary's figures.
 
 pub mod figures;
+pub mod finalise;
 pub mod merge;
 
 pub use merge::merge;
 
 use crate::error::GaitError;
 use crate::optimize::problem;
-use crate::output::{build, fnv1a, write_atomic, write_json};
+use crate::output::{build, fnv1a, write_atomic};
 use crate::provenance::TOOL;
-use crate::results::{Point, ShardRecord, Summary};
+use crate::results::{Point, Summary};
 use crate::runfile::{speeds, Loaded, RunFile};
+use finalise::finalise;
 use gait_optim::optimum::{optimize, OptimizeSettings, Optimum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::DVector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
@@ -272,52 +273,6 @@ fn better_of(first: &Point, second: Option<Point>) -> Point {
     };
     chosen.optimum.evaluations = spent;
     chosen
-}
-
-/// Writes `summary.json`, `points.csv` and the figures of `points` (in variant, then speed
-/// order) for `variants`; a shard's summary says which slice it is.
-fn finalise(
-    loaded: &Loaded,
-    variants: &[(usize, RunFile)],
-    grid: &[f64],
-    points: Vec<Point>,
-    out: &Path,
-    shard: Option<(usize, usize)>,
-    skip_figures: bool,
-) -> Result<Summary, GaitError> {
-    std::fs::create_dir_all(out).map_err(|e| GaitError::io(out, e))?;
-    let mut summary = Summary::new(loaded, variants, grid, points)?;
-    write_atomic(&out.join("points.csv"), &summary.csv())?;
-    if shard.is_none() && !skip_figures {
-        summary.figures = figures::draw(out, loaded, variants, &summary)?;
-    }
-    if let Some((index, count)) = shard {
-        // What `gait merge` must find equal in every shard, and equal to the linked files it
-        // reads when it labels the merged result.
-        summary.shard = Some(ShardRecord {
-            index,
-            count,
-            build: build().to_string(),
-            linked_files: linked_file_hashes(variants)?,
-        });
-    }
-    write_json(&out.join("summary.json"), &summary.to_json()?)?;
-    Ok(summary)
-}
-
-/// The content hash (FNV-1a) of every file the variants link to (`kuo_calibration`,
-/// `parameters_from_fit`), by path.
-fn linked_file_hashes(variants: &[(usize, RunFile)]) -> Result<BTreeMap<String, String>, GaitError> {
-    let mut out = BTreeMap::new();
-    for (_, run) in variants {
-        for file in [&run.kuo_calibration, &run.parameters_from_fit].into_iter().flatten() {
-            if !out.contains_key(file) {
-                let bytes = std::fs::read(file).map_err(|e| GaitError::io(file, e))?;
-                out.insert(file.clone(), fnv1a(&bytes));
-            }
-        }
-    }
-    Ok(out)
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! The Dormand-Prince 8(5,3) method (DOP853): its tableau and step.
 
-use super::{OdeState, OdeSystem};
+use super::ode::{OdeState, OdeSystem};
 
 // Dormand & Prince 8(5,3) tableau (DOP853; Hairer, Norsett & Wanner, Solving Ordinary
 // Differential Equations I, 2nd ed., Springer 1993, section II.10): nodes, stage weights,

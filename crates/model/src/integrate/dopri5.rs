@@ -1,6 +1,6 @@
 //! The Dormand-Prince 5(4) method's tableau and step.
 
-use super::{stage, OdeState, OdeSystem};
+use super::ode::{stage, OdeState, OdeSystem};
 
 // Dormand & Prince (1980) 5(4) tableau.
 const C: [f64; 6] = [1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];

@@ -6,32 +6,15 @@
 
 mod dop853;
 mod dopri5;
+mod ode;
+
+pub use ode::{OdeState, OdeSystem};
 
 use crate::error::ModelError;
 use dop853::dop853_step;
 use dopri5::dopri_step;
+use ode::stage;
 use serde::{Deserialize, Serialize};
-
-/// A state that Runge-Kutta stages can be formed from.
-pub trait OdeState: Copy {
-    /// `self += a * x`.
-    fn axpy(&mut self, a: f64, x: &Self);
-    /// The zero state.
-    fn zero() -> Self;
-}
-
-/// An autonomous or time-dependent ODE `x' = f(t, x)`.
-pub trait OdeSystem {
-    /// The integrated state.
-    type State: OdeState;
-    /// `f(t, x)`.
-    fn derivative(&self, t: f64, x: &Self::State) -> Self::State;
-    /// Scaled error norm of the local error estimate `err` between `y0` and `y1` for tolerance
-    /// `tol`; a step is accepted when it is <= 1.
-    fn error_norm(&self, err: &Self::State, y0: &Self::State, y1: &Self::State, tol: f64) -> f64;
-    /// Physical sanity of a state; `Err(reason)` stops the integration as a blow-up.
-    fn check(&self, x: &Self::State) -> Result<(), String>;
-}
 
 /// The integration method, as a run file's `integrator` states it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -293,14 +276,6 @@ fn adaptive<S: OdeSystem>(
         }
     }
     Ok(())
-}
-
-fn stage<S: OdeState>(x: &S, terms: &[(f64, &S)]) -> S {
-    let mut y = *x;
-    for (a, k) in terms {
-        y.axpy(*a, k);
-    }
-    y
 }
 
 /// Quintic Hermite interpolation on `[t0, t1]` of a coordinate with values `p`, first

@@ -1,7 +1,11 @@
 //! The gait's constraints: sampled along the dense swing and double support for the SQP, and
 //! their tightest margins for the report.
 
-use super::{Gait, GaitProblem, Margin};
+use super::names::{
+    DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, DOUBLE_SUPPORT_UNITS, END_CONSTRAINTS, PATH_CONSTRAINTS,
+    PATH_UNITS, RELEASED_FOOT,
+};
+use super::problem::{Gait, GaitProblem, Margin};
 use crate::error::OptimError;
 use gait_model::double_support::DoubleSupportPhase;
 use gait_model::impact::HeelStrike;
@@ -172,31 +176,11 @@ impl GaitProblem {
     }
 }
 
-/// Constraints on the rates at the swing's ends: toe vertical velocity at toe-off, minus the
-/// sole's at heel strike, knee extension rate at the lock.
-pub const END_CONSTRAINTS: [&str; 3] = ["toe_lift_off", "heel_descent", "knee_lock_rate"];
-
-/// The `transfer` heel strike's constraint: the released foot's vertical velocity (m/s) after the
-/// impact, >= 0.
-pub const RELEASED_FOOT: &str = "released_foot";
-
 /// Every margin, the lowest mid-swing foot height `(m, s)` and the constraints the SQP sees.
 type Margins = (Vec<Margin>, (f64, f64), DVector<f64>);
 
-/// Double support's sampled constraints (periodic step): the new stance foot's vertical ground
-/// reaction (body weights) and the rear heel's height (m, scaled near heel strike).
-pub const DOUBLE_SUPPORT_CONSTRAINTS: [&str; 2] = ["double_support_front_reaction", "double_support_rear_heel"];
-const DOUBLE_SUPPORT_UNITS: [&str; 2] = ["body weights", "m"];
-/// Double support's scalar constraints: the slowest stance rate `-s'` (rad/s, > 0: no stall) and
-/// the rear leg's loop-closure margin (> 0: it reaches its toe all along).
-pub const DOUBLE_SUPPORT_SCALARS: [&str; 2] = ["double_support_stance_rate", "double_support_loop"];
-
 /// Caps the end scaling of the path margins at 1/END (see [`GaitProblem::evaluate_gait`]).
 const END: f64 = 1e-3;
-
-/// Path constraints, each sampled at the cell centres of the swing for the SQP.
-pub const PATH_CONSTRAINTS: [&str; 3] = ["foot_clearance", "knee_extension", "stance_reaction"];
-const PATH_UNITS: [&str; 3] = ["m", "rad", "body weights"];
 
 /// Sampled local minima at or below this value (in the constraint's units) are refined between
 /// samples, besides the lowest sample: a constraint near activity can dip below zero between any

@@ -1,64 +1,13 @@
 //! The periodic closure's root solves (MODEL.md section 9): the swing time that makes the step
 //! repeat at the walking speed, warm-started from the last design.
 
-use super::{Gait, GaitProblem};
+use super::problem::{Gait, GaitProblem};
+use super::warm_start::PeriodicWarmStart;
 use crate::error::OptimError;
 use gait_model::shooting::Boundary;
 use gait_model::step::{complete_periodic_step, Step};
 use gait_model::walker::STANCE;
-use nalgebra::DVector;
 use std::cell::Cell;
-
-/// What the last periodic root solve leaves for the next: the swing time near the last solved
-/// design as `T(x) = T0 + g . (x - x0)`, with the gradient learnt by Broyden's rank-one update
-/// from one solve to the next (the optimiser's finite differences step one coordinate at a time,
-/// so the update learns each partial derivative in turn and the opposite step of a central
-/// difference starts next to its root), the secant slope `d(T + T_ds)/dT` and the
-/// double-support friction (J, the push-off solve's guess).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct PeriodicWarmStart {
-    /// Design `(S m, theta_i rad)` of the last solve.
-    x: [f64; 2],
-    /// Its swing time, s.
-    time: f64,
-    /// `dT/dx` estimate, s per design unit.
-    gradient: [f64; 2],
-    /// The last secant slope of `T + T_ds - S/v` in `T`.
-    slope: f64,
-    /// The last double support's friction, J.
-    friction: f64,
-}
-
-/// Designs further apart than this (design units) teach the model nothing: a jump between
-/// screening candidates is not a derivative.
-const LOCAL: f64 = 0.02;
-
-impl PeriodicWarmStart {
-    pub(super) fn predict(&self, x: &DVector<f64>) -> f64 {
-        self.time + self.gradient[0] * (x[0] - self.x[0]) + self.gradient[1] * (x[1] - self.x[1])
-    }
-
-    /// The state after a solve at `x` that found swing time `time`.
-    fn after(self, x: [f64; 2], time: f64, slope: f64, friction: f64) -> Self {
-        let dx = [x[0] - self.x[0], x[1] - self.x[1]];
-        let n2 = dx[0] * dx[0] + dx[1] * dx[1];
-        let mut gradient = self.gradient;
-        if n2 > LOCAL * LOCAL {
-            gradient = [0.0; 2];
-        } else if n2 > 0.0 {
-            let miss = time - (self.time + gradient[0] * dx[0] + gradient[1] * dx[1]);
-            gradient[0] += miss * dx[0] / n2;
-            gradient[1] += miss * dx[1] / n2;
-        }
-        PeriodicWarmStart {
-            x,
-            time,
-            gradient,
-            slope,
-            friction,
-        }
-    }
-}
 
 impl GaitProblem {
     /// The periodic step of `gait` (MODEL.md section 9): the swing time that makes the step's

@@ -1,7 +1,8 @@
 //! Drivers of the SQP: one run through argmin's executor, and the multistart that keeps the
 //! best of several.
 
-use super::{ConstrainedProblem, Solution, Sqp, SqpSettings};
+use super::problem::ConstrainedProblem;
+use super::solver::{Solution, Sqp, SqpSettings};
 use crate::error::OptimError;
 use argmin::core::{Executor, State};
 use nalgebra::DVector;

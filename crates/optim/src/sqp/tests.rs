@@ -1,6 +1,8 @@
 //! The SQP on problems with known solutions.
 
 use super::*;
+use crate::error::OptimError;
+use nalgebra::DVector;
 
 struct Quadratic;
 impl ConstrainedProblem for Quadratic {

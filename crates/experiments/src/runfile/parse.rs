@@ -1,0 +1,127 @@
+//! Reading a run file: JSON to the typed [`RunFile`], every serde error naming its whole field
+//! path, the linked files read, the base and every variant validated.
+
+use super::schema::{ExplicitBody, RunFile, ScaledBody};
+use crate::error::GaitError;
+use gait_optim::gait::Timing;
+use serde_json::Value;
+
+/// A parsed run file with its source, for provenance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Loaded {
+    /// The file's path as given.
+    pub path: String,
+    /// The JSON as read.
+    pub source: Value,
+    /// The parsed base run.
+    pub run: RunFile,
+}
+
+/// Reads and validates the run file at `path` (the base and every variant).
+pub fn load(path: &str) -> Result<Loaded, GaitError> {
+    let text = std::fs::read_to_string(path).map_err(|e| GaitError::io(path, e))?;
+    parse(path, &text)
+}
+
+/// Parses and validates run-file text; `path` names it in errors.
+pub fn parse(path: &str, text: &str) -> Result<Loaded, GaitError> {
+    let source: Value = serde_json::from_str(text).map_err(|e| GaitError::RunFile {
+        path: path.into(),
+        reason: format!("not valid JSON: {e}"),
+    })?;
+    let run = from_value(path, "", &source)?;
+    run.validate("")?;
+    let loaded = Loaded {
+        path: path.into(),
+        source,
+        run,
+    };
+    for v in loaded.variants()? {
+        v.1.validate(&format!("variants[{}].", v.0))?;
+    }
+    Ok(loaded)
+}
+
+/// Deserialises `v` as a `T`, naming the failing field in the error by its whole path: `prefix`
+/// (e.g. `variants[3].`) and the path inside `v` (e.g. `cost[1]`), for every kind of serde
+/// failure (unknown variant, wrong length, wrong type, missing or unknown field).
+pub(crate) fn typed<T: serde::de::DeserializeOwned>(path: &str, prefix: &str, v: &Value) -> Result<T, GaitError> {
+    serde_path_to_error::deserialize(v.clone()).map_err(|e| {
+        let inner = e.path().to_string();
+        let field = match inner.as_str() {
+            "." | "" => prefix.trim_end_matches('.').to_string(),
+            p => format!("{prefix}{p}"),
+        };
+        GaitError::RunFile {
+            path: path.into(),
+            reason: if field.is_empty() {
+                e.inner().to_string()
+            } else {
+                format!("{field}: {}", e.inner())
+            },
+        }
+    })
+}
+
+/// The run of the JSON object `v` read from `path`; `prefix` locates it in that file
+/// (`variants[3].` for a variant, empty for the base) in every error.
+pub(crate) fn from_value(path: &str, prefix: &str, v: &Value) -> Result<RunFile, GaitError> {
+    let obj = v.as_object().ok_or_else(|| GaitError::RunFile {
+        path: path.into(),
+        reason: format!("{prefix}the run must be a JSON object"),
+    })?;
+    if let Some(body) = obj.get("body") {
+        check_body_form(path, prefix, body)?;
+    }
+    let mut run: RunFile = typed(path, prefix, v)?;
+    // serde ignores extra fields of the unit closures; refuse them, naming the field.
+    if let Some(timing) = obj.get("timing").and_then(Value::as_object) {
+        let takes_fraction = matches!(run.timing, Timing::FixedFraction { .. });
+        if let Some(key) = timing
+            .keys()
+            .find(|k| k.as_str() != "closure" && !(takes_fraction && k.as_str() == "swing_fraction"))
+        {
+            return Err(GaitError::field(
+                format!("{prefix}timing.{key}"),
+                format!("the `{}` closure takes no `{key}`", run.timing.name()),
+            ));
+        }
+    }
+    if run.timing == Timing::Periodic && obj.contains_key("heel_strike") {
+        return Err(GaitError::field(
+            format!("{prefix}heel_strike"),
+            "the periodic closure lands onto double support (MODEL.md section 9): heel_strike applies to the other closures; remove it",
+        ));
+    }
+    run.read_linked_files(obj)?;
+    Ok(run)
+}
+
+/// Gives the body's form errors their field path (serde's untagged enums cannot): the form is
+/// the height/mass one if either of its fields is present, else the explicit one.
+pub(crate) fn check_body_form(path: &str, prefix: &str, body: &Value) -> Result<(), GaitError> {
+    let field = format!("{prefix}body");
+    let Some(obj) = body.as_object() else {
+        return Err(GaitError::RunFile {
+            path: path.into(),
+            reason: format!("{field}: must be an object"),
+        });
+    };
+    let inner = format!("{field}.");
+    let scaled = obj.contains_key("height_m") || obj.contains_key("mass_kg");
+    if scaled {
+        typed::<ScaledBody>(path, &inner, body).map(|_| ())
+    } else {
+        typed::<ExplicitBody>(path, &inner, body).map(|_| ())
+    }
+    .map_err(|e| match e {
+        GaitError::RunFile { path, reason } => GaitError::RunFile {
+            path,
+            reason: format!(
+                "{reason} (the {} body form)",
+                if scaled { "height/mass" } else { "explicit" }
+            ),
+        },
+        other => other,
+    })
+}

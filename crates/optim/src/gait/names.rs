@@ -1,0 +1,22 @@
+//! The names (and units) of the gait's constraints, as the SQP, the margins and the reports
+//! call them.
+
+/// Constraints on the rates at the swing's ends: toe vertical velocity at toe-off, minus the
+/// sole's at heel strike, knee extension rate at the lock.
+pub const END_CONSTRAINTS: [&str; 3] = ["toe_lift_off", "heel_descent", "knee_lock_rate"];
+
+/// The `transfer` heel strike's constraint: the released foot's vertical velocity (m/s) after the
+/// impact, >= 0.
+pub const RELEASED_FOOT: &str = "released_foot";
+
+/// Double support's sampled constraints (periodic step): the new stance foot's vertical ground
+/// reaction (body weights) and the rear heel's height (m, scaled near heel strike).
+pub const DOUBLE_SUPPORT_CONSTRAINTS: [&str; 2] = ["double_support_front_reaction", "double_support_rear_heel"];
+pub(super) const DOUBLE_SUPPORT_UNITS: [&str; 2] = ["body weights", "m"];
+/// Double support's scalar constraints: the slowest stance rate `-s'` (rad/s, > 0: no stall) and
+/// the rear leg's loop-closure margin (> 0: it reaches its toe all along).
+pub const DOUBLE_SUPPORT_SCALARS: [&str; 2] = ["double_support_stance_rate", "double_support_loop"];
+
+/// Path constraints, each sampled at the cell centres of the swing for the SQP.
+pub const PATH_CONSTRAINTS: [&str; 3] = ["foot_clearance", "knee_extension", "stance_reaction"];
+pub(super) const PATH_UNITS: [&str; 3] = ["m", "rad", "body weights"];

@@ -1,0 +1,42 @@
+//! The problem the SQP sees: bounds, named constraints, and the objective and constraints at a point.
+
+use crate::error::OptimError;
+use nalgebra::DVector;
+
+/// An optimisation problem: objective and inequality constraints `c(x) >= 0` within bounds.
+pub trait ConstrainedProblem {
+    /// Lower and upper bounds of the design variables (their length is the dimension).
+    fn bounds(&self) -> (DVector<f64>, DVector<f64>);
+    /// A name for each constraint, in the order of [`Point::constraints`].
+    fn constraint_names(&self) -> Vec<String>;
+    /// The objective and constraints at `x`; an error marks `x` as an infeasible point.
+    fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError>;
+}
+
+impl<T: ConstrainedProblem + ?Sized> ConstrainedProblem for &T {
+    fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
+        (**self).bounds()
+    }
+    fn constraint_names(&self) -> Vec<String> {
+        (**self).constraint_names()
+    }
+    fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
+        (**self).evaluate(x)
+    }
+}
+
+/// Objective and constraint values at one design point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point {
+    /// `f(x)`.
+    pub objective: f64,
+    /// `c(x)`, feasible where every entry is >= 0.
+    pub constraints: DVector<f64>,
+}
+
+impl Point {
+    /// `sum max(0, -c_i)`.
+    pub fn violation(&self) -> f64 {
+        self.constraints.iter().map(|c| (-c).max(0.0)).sum()
+    }
+}
