@@ -4,7 +4,7 @@
 CARGO ?= cargo
 GAIT := target/release/gait
 
-.PHONY: optimal-gait parameter-study thesis fit calibrate test fuzz bench thesis-example periodic-step build
+.PHONY: optimal-gait parameter-study thesis fit calibrate test python-test fuzz bench thesis-example periodic-step build
 
 build:
 	$(CARGO) build --release --locked --bin gait
@@ -36,9 +36,21 @@ calibrate: build
 	$(GAIT) calibrate experiments/calibrate-kuo-hip-travel.json --out results/calibration/hip-travel
 	$(GAIT) calibrate experiments/calibrate-kuo-periodic.json --out results/calibration/periodic
 
-## Every test of the workspace (release build: the sweep tests run real optimisations).
+## Every test of the workspace (release build: the sweep tests run real optimisations), then
+## the Python package's.
 test:
 	$(CARGO) test --workspace --release --locked
+	$(MAKE) python-test
+
+## The Python package: a virtual environment under target/ with maturin, numpy, pandas and
+## pytest from PyPI, the package built into it (sharing the workspace's target folder), pytest.
+VENV := target/python-venv
+python-test: build
+	python3 -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip maturin numpy pandas pytest
+	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" CARGO_TARGET_DIR="$(CURDIR)/target" \
+		$(VENV)/bin/pip install -q --no-build-isolation ./python
+	GAIT_BIN="$(CURDIR)/$(GAIT)" $(VENV)/bin/pytest -q python/tests
 
 ## The property tests and the run-file fuzzer with many more cases than `make test` runs
 ## (GAIT_CASES: 20000 run files x 4 generators, 2000 swings, 250 optimisations, 100 periodic ones).

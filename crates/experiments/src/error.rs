@@ -37,6 +37,10 @@ pub enum GaitError {
     /// The optimiser failed.
     #[error(transparent)]
     Optim(#[from] OptimError),
+    /// The caller asked the run to stop (Ctrl-C from Python): every finished point is kept, and
+    /// the same call resumes from them.
+    #[error("interrupted: the points finished so far are kept; run again to resume")]
+    Interrupted,
     /// A plot could not be drawn.
     #[error("plot {path}: {reason}")]
     Plot {

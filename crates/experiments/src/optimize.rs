@@ -2,7 +2,8 @@
 
 use crate::error::GaitError;
 use crate::provenance::{ModelRecord, Provenance};
-use crate::runfile::{Loaded, RunFile};
+use crate::runfile::{deg_vec, Loaded, RunFile};
+use crate::shoot::SwingSamples;
 use gait_optim::cost::CostModel;
 use gait_optim::gait::GaitProblem;
 use gait_optim::optimum::{optimize, OptimizeSettings, Optimum};
@@ -14,6 +15,9 @@ pub struct OptimizeReport {
     /// The optimum (or the reason there is none).
     #[serde(flatten)]
     pub optimum: Optimum,
+    /// The optimal swing, 101 samples from toe-off to the knee lock (none without a gait).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<SwingSamples>,
     /// The model solved.
     pub model: ModelRecord,
     /// What produced this report.
@@ -42,8 +46,17 @@ pub fn run(loaded: &Loaded, speed: Option<f64>) -> Result<OptimizeReport, GaitEr
     }
     let p = problem(&loaded.run, speed)?;
     let optimum = optimize(&p, &OptimizeSettings::default(), &[]);
+    // The optimal step solved again from its design and rates, for its trajectory.
+    let trajectory = optimum.design.as_ref().and_then(|d| {
+        if let Some(r) = optimum.initial_rates_deg_s {
+            p.warm_start(deg_vec(r));
+        }
+        let e = p.evaluate_gait(&nalgebra::DVector::from_column_slice(d)).ok()?;
+        Some(SwingSamples::of(&e.step.shot.trajectory, 100))
+    });
     Ok(OptimizeReport {
         optimum,
+        trajectory,
         model: ModelRecord::of(&loaded.run)?,
         provenance: Provenance::new("optimize", loaded),
     })

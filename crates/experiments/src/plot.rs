@@ -258,63 +258,70 @@ pub fn error_figure(path: &Path, summary: &Summary, data: &str) -> Result<bool, 
 }
 
 /// A quantity read off an optimum.
-type Field = fn(&Optimum) -> Option<f64>;
+pub type Field = fn(&Optimum) -> Option<f64>;
 
 /// Step length, cadence and swing time against speed for every variant, with the data sets.
 pub fn speed_figures(dir: &Path, summary: &Summary, sets: &[DataSet]) -> Result<Vec<String>, GaitError> {
-    let mut written = Vec::new();
     let fields: [(Field, &str, &str, usize); 3] = [
         (|o| o.step_length_m, "step_length.svg", "step length (m)", 0),
         (|o| o.cadence_steps_min, "cadence.svg", "cadence (steps/min)", 1),
         (|o| o.swing_time_s, "swing_time.svg", "swing time (s)", 2),
     ];
+    let names: Vec<&str> = summary.variants.iter().map(|v| v.name.as_str()).collect();
+    let mut written = Vec::new();
     for (field, file, label, observed) in fields {
-        let curves: Vec<Curve> = summary
-            .variants
-            .iter()
-            .map(|v| Curve {
-                label: v.name.clone(),
-                runs: runs(&summary.points, &v.name, field),
-            })
-            .filter(|c| !c.runs.is_empty())
-            .collect();
-        let colours = [RGBColor(150, 150, 150), RGBColor(0, 0, 0)];
-        let scatter: Vec<Scatter> = sets
-            .iter()
-            .zip(colours)
-            .map(|(d, c)| {
-                let pts = d
-                    .observations
-                    .iter()
-                    .filter_map(|o| {
-                        let y = match observed {
-                            0 => Some(o.step_length_m),
-                            1 => Some(o.cadence_steps_min),
-                            _ => o.swing_time_s,
-                        };
-                        y.map(|y| (o.speed_m_s, y))
-                    })
-                    .collect();
-                Scatter {
-                    label: d.name,
-                    points: pts,
-                    colour: c,
-                }
-            })
-            .filter(|s| !s.points.is_empty())
-            .collect();
-        let path = dir.join(file);
-        line_chart(
-            &path,
-            &format!("Optimal {label} against speed"),
-            "speed (m/s)",
-            label,
-            &curves,
-            &scatter,
-        )?;
+        let title = format!("Optimal {label} against speed");
+        speed_figure(&dir.join(file), &title, summary, &names, (field, label, observed), sets)?;
         written.push(file.to_string());
     }
     Ok(written)
+}
+
+/// One quantity against speed for the variants named `names`, with the data sets:
+/// `quantity` is the field, its axis label and which observed column (0 step length,
+/// 1 cadence, 2 swing time) goes beside it.
+pub fn speed_figure(
+    path: &Path,
+    title: &str,
+    summary: &Summary,
+    names: &[&str],
+    (field, label, observed): (Field, &str, usize),
+    sets: &[DataSet],
+) -> Result<(), GaitError> {
+    let curves: Vec<Curve> = names
+        .iter()
+        .map(|n| Curve {
+            label: n.to_string(),
+            runs: runs(&summary.points, n, field),
+        })
+        .filter(|c| !c.runs.is_empty())
+        .collect();
+    let colours = [RGBColor(150, 150, 150), RGBColor(0, 0, 0)];
+    let scatter: Vec<Scatter> = sets
+        .iter()
+        .zip(colours)
+        .map(|(d, c)| {
+            let pts = d
+                .observations
+                .iter()
+                .filter_map(|o| {
+                    let y = match observed {
+                        0 => Some(o.step_length_m),
+                        1 => Some(o.cadence_steps_min),
+                        _ => o.swing_time_s,
+                    };
+                    y.map(|y| (o.speed_m_s, y))
+                })
+                .collect();
+            Scatter {
+                label: d.name,
+                points: pts,
+                colour: c,
+            }
+        })
+        .filter(|s| !s.points.is_empty())
+        .collect();
+    line_chart(path, title, "speed (m/s)", label, &curves, &scatter)
 }
 
 /// Cost per metre against speed, split by term, for one variant.

@@ -18,8 +18,11 @@ pub struct Provenance {
     pub command: String,
     /// The run file's path as given on the command line.
     pub run_file: String,
-    /// The run file's content as parsed.
+    /// The run file's content as parsed (with the `--set` assignments applied).
     pub run: Value,
+    /// The `--set FIELD=VALUE` assignments applied to the run file, in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub overrides: Vec<String>,
 }
 
 impl Provenance {
@@ -30,6 +33,7 @@ impl Provenance {
             command: command.into(),
             run_file: loaded.path.clone(),
             run: loaded.source.clone(),
+            overrides: loaded.overrides.clone(),
         }
     }
 }

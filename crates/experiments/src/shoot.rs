@@ -46,6 +46,40 @@ pub struct CreepRow {
     pub newton_iterations: usize,
 }
 
+/// A swing sampled at evenly spaced times, toe-off to the knee lock: what the JSON reports
+/// print as lists (and Python returns as numpy arrays).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SwingSamples {
+    /// Time from toe-off, s.
+    pub time_s: Vec<f64>,
+    /// `[theta, phi, sigma]` at each time, deg from the downward vertical, positive forward.
+    pub angles_deg: Vec<[f64; 3]>,
+    /// Their rates, deg/s.
+    pub rates_deg_s: Vec<[f64; 3]>,
+}
+
+impl SwingSamples {
+    /// `n + 1` samples of `trajectory`, from its start to its end.
+    pub fn of(trajectory: &gait_model::shooting::Trajectory<3>, n: usize) -> SwingSamples {
+        let to_deg = |v: nalgebra::Vector3<f64>| [v[0] * DEG, v[1] * DEG, v[2] * DEG];
+        let end = trajectory.duration();
+        let mut out = SwingSamples {
+            time_s: Vec::new(),
+            angles_deg: Vec::new(),
+            rates_deg_s: Vec::new(),
+        };
+        for k in 0..=n {
+            let t = end * k as f64 / n as f64;
+            if let Some((q, v, _)) = trajectory.at(t) {
+                out.time_s.push(t);
+                out.angles_deg.push(to_deg(q));
+                out.rates_deg_s.push(to_deg(v));
+            }
+        }
+        out
+    }
+}
+
 /// The JSON `gait shoot --json` prints.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ShootReport {
@@ -67,6 +101,8 @@ pub struct ShootReport {
     pub creeping: Vec<CreepRow>,
     /// The energy ledger.
     pub ledger: Ledger,
+    /// The solved swing, 101 samples from toe-off to the knee lock.
+    pub trajectory: SwingSamples,
     /// Vertical velocity of the released stance foot after heel strike, m/s (not for the
     /// periodic step, whose old stance foot stays down).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -249,6 +285,7 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
     let double_support = double_support_report(&walker, &step)?;
     Ok(ShootReport {
         converged: true,
+        trajectory: SwingSamples::of(&step.shot.trajectory, 100),
         initial_rates_deg_s: deg(&step.shot.initial_rates),
         final_angles_deg: deg(&step.shot.end.q),
         final_rates_deg_s: deg(&step.shot.end.v),

@@ -582,3 +582,80 @@ fn merge_refuses_shards_of_other_builds_or_changed_linked_files() {
     assert!(!out.status.success() && err.contains("shard.build"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `gait optimize --json` of `run` at 1.2 m/s with `extra` arguments, parsed.
+fn optimize_json(run: &str, extra: &[&str]) -> Value {
+    let out = gait()
+        .current_dir(repo())
+        .args(["optimize", run, "--speed", "1.2", "--json"])
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn set_gives_the_output_of_the_edited_run_file() {
+    let dir = temp("set");
+    let base = serde_json::json!({
+        "body": {"height_m": 1.72, "mass_kg": 70.2},
+        "hip_friction": 0.02,
+        "knee_friction": 0.015,
+        "timing": {"closure": "fixed-fraction", "swing_fraction": 0.8},
+    });
+    let mut edited = base.clone();
+    edited["knee_friction"] = serde_json::json!(0.03);
+    // `anti_gravity` is left at its default, [0, 0, 0], in the base file.
+    edited["anti_gravity"] = serde_json::json!([0.0, 0.0, 0.6]);
+    edited["body"]["height_m"] = serde_json::json!(1.8);
+    edited["timing"] = serde_json::json!({"closure": "hip-travel"});
+    let (base_file, edited_file) = (dir.join("base.json"), dir.join("edited.json"));
+    std::fs::write(&base_file, base.to_string()).unwrap();
+    std::fs::write(&edited_file, edited.to_string()).unwrap();
+    let sets = [
+        "knee_friction=0.03",
+        "anti_gravity[2]=0.6",
+        "body.height_m=1.8",
+        "timing.closure=hip-travel",
+    ];
+    let args: Vec<&str> = sets.iter().flat_map(|s| ["--set", s]).collect();
+    let mut by_set = optimize_json(base_file.to_str().unwrap(), &args);
+    let mut by_file = optimize_json(edited_file.to_str().unwrap(), &[]);
+    // The overrides are recorded; the run recorded is the edited one.
+    assert_eq!(by_set["provenance"]["overrides"], serde_json::json!(sets));
+    assert!(by_file["provenance"].get("overrides").is_none());
+    assert_eq!(by_set["provenance"]["run"], edited);
+    for v in [&mut by_set, &mut by_file] {
+        let p = v["provenance"].as_object_mut().unwrap();
+        p.remove("run_file");
+        p.remove("overrides");
+    }
+    assert_eq!(by_set, by_file);
+    assert_eq!(by_set["model"]["knee_friction"], 0.03);
+    assert_eq!(by_set["model"]["timing"]["closure"], "hip-travel");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_bad_set_exits_non_zero_naming_the_field() {
+    for (set, named) in [
+        ("knee_frictio=0.05", "knee_frictio"),
+        ("knee_friction=abc", "knee_friction"),
+        ("knee_friction=-1", "knee_friction"),
+        ("anti_gravity[7]=0.5", "anti_gravity[7]"),
+        ("toe_off_deg=[1, 2]", "toe_off_deg"),
+        ("knee_friction", "--set knee_friction"),
+    ] {
+        let file = "experiments/thesis-example.json";
+        for args in [
+            vec!["shoot", file, "--set", set],
+            vec!["optimize", file, "--speed", "1.2", "--set", set],
+        ] {
+            let out = gait().current_dir(repo()).args(&args).output().unwrap();
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(!out.status.success(), "{args:?} should fail");
+            assert!(stderr.contains(named), "{args:?}: `{stderr}` does not name {named}");
+        }
+    }
+}

@@ -10,6 +10,12 @@ use std::path::Path;
 pub struct Args {
     /// The run file (JSON) with speeds_m_s and optional variants.
     pub run: String,
+    /// Override a run-file field, as if the file said so: `FIELD=VALUE` with the grid's field
+    /// paths (`knee_friction=0.05`, `anti_gravity[2]=0.6`, `body.height_m=1.8`,
+    /// `timing.closure=hip-travel`); VALUE is JSON, or a string. Repeatable; recorded in the
+    /// output's provenance.
+    #[arg(long = "set", value_name = "FIELD=VALUE")]
+    pub set: Vec<String>,
     /// Output folder (summary.json, points.csv, points/, plots).
     #[arg(long)]
     pub out: String,
@@ -41,7 +47,7 @@ fn shard(text: &str) -> Result<(usize, usize), GaitError> {
 
 /// Runs the sweep; the summary table.
 pub fn run(args: Args) -> Result<String, GaitError> {
-    let loaded = runfile::load(&args.run)?;
+    let loaded = runfile::load_with(&args.run, &args.set)?;
     if let Some(t) = args.point_time_limit {
         if !(t.is_finite() && t > 0.0 && t <= 1e7) {
             return Err(GaitError::field(
@@ -55,6 +61,7 @@ pub fn run(args: Args) -> Result<String, GaitError> {
         point_time_limit_s: args.point_time_limit,
         shard: args.shard.as_deref().map(shard).transpose()?,
         skip_figures: false,
+        cancel: None,
     };
     let summary = sweep::run(&loaded, Path::new(&args.out), &options)?;
     Ok(format!(

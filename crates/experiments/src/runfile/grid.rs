@@ -1,6 +1,7 @@
 //! Variants and parameter grids: each declared variant laid over the base, then every grid
 //! combination laid over each variant, in a stable order.
 
+use super::field_path::set_path;
 use super::parse::{from_value, Loaded};
 use super::schema::RunFile;
 use crate::error::GaitError;
@@ -139,48 +140,3 @@ impl Loaded {
 
 /// One grid combination: its label (`key=value,...`) and the field assignments.
 type Combination = (String, Vec<(String, Value)>);
-
-/// Sets the field at `path` (`a.b`, `a[2]`, `a.b[0]`) of a run-file object to `value`.
-fn set_path(obj: &mut Map<String, Value>, path: &str, value: Value) -> Result<(), String> {
-    let mut parts = path.split('.').peekable();
-    let mut current: &mut Map<String, Value> = obj;
-    while let Some(part) = parts.next() {
-        let (name, index) = match part.split_once('[') {
-            Some((n, rest)) => {
-                let i: usize = rest
-                    .strip_suffix(']')
-                    .and_then(|x| x.parse().ok())
-                    .ok_or(format!("bad index in `{part}`"))?;
-                (n, Some(i))
-            }
-            None => (part, None),
-        };
-        let last = parts.peek().is_none();
-        match (index, last) {
-            (None, true) => {
-                current.insert(name.to_string(), value);
-                return Ok(());
-            }
-            (None, false) => {
-                current = current
-                    .entry(name.to_string())
-                    .or_insert_with(|| Value::Object(Map::new()))
-                    .as_object_mut()
-                    .ok_or(format!("`{name}` is not an object"))?;
-            }
-            (Some(i), true) => {
-                let slot = current
-                    .get_mut(name)
-                    .and_then(Value::as_array_mut)
-                    .and_then(|a| a.get_mut(i))
-                    .ok_or(format!(
-                        "`{name}` has no element {i} to set (state the whole list in the base file)"
-                    ))?;
-                *slot = value;
-                return Ok(());
-            }
-            (Some(_), false) => return Err(format!("`{part}`: only the last part of a path may be indexed")),
-        }
-    }
-    Err("empty field path".into())
-}

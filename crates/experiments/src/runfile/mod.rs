@@ -4,6 +4,7 @@
 //! rates in deg/s, SI units everywhere else. Every error names its field's whole path. This
 //! module depends on no command module: every command depends on it.
 
+pub mod field_path;
 pub mod grid;
 pub mod linked;
 pub mod model;
@@ -12,7 +13,7 @@ pub mod schema;
 pub mod validate;
 
 pub use model::deg_vec;
-pub use parse::{load, parse, Loaded};
+pub use parse::{load, load_with, parse, parse_with, Loaded};
 pub use schema::*;
 pub use validate::speeds;
 

@@ -1,6 +1,7 @@
 //! Reading a run file: JSON to the typed [`RunFile`], every serde error naming its whole field
 //! path, the linked files read, the base and every variant validated.
 
+use super::field_path::{parse_assignment, set_path_with_defaults};
 use super::schema::{ExplicitBody, RunFile, ScaledBody};
 use crate::error::GaitError;
 use gait_optim::gait::Timing;
@@ -11,30 +12,60 @@ use serde_json::Value;
 pub struct Loaded {
     /// The file's path as given.
     pub path: String,
-    /// The JSON as read.
+    /// The JSON as read, with the `--set` assignments applied.
     pub source: Value,
     /// The parsed base run.
     pub run: RunFile,
+    /// The `--set FIELD=VALUE` assignments applied, in order.
+    pub overrides: Vec<String>,
 }
 
 /// Reads and validates the run file at `path` (the base and every variant).
 pub fn load(path: &str) -> Result<Loaded, GaitError> {
+    load_with(path, &[])
+}
+
+/// Reads the run file at `path`, applies the `FIELD=VALUE` assignments of `--set` to it in
+/// order, and validates the result exactly as if the file said so.
+pub fn load_with(path: &str, assignments: &[String]) -> Result<Loaded, GaitError> {
     let text = std::fs::read_to_string(path).map_err(|e| GaitError::io(path, e))?;
-    parse(path, &text)
+    parse_with(path, &text, assignments)
 }
 
 /// Parses and validates run-file text; `path` names it in errors.
 pub fn parse(path: &str, text: &str) -> Result<Loaded, GaitError> {
-    let source: Value = serde_json::from_str(text).map_err(|e| GaitError::RunFile {
+    parse_with(path, text, &[])
+}
+
+/// Parses run-file text, applies the `FIELD=VALUE` assignments (JSON values, or strings where
+/// a value is not JSON) and validates the result; `path` names the file in errors.
+pub fn parse_with(path: &str, text: &str, assignments: &[String]) -> Result<Loaded, GaitError> {
+    let mut source: Value = serde_json::from_str(text).map_err(|e| GaitError::RunFile {
         path: path.into(),
         reason: format!("not valid JSON: {e}"),
     })?;
+    if !assignments.is_empty() {
+        // A list the file leaves out (`anti_gravity[2]=0.6`) starts from its default.
+        let defaults = from_value(path, "", &source)
+            .ok()
+            .and_then(|r| serde_json::to_value(r).ok());
+        let obj = source.as_object_mut().ok_or_else(|| GaitError::RunFile {
+            path: path.into(),
+            reason: "the run must be a JSON object".into(),
+        })?;
+        for a in assignments {
+            let bad = |reason: String| GaitError::field(format!("--set {a}"), reason);
+            let (field, value) = parse_assignment(a).map_err(bad)?;
+            set_path_with_defaults(obj, &field, value, defaults.as_ref()).map_err(bad)?;
+        }
+    }
     let run = from_value(path, "", &source)?;
     run.validate("")?;
     let loaded = Loaded {
         path: path.into(),
         source,
         run,
+        overrides: assignments.to_vec(),
     };
     for v in loaded.variants()? {
         v.1.validate(&format!("variants[{}].", v.0))?;

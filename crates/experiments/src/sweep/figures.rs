@@ -2,6 +2,7 @@
 //! ranked errors, the cost by term per variant, the best variant's swings and step, the periodic
 //! step's timing, and a two-field study's cadence map.
 
+use super::report;
 use crate::error::GaitError;
 use crate::observed::data_sets;
 use crate::optimize::problem;
@@ -24,7 +25,9 @@ pub fn draw(
     // Curves against speed need two speeds at least; a figure per variant, a readable number.
     let many_speeds = summary.speeds_m_s.len() > 1;
     let mut files = if many_speeds {
-        plot::speed_figures(out, summary, &data_sets())?
+        let mut f = lead_figure(out, summary)?;
+        f.extend(plot::speed_figures(out, summary, &data_sets())?);
+        f
     } else {
         Vec::new()
     };
@@ -40,6 +43,31 @@ pub fn draw(
     files.extend(periodic_figures(out, variants, summary)?);
     files.extend(study_figure(out, loaded, summary)?);
     Ok(files)
+}
+
+/// `cadence_best.svg`: the observed cadence with only the few best hypotheses (fourteen curves
+/// on one axis hide the answer; `cadence.svg` has them all).
+fn lead_figure(out: &Path, summary: &Summary) -> Result<Vec<String>, GaitError> {
+    let best: Vec<&str> = report::ranked(summary)
+        .into_iter()
+        .filter(|&i| {
+            let v = &summary.variants[i];
+            v.against
+                .get(report::RANKED_AGAINST)
+                .and_then(|c| c.cadence_rel_rmse)
+                .is_some()
+        })
+        .take(report::LEAD_CURVES)
+        .map(|i| summary.variants[i].name.as_str())
+        .collect();
+    if best.is_empty() {
+        return Ok(Vec::new());
+    }
+    let file = "cadence_best.svg";
+    let title = format!("Observed cadence and the {} closest hypotheses", best.len());
+    let quantity: (plot::Field, &str, usize) = (|o| o.cadence_steps_min, "cadence (steps/min)", 1);
+    plot::speed_figure(&out.join(file), &title, summary, &best, quantity, &data_sets())?;
+    Ok(vec![file.to_string()])
 }
 
 /// `cost_{variant}.svg` for every variant with an optimal gait.

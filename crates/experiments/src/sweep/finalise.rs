@@ -1,7 +1,7 @@
-//! The end of a sweep or a merge: `summary.json`, `points.csv` and the figures written from
-//! the points.
+//! The end of a sweep or a merge: `summary.json`, `points.csv`, the figures and `REPORT.md`
+//! written from the points.
 
-use super::figures;
+use super::{figures, report};
 use crate::error::GaitError;
 use crate::output::{build, fnv1a, write_atomic, write_json};
 use crate::results::{Point, ShardRecord, Summary};
@@ -37,6 +37,9 @@ pub(super) fn finalise(
         });
     }
     write_json(&out.join("summary.json"), &summary.to_json()?)?;
+    if shard.is_none() && !skip_figures {
+        write_atomic(&out.join("REPORT.md"), &report::render(&summary))?;
+    }
     Ok(summary)
 }
 

@@ -39,6 +39,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, GaitError> {
                 s.provenance.run_file == first.provenance.run_file,
             ),
             ("provenance.run", s.provenance.run == first.provenance.run),
+            (
+                "provenance.overrides",
+                s.provenance.overrides == first.provenance.overrides,
+            ),
             ("shard.build", shard.build == first_shard.build),
             ("shard.linked_files", shard.linked_files == first_shard.linked_files),
         ] {
@@ -55,7 +59,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, GaitError> {
     }
     let run_file = &first.provenance.run_file;
     let text = serde_json::to_string(&first.provenance.run).map_err(|e| GaitError::field("merge", e.to_string()))?;
-    let loaded = crate::runfile::parse(run_file, &text)?;
+    let mut loaded = crate::runfile::parse(run_file, &text)?;
+    // The run already has the shards' `--set` assignments applied; keep their record.
+    loaded.overrides = first.provenance.overrides.clone();
     let variants = loaded.variants()?;
     // The merged result is labelled with the linked files as they are now: they must be the
     // ones the shards were computed with.

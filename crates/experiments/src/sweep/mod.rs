@@ -10,6 +10,7 @@
 pub mod figures;
 pub mod finalise;
 pub mod merge;
+pub mod report;
 
 pub use merge::merge;
 
@@ -27,6 +28,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// Options of a sweep run.
 #[derive(Clone, Debug, Default)]
@@ -41,6 +44,9 @@ pub struct SweepOptions {
     pub shard: Option<(usize, usize)>,
     /// Write no figures (the calibration's inner sweeps need only the summary).
     pub skip_figures: bool,
+    /// Set from another thread to stop the sweep before its next point
+    /// ([`GaitError::Interrupted`]); the points finished so far stay on disk.
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 /// One point of the sweep to compute.
@@ -212,7 +218,10 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Summar
                     bar.inc(1);
                     return Ok(p);
                 }
-                if computed.fetch_add(1, std::sync::atomic::Ordering::SeqCst) >= budget {
+                if options.cancel.as_ref().is_some_and(|c| c.load(Ordering::SeqCst)) {
+                    return Err(GaitError::Interrupted);
+                }
+                if computed.fetch_add(1, Ordering::SeqCst) >= budget {
                     return Err(stopped());
                 }
                 let nb = neighbours(t);

@@ -1,0 +1,161 @@
+//! `REPORT.md`: what one sweep found, in one file: the hypotheses ranked by their error against
+//! the observed cadence, the figures, the constraints the optima sit on, the points without a
+//! gait and why, and what produced it.
+
+use crate::results::Summary;
+use std::collections::BTreeMap;
+
+/// The data set the hypotheses are ranked against.
+pub const RANKED_AGAINST: &str = "wbds_young_treadmill";
+
+/// How many of the best hypotheses the lead figure shows.
+pub const LEAD_CURVES: usize = 3;
+
+/// The variants (indices) in order of their cadence relative RMSE against [`RANKED_AGAINST`],
+/// lowest first, run-file order on ties; variants without a compared observation last.
+pub fn ranked(summary: &Summary) -> Vec<usize> {
+    let error = |i: usize| {
+        summary.variants[i]
+            .against
+            .get(RANKED_AGAINST)
+            .and_then(|c| c.cadence_rel_rmse)
+            .unwrap_or(f64::INFINITY)
+    };
+    let mut order: Vec<usize> = (0..summary.variants.len()).collect();
+    order.sort_by(|&a, &b| error(a).total_cmp(&error(b)).then(a.cmp(&b)));
+    order
+}
+
+fn number(x: Option<f64>, digits: usize) -> String {
+    x.map_or("-".to_string(), |v| format!("{v:.digits$}"))
+}
+
+/// A table cell: no pipes or line breaks.
+fn cell(text: &str) -> String {
+    text.replace('|', "/").replace('\n', " ")
+}
+
+/// The report's text.
+pub fn render(summary: &Summary) -> String {
+    let p = &summary.provenance;
+    let total = summary.points.len();
+    let optimal = summary.points.iter().filter(|x| x.is_optimal()).count();
+    let speeds = &summary.speeds_m_s;
+    let mut s = String::from("# What this sweep found\n\n");
+    if let Some(d) = p.run.get("description").and_then(|d| d.as_str()) {
+        s += &format!("{}\n\n", cell(d));
+    }
+    s += &format!(
+        "{} variant(s) at {} speed(s) from {} to {} m/s: {optimal} of {total} points have an optimal gait.\n\n",
+        summary.variants.len(),
+        speeds.len(),
+        speeds.first().copied().unwrap_or(f64::NAN),
+        speeds.last().copied().unwrap_or(f64::NAN),
+    );
+    s += &ranking(summary);
+    s += &figures(summary);
+    s += &active_constraints(summary);
+    s += &unsolved(summary);
+    s += "## Provenance\n\n";
+    s += &format!("- made by `{}` (`gait {}`) from `{}`\n", p.tool, p.command, p.run_file);
+    if !p.overrides.is_empty() {
+        let sets: Vec<String> = p.overrides.iter().map(|o| format!("`--set {o}`")).collect();
+        s += &format!("- with {}\n", sets.join(", "));
+    }
+    for d in &summary.data_sets {
+        s += &format!(
+            "- data `{}` ({} observations): {}\n",
+            d.name,
+            d.observations,
+            cell(&d.citation)
+        );
+    }
+    s += "- every number here is in `summary.json` beside this file, with the whole run file and each variant's resolved model\n";
+    s
+}
+
+fn ranking(summary: &Summary) -> String {
+    let mut s = format!(
+        "## The hypotheses ranked\n\nBy the cadence relative RMSE against `{RANKED_AGAINST}` over the speeds each variant covers; also at the {} speeds every variant covers, so that all are judged on the same observations.\n\n| rank | variant | optimal points | cadence rel. RMSE | at the common speeds | step length rel. RMSE | cadence bias vs Winter (steps/min) |\n|---|---|---|---|---|---|---|\n",
+        summary.common_speeds_m_s.len()
+    );
+    for (rank, i) in ranked(summary).into_iter().enumerate() {
+        let v = &summary.variants[i];
+        let w = v.against.get(RANKED_AGAINST);
+        let common = v.against_at_common_speeds.get(RANKED_AGAINST);
+        s += &format!(
+            "| {} | `{}` | {}/{} | {} | {} | {} | {} |\n",
+            rank + 1,
+            v.name,
+            v.optimal_points,
+            v.optimal_points + v.other_points.len(),
+            number(w.and_then(|c| c.cadence_rel_rmse), 3),
+            number(common.and_then(|c| c.cadence_rel_rmse), 3),
+            number(w.and_then(|c| c.step_length_rel_rmse), 3),
+            number(
+                v.against.get("winter_table_a1").and_then(|c| c.cadence_bias_steps_min),
+                1
+            ),
+        );
+    }
+    s + "\n"
+}
+
+fn figures(summary: &Summary) -> String {
+    let mut s = String::new();
+    let has = |f: &str| summary.figures.iter().any(|x| x == f);
+    if has("cadence_best.svg") {
+        s += &format!("![Observed cadence and the {LEAD_CURVES} best hypotheses](cadence_best.svg)\n\n");
+    }
+    let rest: Vec<&String> = summary
+        .figures
+        .iter()
+        .filter(|f| f.as_str() != "cadence_best.svg")
+        .collect();
+    if !rest.is_empty() {
+        s += "## Every figure\n\n";
+        for f in rest {
+            s += &format!("![{f}]({f})\n\n");
+        }
+    }
+    s
+}
+
+fn active_constraints(summary: &Summary) -> String {
+    let mut s = String::from(
+        "## Where the optima sit\n\nThe constraints active at each variant's optimal points (how many of them), most frequent first: with physical impacts the optimum of a loss-per-distance cost usually sits on a constraint.\n\n| variant | active constraints |\n|---|---|\n",
+    );
+    for v in &summary.variants {
+        let mut count: BTreeMap<&str, usize> = BTreeMap::new();
+        for p in summary.optimal_points_of(&v.name) {
+            for c in &p.optimum.active_constraints {
+                *count.entry(c.as_str()).or_default() += 1;
+            }
+        }
+        let mut list: Vec<(&str, usize)> = count.into_iter().collect();
+        list.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+        let text: Vec<String> = list.iter().map(|(c, n)| format!("{c} ({n})")).collect();
+        let text = if text.is_empty() {
+            "-".to_string()
+        } else {
+            text.join(", ")
+        };
+        s += &format!("| `{}` | {text} |\n", v.name);
+    }
+    s + "\n"
+}
+
+fn unsolved(summary: &Summary) -> String {
+    let others: Vec<_> = summary.points.iter().filter(|p| !p.is_optimal()).collect();
+    if others.is_empty() {
+        return "## Points without an optimal gait\n\nNone.\n\n".into();
+    }
+    let mut s = format!(
+        "## Points without an optimal gait\n\n{} point(s), with the reason each status gives (`infeasible`: no design meets every constraint, with the grid's evidence in `summary.json`; `no walking gait`: a foot would have to pull on the ground; `failed`: a numerical failure).\n\n| variant | speed (m/s) | status |\n|---|---|---|\n",
+        others.len()
+    );
+    for p in others {
+        s += &format!("| `{}` | {} | {} |\n", p.variant, p.speed(), cell(&p.optimum.status));
+    }
+    s + "\n"
+}

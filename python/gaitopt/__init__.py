@@ -1,0 +1,113 @@
+"""gaitopt: energy-optimal walking gaits of the ballistic swing model, from Python.
+
+Every function takes a run file as a path or as a dict with the fields of the project's
+``docs/RUNFILE.md`` (angles in degrees, rates in deg/s, SI units elsewhere), and returns the JSON
+the ``gait`` command line writes for it, as Python objects: trajectories (time, angles, rates)
+and the double-support samples become numpy arrays. A bad run file raises ``ValueError`` whose
+message names the field's whole path, as the command line's does. Long calls release the GIL and
+stop on Ctrl-C (``KeyboardInterrupt``); a sweep keeps the points it finished, so calling it again
+with the same ``out`` resumes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Dict, List, Optional, Union
+
+import numpy as np
+
+from . import _gaitopt
+
+__version__: str = _gaitopt.__version__
+
+RunFile = Union[str, "os.PathLike[str]", Dict[str, Any]]
+
+__all__ = ["shoot", "optimize", "sweep", "data_sets", "to_jsonable", "points_frame", "__version__"]
+
+
+def _run_arg(run: RunFile) -> "tuple[str, bool]":
+    """The run file as the extension takes it: a path, or JSON text (``True``)."""
+    if isinstance(run, dict):
+        return json.dumps(run), True
+    if isinstance(run, (str, os.PathLike)):
+        return os.fspath(run), False
+    raise TypeError(f"run: a run-file path or a dict, not {type(run).__name__}")
+
+
+def _with_arrays(report: Dict[str, Any]) -> Dict[str, Any]:
+    """Turns the report's lists of samples into numpy arrays, in place."""
+    trajectory = report.get("trajectory")
+    if isinstance(trajectory, dict):
+        for key in ("time_s", "angles_deg", "rates_deg_s"):
+            trajectory[key] = np.asarray(trajectory[key], dtype=float)
+    support = report.get("double_support")
+    if isinstance(support, dict) and "samples" in support:
+        support["samples"] = np.asarray(support["samples"], dtype=float)
+    return report
+
+
+def shoot(run: RunFile) -> Dict[str, Any]:
+    """Solves one swing by shooting (``gait shoot --json``).
+
+    The run file gives ``toe_off_deg`` and ``heel_strike_deg`` ([theta, phi, sigma], deg from the
+    downward vertical, positive forward) and ``swing_time_s``. Returns the report: initial rates
+    (deg/s), the Newton and creeping logs, the energy ledger (J), and ``trajectory`` with
+    ``time_s`` (s, shape (n,)), ``angles_deg`` (deg, (n, 3)) and ``rates_deg_s`` (deg/s, (n, 3)).
+    """
+    text, is_text = _run_arg(run)
+    return _with_arrays(json.loads(_gaitopt.shoot_json(text, is_text)))
+
+
+def optimize(run: RunFile, speed: Optional[float] = None) -> Dict[str, Any]:
+    """The energy-optimal gait at ``speed`` m/s, or the run file's ``speed_m_s``
+    (``gait optimize --json``).
+
+    Returns the optimum: ``status``, ``step_length_m`` (m), ``cadence_steps_min`` (steps/min),
+    ``swing_time_s`` (s), ``cost_J_per_m`` (J/m) and its terms, the active constraints and every
+    margin, and ``trajectory`` (as in :func:`shoot`) when a gait was found.
+    """
+    text, is_text = _run_arg(run)
+    return _with_arrays(json.loads(_gaitopt.optimize_json(text, is_text, speed)))
+
+
+def sweep(run: RunFile, out: Optional[Union[str, "os.PathLike[str]"]] = None, threads: Optional[int] = None) -> Dict[str, Any]:
+    """Optimises every (variant, speed) point of the run file (``gait sweep``).
+
+    ``out`` is the folder for ``summary.json``, ``points.csv``, ``REPORT.md``, the figures and the
+    resumable point files (a temporary folder, removed afterwards, if ``None``). ``threads`` is the
+    number of worker threads (all cores if ``None``); the result is the same whatever it is.
+    Returns the summary: every point, each variant's errors against the observed data, and the
+    provenance.
+    """
+    text, is_text = _run_arg(run)
+    folder = None if out is None else os.fspath(out)
+    return json.loads(_gaitopt.sweep_json(text, is_text, folder, threads))
+
+
+def data_sets() -> List[Dict[str, Any]]:
+    """The observed data shipped with gaitopt: a list of ``{name, citation, observations}``, each
+    observation with ``speed_m_s`` (m/s), ``step_length_m`` (m), ``cadence_steps_min``
+    (steps/min), ``swing_time_s`` (s, or ``None``) and ``subject`` (or ``None``)."""
+    return json.loads(_gaitopt.data_sets_json())
+
+
+def to_jsonable(value: Any) -> Any:
+    """``value`` with every numpy array turned back into lists: the form the CLI prints."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, dict):
+        return {k: to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [to_jsonable(v) for v in value]
+    return value
+
+
+def points_frame(summary: Dict[str, Any]):
+    """A sweep's points as a pandas DataFrame, one row per (variant, speed): ``variant``,
+    ``speed_m_s``, ``status``, ``step_length_m``, ``cadence_steps_min``, ``swing_time_s``,
+    ``double_support_s``, ``cost_J_per_m`` (needs pandas)."""
+    import pandas as pd
+
+    columns = ["variant", "speed_m_s", "status", "step_length_m", "cadence_steps_min", "swing_time_s", "double_support_s", "cost_J_per_m"]
+    return pd.DataFrame([{c: p.get(c) for c in columns} for p in summary["points"]], columns=columns)

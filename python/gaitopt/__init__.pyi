@@ -1,0 +1,26 @@
+"""Type stubs of gaitopt (see the module's docstrings for units)."""
+
+import os
+from typing import Any, Dict, List, Optional, Union
+
+__version__: str
+
+RunFile = Union[str, os.PathLike[str], Dict[str, Any]]
+
+def shoot(run: RunFile) -> Dict[str, Any]:
+    """One swing by shooting; ``trajectory`` holds numpy arrays (s, deg, deg/s)."""
+
+def optimize(run: RunFile, speed: Optional[float] = None) -> Dict[str, Any]:
+    """The energy-optimal gait at ``speed`` m/s (step length m, cadence steps/min, cost J/m)."""
+
+def sweep(run: RunFile, out: Optional[Union[str, os.PathLike[str]]] = None, threads: Optional[int] = None) -> Dict[str, Any]:
+    """Every (variant, speed) point; the summary the CLI writes, the same for any ``threads``."""
+
+def data_sets() -> List[Dict[str, Any]]:
+    """The shipped observed data (speed m/s, step length m, cadence steps/min, swing time s)."""
+
+def to_jsonable(value: Any) -> Any:
+    """numpy arrays back to lists."""
+
+def points_frame(summary: Dict[str, Any]) -> Any:
+    """A sweep's points as a pandas DataFrame."""

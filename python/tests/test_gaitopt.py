@@ -1,0 +1,116 @@
+"""gaitopt from Python against the `gait` command line: the same results to the last bit, the
+same field paths in errors, and the same sweep whatever the thread count."""
+
+import _thread
+import json
+import pathlib
+import threading
+
+import numpy as np
+import pytest
+
+import gaitopt
+from conftest import REPO, canonical
+
+SMALL = "python/tests/data/small-sweep.json"
+
+
+def test_shoot_equals_the_cli_json(gait):
+    cli = json.loads(gait("shoot", "experiments/thesis-example.json", "--json"))
+    py = gaitopt.shoot("experiments/thesis-example.json")
+    assert isinstance(py["trajectory"]["angles_deg"], np.ndarray)
+    assert py["trajectory"]["angles_deg"].shape == (101, 3)
+    assert canonical(gaitopt.to_jsonable(py)) == canonical(cli)
+
+
+def test_optimize_equals_the_cli_json_and_its_trajectory_ends_the_swing(gait):
+    cli = json.loads(gait("optimize", "experiments/optimal-gait.json", "--speed", "1.3", "--json"))
+    py = gaitopt.optimize("experiments/optimal-gait.json", speed=1.3)
+    assert py["status"] == "optimal"
+    assert canonical(gaitopt.to_jsonable(py)) == canonical(cli)
+    t = py["trajectory"]
+    assert t["time_s"][0] == 0.0 and abs(t["time_s"][-1] - py["swing_time_s"]) < 1e-12
+    # The swing ends on the heel-strike angles the optimum reports.
+    assert np.allclose(t["angles_deg"][-1], py["heel_strike_deg"], atol=1e-6)
+
+
+def test_a_sweep_equals_the_cli_summary(gait, tmp_path):
+    gait("sweep", SMALL, "--out", str(tmp_path / "cli"))
+    cli = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    py = gaitopt.sweep(SMALL, out=tmp_path / "py")
+    assert canonical(py) == canonical(cli)
+    assert (tmp_path / "py" / "REPORT.md").exists()
+    frame = gaitopt.points_frame(py)
+    assert len(frame) == 6 and set(frame["variant"]) == {"fixed-fraction", "hip-travel"}
+
+
+def test_a_dict_and_a_path_give_the_same_result():
+    by_path = gaitopt.optimize(SMALL, speed=1.1)
+    by_dict = gaitopt.optimize(json.loads((REPO / SMALL).read_text()), speed=1.1)
+    assert by_dict["provenance"]["run_file"] == "<dict>"
+    for r in (by_path, by_dict):
+        del r["provenance"]["run_file"]
+    assert canonical(gaitopt.to_jsonable(by_path)) == canonical(gaitopt.to_jsonable(by_dict))
+
+
+def test_a_sweep_is_the_same_on_one_and_two_threads():
+    one = gaitopt.sweep(SMALL, threads=1)
+    two = gaitopt.sweep(SMALL, threads=2)
+    assert canonical(one) == canonical(two)
+    assert sum(p["status"] == "optimal" for p in one["points"]) >= 4
+
+
+@pytest.mark.parametrize(
+    "edit, path",
+    [
+        ({"heel_strike": "bounce"}, "heel_strike"),
+        ({"toe_off_deg": [10, -9.4]}, "toe_off_deg"),
+        ({"knee_friction": "a lot"}, "knee_friction"),
+        ({"knee_frictio": 0.05}, "knee_frictio"),
+        ({"knee_friction": -1.0}, "knee_friction"),
+        ({"variants": [{"name": "a", "cost": ["heel_strike", "bogus"]}]}, "variants[0].cost[1]"),
+    ],
+)
+def test_a_bad_run_file_raises_value_error_naming_the_field(edit, path):
+    run = {"body": {"height_m": 1.75, "mass_kg": 70.0}, "speed_m_s": 1.2, **edit}
+    with pytest.raises(ValueError, match=path.replace("[", r"\[").replace("]", r"\]")):
+        gaitopt.optimize(run)
+
+
+def test_a_bad_run_file_path_raises_with_the_file_and_field(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"body": {"height_m": 1.75}, "speed_m_s": 1.2}))
+    with pytest.raises(ValueError, match=r"bad\.json.*body.*mass_kg"):
+        gaitopt.optimize(bad)
+    with pytest.raises(TypeError, match="run"):
+        gaitopt.optimize(42)
+
+
+def test_ctrl_c_stops_a_sweep_and_leaves_nothing_half_written(tmp_path):
+    out = tmp_path / "sweep"
+    timer = threading.Timer(1.0, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            gaitopt.sweep("experiments/optimal-gait.json", out=out)
+    finally:
+        timer.cancel()
+    assert not (out / "summary.json").exists(), "an interrupted sweep writes no summary"
+    files = [p for p in out.rglob("*") if p.is_file()]
+    assert not [p for p in files if ".tmp." in p.name], "no temporary file is left behind"
+    for p in files:
+        json.loads(p.read_text())  # every point file written is whole
+    # The points finished are kept: the same sweep resumes from them.
+    assert any(p.suffix == ".json" for p in files)
+
+
+def test_the_example_runs_and_reports_both_hypotheses():
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "python/examples/cadence_vs_speed.py"], cwd=REPO, capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.count("cadence relative RMSE") == 2
+    pathlib.Path(REPO / "cadence_vs_speed.png").unlink(missing_ok=True)
