@@ -26,7 +26,7 @@ fn run_gait(command: &str, run: &str, name: &str) -> PathBuf {
 fn committed_optimal_gait_summary_is_reproduced() {
     let repo = repo();
     let out = run_gait("sweep", "experiments/optimal-gait.json", "canonical");
-    for file in ["summary.json", "points.csv"] {
+    for file in ["summary.json", "points.csv", "REPORT.md"] {
         let fresh = std::fs::read_to_string(out.join(file)).unwrap();
         let committed = std::fs::read_to_string(repo.join("results/optimal-gait").join(file)).unwrap();
         assert!(

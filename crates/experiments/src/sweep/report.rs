@@ -76,7 +76,7 @@ pub fn render(summary: &Summary) -> String {
 
 fn ranking(summary: &Summary) -> String {
     let mut s = format!(
-        "## The hypotheses ranked\n\nBy the cadence relative RMSE against `{RANKED_AGAINST}` over the speeds each variant covers; also at the {} speeds every variant covers, so that all are judged on the same observations.\n\n| rank | variant | optimal points | cadence rel. RMSE | at the common speeds | step length rel. RMSE | cadence bias vs Winter (steps/min) |\n|---|---|---|---|---|---|---|\n",
+        "## The hypotheses ranked\n\nBy the cadence relative RMSE against `{RANKED_AGAINST}` over the speeds each variant covers; also at the speed(s) every variant covers ({} of them), so that all are judged on the same observations.\n\n| rank | variant | optimal points | cadence rel. RMSE | at the common speeds | step length rel. RMSE | cadence bias vs Winter (steps/min) |\n|---|---|---|---|---|---|---|\n",
         summary.common_speeds_m_s.len()
     );
     for (rank, i) in ranked(summary).into_iter().enumerate() {
