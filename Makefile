@@ -4,7 +4,7 @@
 CARGO ?= cargo
 GAIT := target/release/gait
 
-.PHONY: optimal-gait parameter-study thesis fit calibrate test python-test fuzz bench thesis-example periodic-step build
+.PHONY: optimal-gait parameter-study thesis fit calibrate test python-test cluster-test fuzz bench thesis-example periodic-step build
 
 build:
 	$(CARGO) build --release --locked --bin gait
@@ -51,6 +51,13 @@ python-test: build
 	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" CARGO_TARGET_DIR="$(CURDIR)/target" \
 		$(VENV)/bin/pip install -q --no-build-isolation ./python
 	GAIT_BIN="$(CURDIR)/$(GAIT)" $(VENV)/bin/pytest -q python/tests
+
+## The job array on a real SLURM scheduler: a throwaway one-node cluster (as root; installs
+## slurm-wlm and munge if missing) runs experiments/slurm/sweep-array.sh over the parameter study
+## and the canonical sweep, cancels and resubmits one task, and checks each merged summary.json
+## is byte-identical to the committed result.
+cluster-test:
+	bash experiments/slurm/cluster-test.sh
 
 ## The property tests and the run-file fuzzer with many more cases than `make test` runs
 ## (GAIT_CASES: 20000 run files x 4 generators, 2000 swings, 250 optimisations, 100 periodic ones).

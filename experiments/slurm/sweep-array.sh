@@ -13,8 +13,9 @@ set -euo pipefail
 RUN=${RUN:-experiments/parameter-study.json}
 OUT=${OUT:-results/shards}
 K=${SLURM_ARRAY_TASK_ID:?run this as a job array}
-# The number of shards is the array's size (tasks numbered 1..N).
-N=${SLURM_ARRAY_TASK_COUNT:-${SLURM_ARRAY_TASK_MAX:?}}
+# The number of shards is the array's size (tasks numbered 1..N), or SHARDS when only some of
+# the tasks are submitted (a failed task resubmitted alone: --array=2 --export=ALL,SHARDS=10).
+N=${SHARDS:-${SLURM_ARRAY_TASK_COUNT:-${SLURM_ARRAY_TASK_MAX:?}}}
 cd "${SLURM_SUBMIT_DIR:-.}"
 [ -x target/release/gait ] || cargo build --release --locked --bin gait
 export RAYON_NUM_THREADS=${SLURM_CPUS_PER_TASK:-1}

@@ -659,3 +659,38 @@ fn a_bad_set_exits_non_zero_naming_the_field() {
         }
     }
 }
+
+#[test]
+fn shards_whose_variants_link_different_files_merge_to_the_unsharded_sweep() {
+    // Only the second variant links a calibration: each shard must still record the same files.
+    let dir = temp("linked-shards");
+    std::fs::write(dir.join("kuo.json"), r#"{"kuo_coefficient": 0.2}"#).unwrap();
+    let run_file = r#"{
+        "body": {"height_m": 1.72, "mass_kg": 70.2},
+        "anti_gravity": [0.0, 0.2, 0.7], "hip_friction": 0.02, "knee_friction": 0.015,
+        "speeds_m_s": [1.1, 1.2],
+        "variants": [
+            {"name": "plain"},
+            {"name": "kuo", "cost": ["heel_strike", "knee_lock", "friction", "kuo_swing"], "kuo_calibration": "kuo.json"}
+        ]
+    }"#;
+    std::fs::write(dir.join("run.json"), run_file).unwrap();
+    let run = |args: &[&str]| {
+        let out = gait().current_dir(&dir).args(args).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&["sweep", "run.json", "--out", "whole"]);
+    run(&["sweep", "run.json", "--out", "s1", "--shard", "1/2"]);
+    run(&["sweep", "run.json", "--out", "s2", "--shard", "2/2"]);
+    run(&["merge", "s1", "s2", "--out", "merged"]);
+    for file in ["summary.json", "points.csv", "REPORT.md"] {
+        let a = std::fs::read(dir.join("whole").join(file)).unwrap();
+        let b = std::fs::read(dir.join("merged").join(file)).unwrap();
+        assert!(a == b, "{file} differs between the unsharded and the merged sweep");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

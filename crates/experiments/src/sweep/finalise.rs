@@ -33,7 +33,8 @@ pub(super) fn finalise(
             index,
             count,
             build: build().to_string(),
-            linked_files: linked_file_hashes(variants)?,
+            // Every variant's, not only this shard's: all shards record the same files.
+            linked_files: linked_file_hashes(&loaded.variants()?)?,
         });
     }
     write_json(&out.join("summary.json"), &summary.to_json()?)?;
