@@ -1,7 +1,7 @@
 //! Python bindings of gaitopt: the extension module `gaitopt._gaitopt`. The pure-Python package
 //! `gaitopt` (`python/gaitopt/`) wraps it: it turns a dict into run-file text, and the JSON these
 //! functions return into dicts with numpy arrays. Every call runs with the GIL released on a
-//! thread of its own, and Ctrl-C in Python stops it ([`interruptible`]).
+//! thread of its own, and Ctrl-C in Python stops it (`interruptible`).
 
 use gait_experiments::error::GaitError;
 use gait_experiments::runfile::{self, Loaded};
