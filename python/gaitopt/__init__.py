@@ -23,7 +23,7 @@ __version__: str = _gaitopt.__version__
 
 RunFile = Union[str, "os.PathLike[str]", Dict[str, Any]]
 
-__all__ = ["shoot", "optimize", "sweep", "data_sets", "to_jsonable", "points_frame", "__version__"]
+__all__ = ["shoot", "optimize", "sweep", "fit", "data_sets", "to_jsonable", "points_frame", "__version__"]
 
 
 def _run_arg(run: RunFile) -> "tuple[str, bool]":
@@ -83,6 +83,22 @@ def sweep(run: RunFile, out: Optional[Union[str, "os.PathLike[str]"]] = None, th
     text, is_text = _run_arg(run)
     folder = None if out is None else os.fspath(out)
     return json.loads(_gaitopt.sweep_json(text, is_text, folder, threads))
+
+
+def fit(run: RunFile, swing: Optional[Union[str, "os.PathLike[str]"]] = None, out: Optional[Union[str, "os.PathLike[str]"]] = None) -> Dict[str, Any]:
+    """Identifies the swing's muscle and friction parameters from a measured swing (``gait fit``).
+
+    The run file's ``fit`` block names the parameters (``anti_gravity[0..2]`` dimensionless,
+    ``hip_friction`` and ``knee_friction`` in N m s/rad) with their bounds, and the measured
+    swing (a CSV of ``pct_swing``, ``thigh_deg``, ``shank_deg``); ``swing`` overrides that file.
+    ``fit.json`` and ``fit.svg`` go into ``out`` (a temporary folder, removed afterwards, if
+    ``None``). Returns the report: each parameter's value and uncertainty, the RMS residual (deg)
+    against the free pendulum's.
+    """
+    text, is_text = _run_arg(run)
+    measured = None if swing is None else os.fspath(swing)
+    folder = None if out is None else os.fspath(out)
+    return json.loads(_gaitopt.fit_json(text, is_text, measured, folder))
 
 
 def data_sets() -> List[Dict[str, Any]]:

@@ -16,6 +16,9 @@ def optimize(run: RunFile, speed: Optional[float] = None) -> Dict[str, Any]:
 def sweep(run: RunFile, out: Optional[Union[str, os.PathLike[str]]] = None, threads: Optional[int] = None) -> Dict[str, Any]:
     """Every (variant, speed) point; the summary the CLI writes, the same for any ``threads``."""
 
+def fit(run: RunFile, swing: Optional[Union[str, os.PathLike[str]]] = None, out: Optional[Union[str, os.PathLike[str]]] = None) -> Dict[str, Any]:
+    """k, b, c fitted to a measured swing; values (dimensionless, N m s/rad) and RMS residual (deg)."""
+
 def data_sets() -> List[Dict[str, Any]]:
     """The shipped observed data (speed m/s, step length m, cadence steps/min, swing time s)."""
 

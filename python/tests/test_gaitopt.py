@@ -44,6 +44,14 @@ def test_a_sweep_equals_the_cli_summary(gait, tmp_path):
     assert len(frame) == 6 and set(frame["variant"]) == {"fixed-fraction", "hip-travel"}
 
 
+def test_fit_equals_the_cli_json(gait, tmp_path):
+    cli = json.loads(gait("fit", "experiments/fit-winter.json", "--out", str(tmp_path / "cli")))
+    py = gaitopt.fit("experiments/fit-winter.json", out=tmp_path / "py")
+    assert canonical(py) == canonical(cli)
+    assert (tmp_path / "py" / "fit.json").read_text() == (tmp_path / "cli" / "fit.json").read_text()
+    assert py["residual_rms_deg"] < py["free_pendulum_rms_deg"]
+
+
 def test_a_dict_and_a_path_give_the_same_result():
     by_path = gaitopt.optimize(SMALL, speed=1.1)
     by_dict = gaitopt.optimize(json.loads((REPO / SMALL).read_text()), speed=1.1)

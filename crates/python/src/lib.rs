@@ -6,7 +6,7 @@
 use gait_experiments::error::GaitError;
 use gait_experiments::runfile::{self, Loaded};
 use gait_experiments::sweep::SweepOptions;
-use gait_experiments::{observed, optimize, shoot, sweep};
+use gait_experiments::{fit, observed, optimize, shoot, sweep};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::path::PathBuf;
@@ -144,6 +144,32 @@ fn sweep_json(
     })
 }
 
+/// Fits the swing's muscle and friction parameters to a measured swing (`gait fit`): the
+/// report as JSON text; `fit.json` and `fit.svg` are written into `out` (a temporary folder,
+/// removed afterwards, if `None`). `swing` overrides the fit block's measured-swing CSV.
+#[pyfunction]
+#[pyo3(signature = (run, is_text, swing=None, out=None))]
+fn fit_json(
+    py: Python<'_>,
+    run: String,
+    is_text: bool,
+    swing: Option<String>,
+    out: Option<String>,
+) -> PyResult<String> {
+    interruptible(py, Arc::new(AtomicBool::new(false)), move || {
+        let loaded = load(&run, is_text)?;
+        let (dir, temporary) = match out {
+            Some(o) => (PathBuf::from(o), false),
+            None => (scratch(), true),
+        };
+        let result = fit::run(&loaded, swing.as_deref(), &dir);
+        if temporary {
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+        json(&result?)
+    })
+}
+
 /// The shipped observed data sets: JSON text, a list of `{name, citation, observations}`.
 #[pyfunction]
 fn data_sets_json() -> PyResult<String> {
@@ -156,6 +182,7 @@ fn _gaitopt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(shoot_json, m)?)?;
     m.add_function(wrap_pyfunction!(optimize_json, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_json, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_json, m)?)?;
     m.add_function(wrap_pyfunction!(data_sets_json, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
