@@ -41,6 +41,8 @@ stop_daemons() {
     rm -rf "$T"
 }
 trap stop_daemons EXIT
+# A signal ends the script through its exit trap too.
+trap 'exit 130' INT TERM
 
 # munge: a fresh key, its own socket; in the foreground so that its pid is ours.
 dd if=/dev/urandom of="$T/munge.key" bs=1024 count=1 status=none
