@@ -151,9 +151,26 @@ fn unsolved(summary: &Summary) -> String {
         return "## Points without an optimal gait\n\nNone.\n\n".into();
     }
     let mut s = format!(
-        "## Points without an optimal gait\n\n{} point(s), with the reason each status gives (`infeasible`: no design meets every constraint, with the grid's evidence in `summary.json`; `no walking gait`: a foot would have to pull on the ground; `failed`: a numerical failure).\n\n| variant | speed (m/s) | status |\n|---|---|---|\n",
+        "## Points without an optimal gait\n\n{} point(s), with the reason each status gives (`infeasible`: no design meets every constraint, with the grid's evidence in `summary.json`; `no walking gait`: a foot would have to pull on the ground; `failed`: a numerical failure; `max-iterations`: feasible when the budget ran out).\n\n",
         others.len()
     );
+    // How many of each kind, per variant, before the list.
+    let kinds = ["infeasible", "no walking gait", "failed", "max-iterations"];
+    s += "| variant | infeasible | no walking gait | failed | max-iterations |\n|---|---|---|---|---|\n";
+    for v in &summary.variants {
+        let count = |kind: &str| {
+            summary
+                .points_of(&v.name)
+                .filter(|p| !p.is_optimal() && p.optimum.status.starts_with(kind))
+                .count()
+        };
+        let counts: Vec<usize> = kinds.iter().map(|k| count(k)).collect();
+        if counts.iter().sum::<usize>() > 0 {
+            let cells: Vec<String> = counts.iter().map(|c| c.to_string()).collect();
+            s += &format!("| `{}` | {} |\n", v.name, cells.join(" | "));
+        }
+    }
+    s += "\n| variant | speed (m/s) | status |\n|---|---|---|\n";
     for p in others {
         s += &format!("| `{}` | {} | {} |\n", p.variant, p.speed(), cell(&p.optimum.status));
     }
