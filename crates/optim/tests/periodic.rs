@@ -167,8 +167,9 @@ fn cases() -> u32 {
 proptest! {
     #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
 
-    /// Random bodies, muscle activity, friction and speeds: every periodic optimum passes
-    /// [`check_periodic`]; anything else is a status with a reason.
+    /// Random bodies, muscle activity, friction and speeds: every periodic optimum (and every
+    /// feasible point a search stopped at) passes [`check_periodic`]; anything else is a status
+    /// with a reason.
     #[test]
     fn every_periodic_optimum_balances_its_energy(
         height in 1.4f64..2.0,
@@ -184,8 +185,10 @@ proptest! {
         let terms = if work { positive_work() } else { CostTerm::THESIS.to_vec() };
         let p = problem(Body::from_height_mass(height, mass).unwrap(), parameters, speed, terms);
         let o = optimize(&p, &OptimizeSettings::default(), &[]);
-        if o.status == "optimal" {
-            prop_assert!(check_periodic(&o, speed).is_ok(), "{:?}", check_periodic(&o, speed));
+        // `max-iterations` is a feasible periodic step whose search ran out of budget: it must
+        // repeat and balance its energy as an optimum does.
+        if o.status == "optimal" || o.status == "max-iterations" {
+            prop_assert!(check_periodic(&o, speed).is_ok(), "{}: {:?}", o.status, check_periodic(&o, speed));
         } else {
             let reason = ["infeasible: ", "no walking gait: ", "failed: "]
                 .iter()
