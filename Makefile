@@ -37,9 +37,10 @@ calibrate: build
 	$(GAIT) calibrate experiments/calibrate-kuo-periodic.json --out results/calibration/periodic
 
 ## Every test of the workspace (release build: the sweep tests run real optimisations), then
-## the Python package's.
+## the Python package's. The property tests draw their cases from a fixed seed here, so that a
+## run is reproducible; `make fuzz` draws new ones every time.
 test:
-	$(CARGO) test --workspace --release --locked
+	PROPTEST_RNG_SEED=20261216 $(CARGO) test --workspace --release --locked
 	$(MAKE) python-test
 
 ## The Python package: a virtual environment under target/ with maturin, numpy, pandas and
