@@ -10,7 +10,7 @@
 
 use crate::error::GaitError;
 use crate::observed::{compare, data_sets, CurvePoint, DataSet};
-use crate::output::write_json;
+use crate::output::{sorted, write_json};
 use crate::plot::{self, Curve, Scatter};
 use crate::provenance::{ModelRecord, Provenance};
 use crate::results::{curve_of, Point};
@@ -360,8 +360,6 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         model: ModelRecord::of(&model_run)?,
         provenance: Provenance::new("calibrate", loaded),
     };
-    // Keys sorted, as every JSON file of the project.
-    let json = serde_json::to_value(&report).map_err(|e| GaitError::field("output", e.to_string()))?;
-    write_json(&out.join("kuo.json"), &json)?;
+    write_json(&out.join("kuo.json"), &sorted(&report)?)?;
     Ok(report)
 }

@@ -2,7 +2,7 @@
 //! (the run file's `fit` block), reported with uncertainties, beside the free pendulum's residual.
 
 use crate::error::GaitError;
-use crate::output::write_json;
+use crate::output::{sorted, write_json};
 use crate::plot::{self, Curve, Scatter};
 use crate::provenance::Provenance;
 use crate::runfile::{FitSpec, Loaded};
@@ -280,8 +280,6 @@ pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<FitReport
         swing: path,
         provenance: Provenance::new("fit", loaded),
     };
-    // Keys sorted, as every JSON file of the project.
-    let json = serde_json::to_value(&report).map_err(|e| GaitError::field("output", e.to_string()))?;
-    write_json(&out.join("fit.json"), &json)?;
+    write_json(&out.join("fit.json"), &sorted(&report)?)?;
     Ok(report)
 }

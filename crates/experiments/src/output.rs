@@ -43,6 +43,12 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<(), GaitError> {
     std::fs::rename(&tmp, path).map_err(|e| GaitError::io(path, e))
 }
 
+/// `value` as JSON with every object's keys in alphabetical order: the form of every file the
+/// project writes (and of `--json`), whatever the order of a struct's fields.
+pub fn sorted(value: &impl Serialize) -> Result<serde_json::Value, GaitError> {
+    serde_json::to_value(value).map_err(|e| GaitError::field("output", e.to_string()))
+}
+
 /// Writes `value` as pretty JSON with a final newline to `path`, atomically (fields in the
 /// order `value` serialises them).
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), GaitError> {

@@ -208,7 +208,7 @@ impl Summary {
     /// The summary as JSON with every object's keys in alphabetical order (the form of
     /// `summary.json`).
     pub fn to_json(&self) -> Result<Value, GaitError> {
-        serde_json::to_value(self).map_err(|e| GaitError::field("output", e.to_string()))
+        crate::output::sorted(self)
     }
 
     /// The points of the variant named `name`, in speed order.

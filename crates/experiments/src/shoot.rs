@@ -61,7 +61,6 @@ pub struct SwingSamples {
 impl SwingSamples {
     /// `n + 1` samples of `trajectory`, from its start to its end.
     pub fn of(trajectory: &gait_model::shooting::Trajectory<3>, n: usize) -> SwingSamples {
-        let to_deg = |v: nalgebra::Vector3<f64>| [v[0] * DEG, v[1] * DEG, v[2] * DEG];
         let end = trajectory.duration();
         let mut out = SwingSamples {
             time_s: Vec::new(),
@@ -72,8 +71,8 @@ impl SwingSamples {
             let t = end * k as f64 / n as f64;
             if let Some((q, v, _)) = trajectory.at(t) {
                 out.time_s.push(t);
-                out.angles_deg.push(to_deg(q));
-                out.rates_deg_s.push(to_deg(v));
+                out.angles_deg.push(deg(&q));
+                out.rates_deg_s.push(deg(&v));
             }
         }
         out

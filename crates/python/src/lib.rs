@@ -9,7 +9,7 @@ use gait_experiments::sweep::SweepOptions;
 use gait_experiments::{fit, observed, optimize, shoot, sweep};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use std::path::PathBuf;
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc};
 use std::time::Duration;
@@ -38,8 +38,8 @@ fn to_py_err(e: GaitError) -> PyErr {
 
 /// `value` as JSON text with sorted keys (the form of the CLI's files).
 fn json<T: serde::Serialize>(value: &T) -> Result<String, GaitError> {
-    let sorted = serde_json::to_value(value).map_err(|e| GaitError::field("output", e.to_string()))?;
-    serde_json::to_string(&sorted).map_err(|e| GaitError::field("output", e.to_string()))
+    serde_json::to_string(&gait_experiments::output::sorted(value)?)
+        .map_err(|e| GaitError::field("output", e.to_string()))
 }
 
 /// Runs `work` on a thread of its own with the GIL released, looking for Ctrl-C every
@@ -100,11 +100,20 @@ fn optimize_json(py: Python<'_>, run: String, is_text: bool, speed: Option<f64>)
     })
 }
 
-/// A fresh temporary folder for a sweep written nowhere else.
-fn scratch() -> PathBuf {
+/// Runs `work` on the folder `out`, or on a fresh temporary folder (removed afterwards, whatever
+/// `work` returns) if `out` is `None`.
+fn in_folder<T>(out: Option<String>, work: impl FnOnce(&Path) -> Result<T, GaitError>) -> Result<T, GaitError> {
     static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    std::env::temp_dir().join(format!("gaitopt-python-{}-{n}", std::process::id()))
+    match out {
+        Some(dir) => work(Path::new(&dir)),
+        None => {
+            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+            let dir = std::env::temp_dir().join(format!("gaitopt-python-{}-{n}", std::process::id()));
+            let result = work(&dir);
+            let _ = std::fs::remove_dir_all(&dir);
+            result
+        }
+    }
 }
 
 /// Sweeps the run file into `out` (a temporary folder, removed afterwards, if `None`) on
@@ -128,19 +137,13 @@ fn sweep_json(
     };
     interruptible(py, cancel, move || {
         let loaded = load(&run, is_text)?;
-        let (dir, temporary) = match out {
-            Some(o) => (PathBuf::from(o), false),
-            None => (scratch(), true),
-        };
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.unwrap_or(0))
             .build()
             .map_err(|e| GaitError::field("threads", e.to_string()))?;
-        let result = pool.install(|| sweep::run(&loaded, &dir, &options));
-        if temporary {
-            let _ = std::fs::remove_dir_all(&dir);
-        }
-        json(&result?)
+        json(&in_folder(out, |dir| {
+            pool.install(|| sweep::run(&loaded, dir, &options))
+        })?)
     })
 }
 
@@ -158,15 +161,7 @@ fn fit_json(
 ) -> PyResult<String> {
     interruptible(py, Arc::new(AtomicBool::new(false)), move || {
         let loaded = load(&run, is_text)?;
-        let (dir, temporary) = match out {
-            Some(o) => (PathBuf::from(o), false),
-            None => (scratch(), true),
-        };
-        let result = fit::run(&loaded, swing.as_deref(), &dir);
-        if temporary {
-            let _ = std::fs::remove_dir_all(&dir);
-        }
-        json(&result?)
+        json(&in_folder(out, |dir| fit::run(&loaded, swing.as_deref(), dir))?)
     })
 }
 

@@ -60,8 +60,27 @@ impl Cli {
     }
 }
 
+/// The run file a command reads, and the `--set` assignments that override its fields.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The run file (JSON).
+    pub run: String,
+    /// Override a run-file field, as if the file said so: `FIELD=VALUE` with the grid's field
+    /// paths (`knee_friction=0.05`, `anti_gravity[2]=0.6`, `body.height_m=1.8`,
+    /// `timing.closure=hip-travel`); VALUE is JSON, or a string. Repeatable; recorded in the
+    /// output's provenance.
+    #[arg(long = "set", value_name = "FIELD=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl RunArgs {
+    /// The run file read with the assignments applied and validated.
+    pub fn load(&self) -> Result<crate::runfile::Loaded, GaitError> {
+        crate::runfile::load_with(&self.run, &self.set)
+    }
+}
+
 /// `value` as pretty JSON with every object's keys sorted (the form of the project's files).
 fn json<T: serde::Serialize>(value: &T) -> Result<String, GaitError> {
-    let sorted = serde_json::to_value(value).map_err(|e| GaitError::field("output", e.to_string()))?;
-    serde_json::to_string_pretty(&sorted).map_err(|e| GaitError::field("output", e.to_string()))
+    serde_json::to_string_pretty(&crate::output::sorted(value)?).map_err(|e| GaitError::field("output", e.to_string()))
 }

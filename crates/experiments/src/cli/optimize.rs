@@ -1,19 +1,14 @@
 //! `gait optimize RUN [--speed V] [--json]`.
 
 use crate::error::GaitError;
-use crate::{optimize, runfile};
+use crate::optimize;
 
 /// Arguments of `gait optimize`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The run file (JSON).
-    pub run: String,
-    /// Override a run-file field, as if the file said so: `FIELD=VALUE` with the grid's field
-    /// paths (`knee_friction=0.05`, `anti_gravity[2]=0.6`, `body.height_m=1.8`,
-    /// `timing.closure=hip-travel`); VALUE is JSON, or a string. Repeatable; recorded in the
-    /// output's provenance.
-    #[arg(long = "set", value_name = "FIELD=VALUE")]
-    pub set: Vec<String>,
+    /// The run file and its `--set` overrides.
+    #[command(flatten)]
+    pub run: super::RunArgs,
     /// Walking speed, m/s (default: the run file's speed_m_s).
     #[arg(long)]
     pub speed: Option<f64>,
@@ -24,7 +19,7 @@ pub struct Args {
 
 /// The optimal gait at one speed, as text or JSON.
 pub fn run(args: Args) -> Result<String, GaitError> {
-    let report = optimize::run(&runfile::load_with(&args.run, &args.set)?, args.speed)?;
+    let report = optimize::run(&args.run.load()?, args.speed)?;
     if args.json {
         super::json(&report)
     } else {

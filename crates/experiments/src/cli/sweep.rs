@@ -1,21 +1,15 @@
 //! `gait sweep RUN --out DIR [--point-time-limit S] [--shard K/N]`.
 
 use crate::error::GaitError;
-use crate::runfile;
 use crate::sweep::{self, SweepOptions};
 use std::path::Path;
 
 /// Arguments of `gait sweep`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The run file (JSON) with speeds_m_s and optional variants.
-    pub run: String,
-    /// Override a run-file field, as if the file said so: `FIELD=VALUE` with the grid's field
-    /// paths (`knee_friction=0.05`, `anti_gravity[2]=0.6`, `body.height_m=1.8`,
-    /// `timing.closure=hip-travel`); VALUE is JSON, or a string. Repeatable; recorded in the
-    /// output's provenance.
-    #[arg(long = "set", value_name = "FIELD=VALUE")]
-    pub set: Vec<String>,
+    /// The run file and its `--set` overrides.
+    #[command(flatten)]
+    pub run: super::RunArgs,
     /// Output folder (summary.json, points.csv, points/, plots).
     #[arg(long)]
     pub out: String,
@@ -47,7 +41,7 @@ fn shard(text: &str) -> Result<(usize, usize), GaitError> {
 
 /// Runs the sweep; the summary table.
 pub fn run(args: Args) -> Result<String, GaitError> {
-    let loaded = runfile::load_with(&args.run, &args.set)?;
+    let loaded = args.run.load()?;
     if let Some(t) = args.point_time_limit {
         if !(t.is_finite() && t > 0.0 && t <= 1e7) {
             return Err(GaitError::field(

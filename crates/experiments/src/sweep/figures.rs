@@ -50,13 +50,7 @@ pub fn draw(
 fn lead_figure(out: &Path, summary: &Summary) -> Result<Vec<String>, GaitError> {
     let best: Vec<&str> = report::ranked(summary)
         .into_iter()
-        .filter(|&i| {
-            let v = &summary.variants[i];
-            v.against
-                .get(report::RANKED_AGAINST)
-                .and_then(|c| c.cadence_rel_rmse)
-                .is_some()
-        })
+        .filter(|&i| report::ranking_error(summary, i).is_some())
         .take(report::LEAD_CURVES)
         .map(|i| summary.variants[i].name.as_str())
         .collect();

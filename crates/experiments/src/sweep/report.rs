@@ -11,16 +11,19 @@ pub const RANKED_AGAINST: &str = "wbds_young_treadmill";
 /// How many of the best hypotheses the lead figure shows.
 pub const LEAD_CURVES: usize = 3;
 
+/// Variant `i`'s cadence relative RMSE against [`RANKED_AGAINST`], if it has a compared
+/// observation.
+pub fn ranking_error(summary: &Summary, i: usize) -> Option<f64> {
+    summary.variants[i]
+        .against
+        .get(RANKED_AGAINST)
+        .and_then(|c| c.cadence_rel_rmse)
+}
+
 /// The variants (indices) in order of their cadence relative RMSE against [`RANKED_AGAINST`],
 /// lowest first, run-file order on ties; variants without a compared observation last.
 pub fn ranked(summary: &Summary) -> Vec<usize> {
-    let error = |i: usize| {
-        summary.variants[i]
-            .against
-            .get(RANKED_AGAINST)
-            .and_then(|c| c.cadence_rel_rmse)
-            .unwrap_or(f64::INFINITY)
-    };
+    let error = |i: usize| ranking_error(summary, i).unwrap_or(f64::INFINITY);
     let mut order: Vec<usize> = (0..summary.variants.len()).collect();
     order.sort_by(|&a, &b| error(a).total_cmp(&error(b)).then(a.cmp(&b)));
     order
