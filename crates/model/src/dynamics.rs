@@ -39,8 +39,20 @@ pub struct Swing<const N: usize> {
     pub rate_limit: f64,
 }
 
+/// Which sensitivities the variational equations carry along a swing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variational {
+    /// None: angles, rates and the friction integral only.
+    Off,
+    /// `d(q, v)/d v(0)`: the shooting method's Jacobian.
+    Rates,
+    /// `d(q, v, friction)/d(q(0), v(0))`: the whole initial state, for design sensitivities.
+    State,
+}
+
 /// The state integrated along a swing: angles, rates, the friction integral and, when wanted,
-/// the sensitivities of angles and rates to the initial rates (variational equations).
+/// the sensitivities of angles and rates to the initial rates and angles (variational
+/// equations, see [`Variational`]); blocks not integrated stay at their start values.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SwingState<const N: usize> {
     /// Absolute link angles from the downward vertical, rad (positive forward).
@@ -53,6 +65,14 @@ pub struct SwingState<const N: usize> {
     pub dq: SMatrix<f64, N, N>,
     /// `d v / d v(0)`, dimensionless.
     pub dv: SMatrix<f64, N, N>,
+    /// `d q / d q(0)`, dimensionless.
+    pub dq_q0: SMatrix<f64, N, N>,
+    /// `d v / d q(0)`, 1/s.
+    pub dv_q0: SMatrix<f64, N, N>,
+    /// `d friction / d q(0)`, J/rad.
+    pub dfriction_q0: SVector<f64, N>,
+    /// `d friction / d v(0)`, J s/rad.
+    pub dfriction_v0: SVector<f64, N>,
 }
 
 impl<const N: usize> SwingState<N> {
@@ -64,7 +84,42 @@ impl<const N: usize> SwingState<N> {
             friction: 0.0,
             dq: SMatrix::zeros(),
             dv: SMatrix::identity(),
+            dq_q0: SMatrix::identity(),
+            dv_q0: SMatrix::zeros(),
+            dfriction_q0: SVector::zeros(),
+            dfriction_v0: SVector::zeros(),
         }
+    }
+
+    /// The sensitivities of this state to the initial state (meaningful when integrated with
+    /// [`Variational::State`]).
+    pub fn tangent(&self) -> Tangent<N> {
+        Tangent {
+            q_q0: self.dq_q0,
+            q_v0: self.dq,
+            v_q0: self.dv_q0,
+            v_v0: self.dv,
+        }
+    }
+}
+
+/// The sensitivities of angles and rates at one time to the initial angles and rates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tangent<const N: usize> {
+    /// `d q / d q(0)`, dimensionless.
+    pub q_q0: SMatrix<f64, N, N>,
+    /// `d q / d v(0)`, s.
+    pub q_v0: SMatrix<f64, N, N>,
+    /// `d v / d q(0)`, 1/s.
+    pub v_q0: SMatrix<f64, N, N>,
+    /// `d v / d v(0)`, dimensionless.
+    pub v_v0: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Tangent<N> {
+    /// The change of `(q, v)` (rad, rad/s) caused by a change `(dq0, dv0)` of the initial state.
+    pub fn apply(&self, dq0: &SVector<f64, N>, dv0: &SVector<f64, N>) -> (SVector<f64, N>, SVector<f64, N>) {
+        (self.q_q0 * dq0 + self.q_v0 * dv0, self.v_q0 * dq0 + self.v_v0 * dv0)
     }
 }
 
@@ -75,6 +130,10 @@ impl<const N: usize> OdeState for SwingState<N> {
         self.friction += a * x.friction;
         self.dq += a * x.dq;
         self.dv += a * x.dv;
+        self.dq_q0 += a * x.dq_q0;
+        self.dv_q0 += a * x.dv_q0;
+        self.dfriction_q0 += a * x.dfriction_q0;
+        self.dfriction_v0 += a * x.dfriction_v0;
     }
     fn zero() -> Self {
         SwingState {
@@ -83,6 +142,10 @@ impl<const N: usize> OdeState for SwingState<N> {
             friction: 0.0,
             dq: SMatrix::zeros(),
             dv: SMatrix::zeros(),
+            dq_q0: SMatrix::zeros(),
+            dv_q0: SMatrix::zeros(),
+            dfriction_q0: SVector::zeros(),
+            dfriction_v0: SVector::zeros(),
         }
     }
 }
@@ -136,6 +199,19 @@ impl<const N: usize> Swing<N> {
     /// `M(q)`, kg m^2.
     pub fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
         self.cb.component_mul(&Differences::of(q).cos)
+    }
+
+    /// Gradient of [`Swing::dissipated_power`] with respect to the rates, W s/rad.
+    pub fn dissipated_power_gradient(&self, v: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut g = SVector::zeros();
+        for d in &self.dampers {
+            let slip = 2.0 * d.coefficient * (v[d.to] - d.from.map_or(0.0, |a| v[a]));
+            g[d.to] += slip;
+            if let Some(a) = d.from {
+                g[a] -= slip;
+            }
+        }
+        g
     }
 
     /// Generalised friction forces `Q_f(v)`, N m.
@@ -236,9 +312,9 @@ impl<const N: usize> Swing<N> {
         (inverse * gq, inverse * gv)
     }
 
-    /// Time derivative of the swing state; with `variational` the sensitivity blocks too.
+    /// Time derivative of the swing state, with the sensitivity blocks `variational` asks for.
     /// A singular mass matrix yields a non-finite derivative, which the integrator reports.
-    pub fn derivative(&self, x: &SwingState<N>, variational: bool) -> SwingState<N> {
+    pub fn derivative(&self, x: &SwingState<N>, variational: Variational) -> SwingState<N> {
         let d = Differences::of(&x.q);
         // The explicit inverse (closed form for small N) is cheaper than a factorisation here,
         // where it multiplies the forces and both Jacobian blocks.
@@ -248,17 +324,21 @@ impl<const N: usize> Swing<N> {
             return bad;
         };
         let a = inverse * self.forces(&d, &x.v);
-        let mut dx = SwingState {
-            q: x.v,
-            v: a,
-            friction: self.dissipated_power(&x.v),
-            dq: SMatrix::zeros(),
-            dv: SMatrix::zeros(),
-        };
-        if variational {
+        let mut dx = SwingState::zero();
+        dx.q = x.v;
+        dx.v = a;
+        dx.friction = self.dissipated_power(&x.v);
+        if variational != Variational::Off {
             let (aq, av) = self.acceleration_jacobians(&inverse, &d, &x.v, &a);
             dx.dq = x.dv;
             dx.dv = aq * x.dq + av * x.dv;
+            if variational == Variational::State {
+                dx.dq_q0 = x.dv_q0;
+                dx.dv_q0 = aq * x.dq_q0 + av * x.dv_q0;
+                let g = self.dissipated_power_gradient(&x.v);
+                dx.dfriction_q0 = x.dv_q0.tr_mul(&g);
+                dx.dfriction_v0 = x.dv.tr_mul(&g);
+            }
         }
         dx
     }
@@ -269,8 +349,8 @@ impl<const N: usize> Swing<N> {
 pub struct Flow<'a, const N: usize> {
     /// The dynamics.
     pub swing: &'a Swing<N>,
-    /// Integrate the variational equations alongside the state.
-    pub variational: bool,
+    /// The sensitivities integrated alongside the state.
+    pub variational: Variational,
 }
 
 impl<const N: usize> OdeSystem for Flow<'_, N> {

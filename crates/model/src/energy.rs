@@ -5,7 +5,7 @@ use crate::dynamics::Swing;
 use crate::impact::ImpactEvent;
 use crate::shooting::Trajectory;
 use crate::walker::{Walker, SHANK, THIGH};
-use nalgebra::{SVector, Vector3};
+use nalgebra::{SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Every energy of one step, J. Potential energies are zero at the stance ankle's height.
@@ -172,45 +172,88 @@ impl PeriodicLedger {
 /// and a quarter where it changes sign is split at the root (Illinois regula falsi) and each
 /// piece integrated alone.
 pub fn anti_gravity_positive_work<const N: usize>(swing: &Swing<N>, trajectory: &Trajectory<N>) -> f64 {
-    if swing.k.iter().all(|&k| k == 0.0) {
-        return 0.0;
-    }
-    // Every time sampled lies inside the swing (on or between its knots).
-    let powers = |t: f64| match trajectory.at(t) {
+    let powers = |t: f64| dense_powers(swing, trajectory, t);
+    positive_pieces(swing, trajectory)
+        .into_iter()
+        .map(|(i, from, to)| gauss_legendre(|t| SVector::<f64, 1>::new(powers(t)[i]), from, to)[0])
+        .sum()
+}
+
+/// Sensitivities of [`anti_gravity_positive_work`] to the swing's initial angles and rates at a
+/// fixed swing time, `(d W / d q(0), d W / d v(0))` in J/rad and J s/rad, for a trajectory
+/// integrated with state sensitivities ([`crate::shooting::Trajectory::tangent_at`]). The pieces'
+/// ends where a power changes sign add nothing (the integrand vanishes there); a change of the
+/// swing time `T` adds `sum_i max(0, P_i(T))` per second, which the caller applies.
+pub fn anti_gravity_positive_work_tangent<const N: usize>(
+    swing: &Swing<N>,
+    trajectory: &Trajectory<N>,
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    // Row 0: d P_i / d q(0); row 1: d P_i / d v(0), along the exact tangent of the swing.
+    let gradient = |i: usize, t: f64| -> SMatrix<f64, 2, N> {
+        let (Some((q, v, _)), Some(tangent)) = (trajectory.at(t), trajectory.tangent_at(t)) else {
+            return SMatrix::repeat(f64::NAN);
+        };
+        let c = -swing.k[i] * swing.w[i];
+        let (dp_dq, dp_dv) = (c * q[i].cos() * v[i], c * q[i].sin());
+        let mut g = SMatrix::<f64, 2, N>::zeros();
+        g.set_row(0, &(dp_dq * tangent.q_q0.row(i) + dp_dv * tangent.v_q0.row(i)));
+        g.set_row(1, &(dp_dq * tangent.q_v0.row(i) + dp_dv * tangent.v_v0.row(i)));
+        g
+    };
+    let total = positive_pieces(swing, trajectory)
+        .into_iter()
+        .fold(SMatrix::<f64, 2, N>::zeros(), |acc, (i, from, to)| {
+            acc + gauss_legendre(|t| gradient(i, t), from, to)
+        });
+    (total.row(0).transpose(), total.row(1).transpose())
+}
+
+/// The link powers at time `t` of the dense swing (NaN outside it: every time asked lies inside).
+fn dense_powers<const N: usize>(swing: &Swing<N>, trajectory: &Trajectory<N>, t: f64) -> SVector<f64, N> {
+    match trajectory.at(t) {
         Some((q, v, _)) => swing.anti_gravity_powers(&q, &v),
         None => SVector::repeat(f64::NAN),
-    };
+    }
+}
+
+/// The pieces `(link, from, to)` (s) of the swing on which a link's anti-gravity power is
+/// positive, in the order the work sums them: per integrator step, per link, the whole step if
+/// the power is positive at all its quarters, else each quarter's positive part.
+fn positive_pieces<const N: usize>(swing: &Swing<N>, trajectory: &Trajectory<N>) -> Vec<(usize, f64, f64)> {
+    let mut pieces = Vec::new();
+    if swing.k.iter().all(|&k| k == 0.0) {
+        return pieces;
+    }
     const QUARTERS: usize = 4;
-    let mut total = 0.0;
     for pair in trajectory.knots().windows(2) {
         let (a, b) = (pair[0].t, pair[1].t);
         let times: [f64; QUARTERS + 1] = std::array::from_fn(|j| a + (b - a) * j as f64 / QUARTERS as f64);
-        let samples: [SVector<f64, N>; QUARTERS + 1] = std::array::from_fn(|j| powers(times[j]));
-        let mut whole: Option<SVector<f64, N>> = None;
+        let samples: [SVector<f64, N>; QUARTERS + 1] =
+            std::array::from_fn(|j| dense_powers(swing, trajectory, times[j]));
         for i in (0..N).filter(|&i| swing.k[i] != 0.0) {
             let positive: [bool; QUARTERS + 1] = std::array::from_fn(|j| samples[j][i] > 0.0);
             if positive.iter().all(|&p| p) {
-                total += whole.get_or_insert_with(|| gauss_legendre(powers, a, b))[i];
+                pieces.push((i, a, b));
                 continue;
             }
-            let power = |t: f64| SVector::<f64, 1>::new(powers(t)[i]);
+            let power = |t: f64| dense_powers(swing, trajectory, t)[i];
             for j in 0..QUARTERS {
                 let (t0, t1) = (times[j], times[j + 1]);
                 let piece = match (positive[j], positive[j + 1]) {
                     (true, true) => Some((t0, t1)),
                     (false, false) => None,
                     (up, _) => {
-                        let root = sign_change(|t| power(t)[0], t0, t1, samples[j][i], samples[j + 1][i]);
+                        let root = sign_change(power, t0, t1, samples[j][i], samples[j + 1][i]);
                         Some(if up { (t0, root) } else { (root, t1) })
                     }
                 };
                 if let Some((from, to)) = piece {
-                    total += gauss_legendre(power, from, to)[0];
+                    pieces.push((i, from, to));
                 }
             }
         }
     }
-    total
+    pieces
 }
 
 /// The root of `f` in `[a, b]` where `f(a) = fa` and `f(b) = fb` have opposite signs, by the
@@ -253,7 +296,11 @@ fn sign_change(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64, mut 
 }
 
 /// 5-point Gauss-Legendre quadrature of `f` on `[a, b]` (exact for polynomials of degree 9).
-fn gauss_legendre<const M: usize>(f: impl Fn(f64) -> SVector<f64, M>, a: f64, b: f64) -> SVector<f64, M> {
+fn gauss_legendre<const R: usize, const C: usize>(
+    f: impl Fn(f64) -> SMatrix<f64, R, C>,
+    a: f64,
+    b: f64,
+) -> SMatrix<f64, R, C> {
     const NODES: [(f64, f64); 5] = [
         (0.0, 0.568_888_888_888_888_9),
         (-0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
@@ -264,5 +311,5 @@ fn gauss_legendre<const M: usize>(f: impl Fn(f64) -> SVector<f64, M>, a: f64, b:
     let (m, r) = (0.5 * (a + b), 0.5 * (b - a));
     NODES
         .iter()
-        .fold(SVector::zeros(), |acc, &(x, w)| acc + (r * w) * f(m + r * x))
+        .fold(SMatrix::zeros(), |acc, &(x, w)| acc + (r * w) * f(m + r * x))
 }

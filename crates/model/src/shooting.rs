@@ -3,13 +3,14 @@
 //! `r(v0) = q(T; v0) - q_target` with the exact Jacobian `dq(T)/dv0` from the variational
 //! equations, and creeping (continuation in `T`) when Newton fails from the guess.
 
-use crate::dynamics::{Flow, Swing, SwingState};
+use crate::dynamics::{Flow, Swing, SwingState, Tangent, Variational};
 use crate::error::ModelError;
-use crate::integrate::{hermite5, integrate, IntegratorSettings, Knot};
-use nalgebra::SVector;
+use crate::integrate::{hermite5, hermite5_weights, integrate, IntegratorSettings, Knot};
+use nalgebra::{SMatrix, SVector};
 
 /// Shooting settings. Defaults: residual tolerance 1e-10 rad, 30 Newton iterations, step
-/// damping halved down to 1/1024, the default integrator.
+/// damping halved down to 1/1024, the default integrator, sensitivities to the initial rates
+/// only.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShootingSettings {
     /// Convergence when `max_i |q_i(T) - target_i|` falls below this, rad.
@@ -20,6 +21,11 @@ pub struct ShootingSettings {
     pub min_damping: f64,
     /// The integrator used for every shot.
     pub integrator: IntegratorSettings,
+    /// Carry the sensitivities to the whole initial state ([`Variational::State`]) along every
+    /// shot, so that the converged swing and its trajectory give design sensitivities
+    /// ([`Trajectory::tangent_at`]). They do not enter the step-size control, so the swing
+    /// itself is the same either way. Default `false`: the rates' block Newton needs.
+    pub state_sensitivities: bool,
 }
 
 impl Default for ShootingSettings {
@@ -29,6 +35,7 @@ impl Default for ShootingSettings {
             max_iterations: 30,
             min_damping: 1.0 / 1024.0,
             integrator: IntegratorSettings::default(),
+            state_sensitivities: false,
         }
     }
 }
@@ -130,9 +137,10 @@ fn fire<const N: usize>(
     swing: &Swing<N>,
     b: &Boundary<N>,
     v0: &SVector<f64, N>,
-    integrator: &IntegratorSettings,
+    shooting: &ShootingSettings,
     residual: f64,
 ) -> Result<(SwingState<N>, usize, f64, Trajectory<N>), ModelError> {
+    let integrator = &shooting.integrator;
     let mut settings = *integrator;
     let mut used = 0.0;
     if let Some(tolerance) = integrator.method.tolerance() {
@@ -145,7 +153,11 @@ fn fire<const N: usize>(
     }
     let flow = Flow {
         swing,
-        variational: true,
+        variational: if shooting.state_sensitivities {
+            Variational::State
+        } else {
+            Variational::Rates
+        },
     };
     // Only a shot at the full tolerance can be the converged one: record the steps of those.
     let full = integrator.method.tolerance().is_none_or(|t| used == t);
@@ -184,8 +196,7 @@ pub fn shoot<const N: usize>(
         });
     }
     let full = settings.integrator.method.tolerance().unwrap_or(0.0);
-    let (mut end, mut evals, mut used, mut trajectory) =
-        fire(swing, boundary, guess, &settings.integrator, f64::INFINITY)?;
+    let (mut end, mut evals, mut used, mut trajectory) = fire(swing, boundary, guess, settings, f64::INFINITY)?;
     let mut v0 = *guess;
     let residual = |e: &SwingState<N>| (e.q - boundary.target).amax();
     let mut log = vec![Iterate {
@@ -220,7 +231,7 @@ pub fn shoot<const N: usize>(
         let mut lambda = 1.0;
         loop {
             let trial = v0 + lambda * step;
-            match fire(swing, boundary, &trial, &settings.integrator, r) {
+            match fire(swing, boundary, &trial, settings, r) {
                 Ok((e, n, tol, traj)) => {
                     evals += n;
                     let rt = residual(&e);
@@ -376,7 +387,7 @@ impl<const N: usize> Trajectory<N> {
         let mut knots = Vec::new();
         let flow = Flow {
             swing,
-            variational: false,
+            variational: Variational::Off,
         };
         let r = integrate(
             &flow,
@@ -408,10 +419,9 @@ impl<const N: usize> Trajectory<N> {
         &self.knots
     }
 
-    /// Angles (rad), rates (rad/s) and friction integral (J) at time `t` (s from the start),
-    /// interpolated to the integrator's order; `None` for a time outside `[0, T]` beyond rounding
-    /// (1e-12 of T): such a time is refused, never clamped to the swing's ends.
-    pub fn at(&self, t: f64) -> Option<(SVector<f64, N>, SVector<f64, N>, f64)> {
+    /// The time `t` (s) within the swing and the integrator step around it; `None` for a time
+    /// outside `[0, T]` beyond rounding (1e-12 of T).
+    fn step_at(&self, t: f64) -> Option<(f64, &Knot<SwingState<N>>, &Knot<SwingState<N>>)> {
         let end = self.duration();
         let slack = 1e-12 * end.max(1.0);
         if !(t >= -slack && t <= end + slack) || self.knots.len() < 2 {
@@ -419,7 +429,14 @@ impl<const N: usize> Trajectory<N> {
         }
         let t = t.clamp(0.0, end);
         let i = self.knots.partition_point(|k| k.t <= t).clamp(1, self.knots.len() - 1);
-        let (a, b) = (&self.knots[i - 1], &self.knots[i]);
+        Some((t, &self.knots[i - 1], &self.knots[i]))
+    }
+
+    /// Angles (rad), rates (rad/s) and friction integral (J) at time `t` (s from the start),
+    /// interpolated to the integrator's order; `None` for a time outside `[0, T]` beyond rounding
+    /// (1e-12 of T): such a time is refused, never clamped to the swing's ends.
+    pub fn at(&self, t: f64) -> Option<(SVector<f64, N>, SVector<f64, N>, f64)> {
+        let (t, a, b) = self.step_at(t)?;
         let mut q = SVector::zeros();
         let mut v = SVector::zeros();
         for j in 0..N {
@@ -437,5 +454,32 @@ impl<const N: usize> Trajectory<N> {
         let s = (t - a.t) / (b.t - a.t);
         let friction = a.x.friction + s * (b.x.friction - a.x.friction);
         Some((q, v, friction))
+    }
+
+    /// The sensitivities of angles and rates at time `t` (s) to the initial state, interpolated
+    /// like the angles (quintic Hermite: the angle block's derivative is the rate block, whose
+    /// derivative the knots hold). Meaningful for a shot integrated with
+    /// [`ShootingSettings::state_sensitivities`]; `None` for a time outside `[0, T]`.
+    pub fn tangent_at(&self, t: f64) -> Option<Tangent<N>> {
+        let (t, a, b) = self.step_at(t)?;
+        let (w, dw) = hermite5_weights(a.t, b.t, t);
+        // Value and rate of one block from its values, derivatives and second derivatives.
+        let block = |p: [&SMatrix<f64, N, N>; 2], d: [&SMatrix<f64, N, N>; 2], acc: [&SMatrix<f64, N, N>; 2]| {
+            let terms = [p[0], d[0], acc[0], p[1], d[1], acc[1]];
+            let mut value = SMatrix::<f64, N, N>::zeros();
+            let mut rate = SMatrix::<f64, N, N>::zeros();
+            for (k, m) in terms.iter().enumerate() {
+                value += *m * w[k];
+                rate += *m * dw[k];
+            }
+            (value, rate)
+        };
+        let (q_v0, v_v0) = block([&a.x.dq, &b.x.dq], [&a.x.dv, &b.x.dv], [&a.dx.dv, &b.dx.dv]);
+        let (q_q0, v_q0) = block(
+            [&a.x.dq_q0, &b.x.dq_q0],
+            [&a.x.dv_q0, &b.x.dv_q0],
+            [&a.dx.dv_q0, &b.dx.dv_q0],
+        );
+        Some(Tangent { q_q0, q_v0, v_q0, v_v0 })
     }
 }

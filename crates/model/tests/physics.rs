@@ -3,7 +3,7 @@
 
 use gait_model::body::Body;
 use gait_model::chain::{Chain, Link};
-use gait_model::dynamics::{Flow, Swing, SwingState};
+use gait_model::dynamics::{Flow, Swing, SwingState, Variational};
 use gait_model::error::ModelError;
 use gait_model::impact::{plastic_impact, HeelStrike};
 use gait_model::integrate::{integrate, IntegratorSettings, Method};
@@ -72,7 +72,7 @@ fn frictionless_swing_conserves_energy() {
     let v0 = Vector3::new(-80.0, 180.0, 40.0) * DEG;
     let flow = Flow {
         swing: &w.swing,
-        variational: false,
+        variational: Variational::Off,
     };
     let end = integrate(&flow, &tight(1e-12), 0.0, SwingState::start(q0, v0), 0.4, None)
         .unwrap()
@@ -191,12 +191,14 @@ fn small_angle_pendulum_period() {
 }
 
 #[test]
-fn shooting_jacobian_matches_finite_differences() {
+fn state_sensitivities_match_finite_differences() {
+    // The variational equations against central differences of the flow itself, for every
+    // block: angles, rates and the friction integral, with respect to initial rates and angles.
     let w = walker(SwingParameters::thesis_improved());
     let q0 = Vector3::new(10.0, -9.4, -55.0) * DEG;
     let v0 = Vector3::new(-78.0, 184.0, 30.0) * DEG;
     let s = tight(1e-13);
-    let run = |v: Vector3<f64>, variational| {
+    let run = |q: Vector3<f64>, v: Vector3<f64>, variational| {
         integrate(
             &Flow {
                 swing: &w.swing,
@@ -204,26 +206,58 @@ fn shooting_jacobian_matches_finite_differences() {
             },
             &s,
             0.0,
-            SwingState::start(q0, v),
+            SwingState::start(q, v),
             0.4,
             None,
         )
         .unwrap()
         .x
     };
-    let exact = run(v0, true).dq;
+    let exact = run(q0, v0, Variational::State);
+    // The shooting's own mode integrates the same rate block.
+    let rates = run(q0, v0, Variational::Rates);
+    assert!((rates.dq - exact.dq).amax() < 1e-12 && (rates.dv - exact.dv).amax() < 1e-12);
+    assert!(exact.dfriction_q0.amax() > 0.0 && exact.dfriction_v0.amax() > 0.0);
     let h = 1e-5;
+    let close = |what: &str, fd: f64, ex: f64| {
+        assert!((fd - ex).abs() < 1e-6 * (1.0 + ex.abs()), "{what}: {ex} vs {fd}");
+    };
     for j in 0..3 {
         let mut e = Vector3::zeros();
         e[j] = h;
-        let fd = (run(v0 + e, false).q - run(v0 - e, false).q) / (2.0 * h);
-        for i in 0..3 {
-            let err = (fd[i] - exact[(i, j)]).abs();
-            assert!(
-                err < 1e-6 * (1.0 + exact[(i, j)].abs()),
-                "d q{i}/d v{j}: {} vs {}",
-                exact[(i, j)],
-                fd[i]
+        for (wrt, plus, minus) in [
+            (
+                "v0",
+                run(q0, v0 + e, Variational::Off),
+                run(q0, v0 - e, Variational::Off),
+            ),
+            (
+                "q0",
+                run(q0 + e, v0, Variational::Off),
+                run(q0 - e, v0, Variational::Off),
+            ),
+        ] {
+            let (dq, dv, df) = if wrt == "v0" {
+                (exact.dq, exact.dv, exact.dfriction_v0)
+            } else {
+                (exact.dq_q0, exact.dv_q0, exact.dfriction_q0)
+            };
+            for i in 0..3 {
+                close(
+                    &format!("dq{i}/d{wrt}{j}"),
+                    (plus.q[i] - minus.q[i]) / (2.0 * h),
+                    dq[(i, j)],
+                );
+                close(
+                    &format!("dv{i}/d{wrt}{j}"),
+                    (plus.v[i] - minus.v[i]) / (2.0 * h),
+                    dv[(i, j)],
+                );
+            }
+            close(
+                &format!("dF/d{wrt}{j}"),
+                (plus.friction - minus.friction) / (2.0 * h),
+                df[j],
             );
         }
     }
@@ -426,7 +460,7 @@ fn a_blow_up_is_an_error_value() {
     let q0 = thesis_boundary(0.4).start;
     let flow = Flow {
         swing: &w.swing,
-        variational: true,
+        variational: Variational::Rates,
     };
     let r = integrate(
         &flow,
@@ -481,7 +515,7 @@ fn rk4_agrees_with_the_adaptive_integrator() {
 fn acceleration_jacobian_matches_finite_differences() {
     let w = walker(SwingParameters::thesis_improved());
     let x = SwingState::start(Vector3::new(0.1, -0.3, -0.8), Vector3::new(-1.3, 3.1, 1.7));
-    let d = w.swing.derivative(&x, true);
+    let d = w.swing.derivative(&x, Variational::State);
     // With dq = 0 and dv = I at the start, dv' is exactly d(accel)/dv.
     let h = 1e-6;
     let mut fd = SMatrix::<f64, 3, 3>::zeros();
@@ -497,7 +531,7 @@ fn acceleration_jacobian_matches_finite_differences() {
     let mut y = x;
     y.dq = SMatrix::identity();
     y.dv = SMatrix::zeros();
-    let dy = w.swing.derivative(&y, true);
+    let dy = w.swing.derivative(&y, Variational::State);
     for j in 0..3 {
         let mut e = Vector3::zeros();
         e[j] = h;
@@ -506,4 +540,57 @@ fn acceleration_jacobian_matches_finite_differences() {
         fd.set_column(j, &((ap - am) / (2.0 * h)));
     }
     assert!((fd - dy.dv).amax() < 1e-5, "{fd} vs {}", dy.dv);
+    // The angle block of the state sensitivities starts at the identity: the same Jacobian.
+    assert!((d.dv_q0 - dy.dv).amax() < 1e-12);
+}
+
+#[test]
+fn interpolated_tangents_match_the_variational_solution_between_knots() {
+    // A converged shot's dense sensitivities at times between the integrator's knots, against
+    // the variational equations integrated straight to that time (whose end values the test
+    // above checks against finite differences of the flow).
+    let w = walker(SwingParameters::thesis_improved());
+    let b = Boundary {
+        start: Vector3::new(10.0, -9.4, -55.0) * DEG,
+        target: Vector3::new(-20.0, 20.0, 20.0) * DEG,
+        duration: 0.4,
+    };
+    let settings = ShootingSettings {
+        state_sensitivities: true,
+        integrator: tight(1e-12),
+        ..Default::default()
+    };
+    let shot = shoot(&w.swing, &b, &b.straight_guess(), &settings).unwrap();
+    let flow = Flow {
+        swing: &w.swing,
+        variational: Variational::State,
+    };
+    for t in [0.013, 0.1234, 0.2718, 0.39] {
+        let direct = integrate(
+            &flow,
+            &tight(1e-13),
+            0.0,
+            SwingState::start(b.start, shot.initial_rates),
+            t,
+            None,
+        )
+        .unwrap()
+        .x;
+        let tangent = shot.trajectory.tangent_at(t).unwrap();
+        let truth = direct.tangent();
+        // Quintic Hermite between DOP853 steps: the rate blocks (its derivative) are one order
+        // less accurate than the angle blocks, as the rates are.
+        for (what, got, want, tol) in [
+            ("q_q0", tangent.q_q0, truth.q_q0, 1e-8),
+            ("q_v0", tangent.q_v0, truth.q_v0, 1e-8),
+            ("v_q0", tangent.v_q0, truth.v_q0, 1e-6),
+            ("v_v0", tangent.v_v0, truth.v_v0, 1e-6),
+        ] {
+            let err = (got - want).amax() / (1.0 + want.amax());
+            assert!(err < tol, "t {t} {what}: relative error {err:.2e}");
+        }
+    }
+    // At the end the dense tangent is the integrated one.
+    let end = shot.trajectory.tangent_at(0.4).unwrap();
+    assert!((end.q_q0 - shot.end.dq_q0).amax() < 1e-12 && (end.v_v0 - shot.end.dv).amax() < 1e-12);
 }

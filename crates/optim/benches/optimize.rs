@@ -1,4 +1,5 @@
-//! One full optimisation at 1.3 m/s (improved model, fixed-fraction timing, thesis cost).
+//! One full optimisation at 1.3 m/s (improved model, fixed-fraction timing, thesis cost), with
+//! exact gradients and with central differences (before issue 15) in the same run.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gait_model::body::Body;
@@ -6,11 +7,11 @@ use gait_model::impact::HeelStrike;
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::CostModel;
-use gait_optim::gait::{GaitProblem, Timing};
+use gait_optim::gait::{GaitProblem, Gradients, Timing};
 use gait_optim::optimum::{optimize, OptimizeSettings};
 
 fn optimisation(c: &mut Criterion) {
-    let make = || {
+    let make = |gradients: Gradients| {
         let walker = Walker::new(
             Body::from_height_mass(1.72, 70.2).unwrap(),
             SwingParameters::thesis_improved(),
@@ -26,17 +27,24 @@ fn optimisation(c: &mut Criterion) {
             ShootingSettings::default(),
         )
         .unwrap()
+        .with_gradients(gradients)
     };
-    let o = optimize(&make(), &OptimizeSettings::default(), &[]);
-    eprintln!(
-        "status {}, {} step evaluations (shooting solves), {} SQP iterations",
-        o.status, o.evaluations, o.sqp_iterations
-    );
     let mut group = c.benchmark_group("optimize");
     group.sample_size(20);
-    group.bench_function("gait at 1.3 m/s", |b| {
-        b.iter(|| optimize(&make(), &OptimizeSettings::default(), &[]))
-    });
+    for gradients in [Gradients::Exact, Gradients::CentralDifferences] {
+        let o = optimize(&make(gradients), &OptimizeSettings::default(), &[]);
+        eprintln!(
+            "{}: status {}, cost {:.9} J/m, {} step evaluations (shooting solves), {} SQP iterations",
+            gradients.name(),
+            o.status,
+            o.cost_per_m.unwrap_or(f64::NAN),
+            o.evaluations,
+            o.sqp_iterations
+        );
+        group.bench_function(format!("gait at 1.3 m/s, {} gradients", gradients.name()), |b| {
+            b.iter(|| optimize(&make(gradients), &OptimizeSettings::default(), &[]))
+        });
+    }
     group.finish();
 }
 

@@ -302,9 +302,54 @@ pub fn hermite5(t0: f64, t1: f64, p: [f64; 2], d: [f64; 2], a: [f64; 2], t: f64)
     (value, rate)
 }
 
+/// The weights of [`hermite5`] at `t` on `[t0, t1]`: value and first derivative are
+/// `sum w_k c_k` and `sum dw_k c_k` over `c = (p0, d0, a0, p1, d1, a1)`. For interpolating many
+/// coordinates (a matrix of sensitivities) at one time.
+pub fn hermite5_weights(t0: f64, t1: f64, t: f64) -> ([f64; 6], [f64; 6]) {
+    let h = t1 - t0;
+    let s = (t - t0) / h;
+    let (s2, s3) = (s * s, s * s * s);
+    let (s4, s5) = (s3 * s, s3 * s2);
+    let dh00 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4;
+    (
+        [
+            1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5,
+            h * (s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5),
+            h * h * 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5),
+            10.0 * s3 - 15.0 * s4 + 6.0 * s5,
+            h * (-4.0 * s3 + 7.0 * s4 - 3.0 * s5),
+            h * h * 0.5 * (s3 - 2.0 * s4 + s5),
+        ],
+        [
+            dh00 / h,
+            1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4,
+            h * 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4),
+            -dh00 / h,
+            -12.0 * s2 + 28.0 * s3 - 15.0 * s4,
+            h * 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4),
+        ],
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn hermite5_weights_give_hermite5() {
+        let (p, d, a) = ([0.3, -1.2], [2.0, 0.7], [-4.0, 9.0]);
+        for t in [0.1, 0.13, 0.17, 0.2] {
+            let (value, rate) = hermite5(0.1, 0.2, p, d, a, t);
+            let (w, dw) = hermite5_weights(0.1, 0.2, t);
+            let c = [p[0], d[0], a[0], p[1], d[1], a[1]];
+            let wv: f64 = w.iter().zip(&c).map(|(w, c)| w * c).sum();
+            let wr: f64 = dw.iter().zip(&c).map(|(w, c)| w * c).sum();
+            assert!(
+                (wv - value).abs() < 1e-12 && (wr - rate).abs() < 1e-10,
+                "{t}: {wv} {value} {wr} {rate}"
+            );
+        }
+    }
 
     #[derive(Clone, Copy)]
     struct Scalar(f64);

@@ -10,7 +10,7 @@ use crate::error::OptimError;
 use gait_model::double_support::DoubleSupportPhase;
 use gait_model::impact::HeelStrike;
 use gait_model::step::Step;
-use gait_model::walker::{SHANK, THIGH};
+use gait_model::walker::{Walker, SHANK, THIGH};
 use nalgebra::{DVector, Vector3};
 use std::borrow::Cow;
 
@@ -20,32 +20,12 @@ impl GaitProblem {
         let w = &self.walker;
         let t_end = gait.swing_time;
         let traj = &step.shot.trajectory;
-        let weight = w.chain.total_mass() * w.parameters.gravity;
-        // Each margin is scaled so that it does not vanish at the swing's ends, where the toe
-        // (t = 0) and the sole (t = T) touch the ground and the knee locks (t = T): a foot that
-        // leaves or meets the ground from below shows as a negative margin there. The scale is
-        // capped (END) so that interpolation error near the ends is not amplified without bound.
-        // Every sample lies inside the swing; a time outside it would be a NaN the SQP refuses.
-        let height = |t: f64| {
-            let Some((q, _, _)) = traj.at(t) else { return f64::NAN };
-            let lm = w.landmarks(&q);
-            lm.sole.y.min(lm.toe.y)
-        };
-        let clearance = |t: f64| height(t) * t_end * t_end / (4.0 * (t * (t_end - t) + END * t_end * t_end));
-        let knee = |t: f64| {
-            let Some((q, _, _)) = traj.at(t) else { return f64::NAN };
-            (q[THIGH] - q[SHANK]) * t_end / (t_end - t + END * t_end)
-        };
-        let reaction = |t: f64| {
-            let Some((q, v, _)) = traj.at(t) else { return f64::NAN };
-            let a = w
-                .swing
-                .accelerations(&q, &v)
-                .unwrap_or_else(|| Vector3::repeat(f64::NAN));
-            w.ground_reaction(&q, &v, &a).y / weight
-        };
+        // Each margin is scaled near the swing's ends (see `clearance_at`). Every sample lies inside the swing; a time outside it would be a NaN the SQP refuses.
+        let clearance = |t: f64| traj.at(t).map_or(f64::NAN, |(q, _, _)| clearance_at(w, &q, t, t_end));
+        let knee = |t: f64| traj.at(t).map_or(f64::NAN, |(q, _, _)| knee_at(&q, t, t_end));
+        let reaction = |t: f64| traj.at(t).map_or(f64::NAN, |(q, v, _)| reaction_at(w, &q, &v));
         let n = self.samples.get().max(8);
-        let times: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) * t_end / n as f64).collect();
+        let times = sample_times(n, t_end);
         let k = PATH_CONSTRAINTS.len();
         let mut path = vec![0.0; k * n + 1 + END_CONSTRAINTS.len()];
         let mut margins = Vec::new();
@@ -73,9 +53,7 @@ impl GaitProblem {
         // sole must come down onto the ground and the knee must be extending into the lock.
         let (q0, v0) = (gait.boundary.start, step.shot.initial_rates);
         let (q1, v1) = (step.shot.end.q, step.shot.end.v);
-        let toe_lift = w.foot_vertical_velocities(&q0, &v0).1;
-        let heel_descent = -w.foot_vertical_velocities(&q1, &v1).0;
-        let knee_rate = v1[SHANK] - v1[THIGH];
+        let [toe_lift, heel_descent, knee_rate] = end_constraints(w, (&q0, &v0), (&q1, &v1));
         for (i, (value, units)) in [(toe_lift, "m/s"), (heel_descent, "m/s"), (knee_rate, "rad/s")]
             .into_iter()
             .enumerate()
@@ -102,7 +80,10 @@ impl GaitProblem {
         if let Some(end) = step.periodic() {
             self.double_support_margins(&end.phase, &mut margins, &mut path)?;
         }
-        let heights: Vec<f64> = times.iter().map(|&t| height(t)).collect();
+        let heights: Vec<f64> = times
+            .iter()
+            .map(|&t| traj.at(t).map_or(f64::NAN, |(q, _, _)| foot_height(w, &q)))
+            .collect();
         let lowest = lowest_interior_minimum(&heights, t_end);
         Ok((margins, lowest, DVector::from_vec(path)))
     }
@@ -174,6 +155,56 @@ impl GaitProblem {
         }
         Ok(())
     }
+}
+
+/// The swing's sample times for `n` samples per path constraint over a swing of `t_end` s: the
+/// cell centres, `(k + 1/2) t_end / n`.
+pub(super) fn sample_times(n: usize, t_end: f64) -> Vec<f64> {
+    (0..n).map(|k| (k as f64 + 0.5) * t_end / n as f64).collect()
+}
+
+/// The lower of the swing foot's sole and toe heights at angles `q`, m.
+fn foot_height(w: &Walker, q: &Vector3<f64>) -> f64 {
+    let lm = w.landmarks(q);
+    lm.sole.y.min(lm.toe.y)
+}
+
+// Each path margin is scaled so that it does not vanish at the swing's ends, where the toe
+// (t = 0) and the sole (t = T) touch the ground and the knee locks (t = T): a foot that leaves or
+// meets the ground from below shows as a negative margin there. The scale is capped (END) so
+// that interpolation error near the ends is not amplified without bound.
+
+/// The `ground_clearance` margin at angles `q`, time `t` of a swing of `t_end` s (m, scaled).
+pub(super) fn clearance_at(w: &Walker, q: &Vector3<f64>, t: f64, t_end: f64) -> f64 {
+    foot_height(w, q) * t_end * t_end / (4.0 * (t * (t_end - t) + END * t_end * t_end))
+}
+
+/// The `knee_extension` margin `phi - sigma` at angles `q`, time `t` (rad, scaled).
+pub(super) fn knee_at(q: &Vector3<f64>, t: f64, t_end: f64) -> f64 {
+    (q[THIGH] - q[SHANK]) * t_end / (t_end - t + END * t_end)
+}
+
+/// The `stance_reaction` margin: the stance foot's vertical ground reaction over the weight at
+/// angles `q` and rates `v`.
+pub(super) fn reaction_at(w: &Walker, q: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+    let weight = w.chain.total_mass() * w.parameters.gravity;
+    let a = w.swing.accelerations(q, v).unwrap_or_else(|| Vector3::repeat(f64::NAN));
+    w.ground_reaction(q, v, &a).y / weight
+}
+
+/// The end-rate constraints ([`END_CONSTRAINTS`]) of a swing from `(q0, v0)` to `(q1, v1)`: the
+/// toe's lift-off speed and the sole's descent speed (m/s), and the knee's extension rate
+/// (rad/s). At the swing's ends the path margins vanish and these rates decide.
+pub(super) fn end_constraints(
+    w: &Walker,
+    (q0, v0): (&Vector3<f64>, &Vector3<f64>),
+    (q1, v1): (&Vector3<f64>, &Vector3<f64>),
+) -> [f64; 3] {
+    [
+        w.foot_vertical_velocities(q0, v0).1,
+        -w.foot_vertical_velocities(q1, v1).0,
+        v1[SHANK] - v1[THIGH],
+    ]
 }
 
 /// Every margin, the lowest mid-swing foot height `(m, s)` and the constraints the SQP sees.

@@ -1,16 +1,19 @@
 //! A gait at a given speed (MODEL.md section 6): design variables to boundary conditions and
 //! swing time, the step's evaluation, and its constraints along the dense swing trajectory.
 //!
-//! [`timing`] holds the closures, [`problem`] the design-to-gait evaluation, [`periodic`] solves the periodic closure's swing time and push-off; [`constraints`] samples the
-//! constraints along the swing and double support.
+//! [`timing`] holds the closures, [`problem`] the design-to-gait evaluation, [`periodic`] solves
+//! the periodic closure's swing time and push-off; [`constraints`] samples the constraints along
+//! the swing and double support; [`sensitivity`] differentiates cost and constraints exactly.
 
 pub mod constraints;
 pub mod names;
 pub mod periodic;
 pub mod problem;
+pub mod sensitivity;
 pub mod timing;
 pub mod warm_start;
 
 pub use names::{DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT};
 pub use problem::{Evaluation, Gait, GaitProblem, Margin};
+pub use sensitivity::Gradients;
 pub use timing::Timing;

@@ -3,11 +3,12 @@
 use super::names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT,
 };
+use super::sensitivity::Gradients;
 use super::timing::Timing;
 use super::warm_start::PeriodicWarmStart;
 use crate::cost::{CostModel, CostTerm};
 use crate::error::OptimError;
-use crate::sqp::{ConstrainedProblem, Point};
+use crate::sqp::{ConstrainedProblem, Derivatives, Point};
 use gait_model::impact::HeelStrike;
 use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
 use gait_model::step::{complete_step, Step};
@@ -92,6 +93,10 @@ pub struct GaitProblem {
     warm: RefCell<Option<Vector3<f64>>>,
     /// What the last periodic root solve leaves for the next.
     pub(super) warm_periodic: Cell<Option<PeriodicWarmStart>>,
+    gradients: Gradients,
+    /// The last evaluation the SQP asked for, with its samples per path constraint, kept for
+    /// its derivatives.
+    last: RefCell<Option<(DVector<f64>, usize, Evaluation)>>,
 }
 
 impl GaitProblem {
@@ -133,7 +138,24 @@ impl GaitProblem {
             deadline: Cell::new(None),
             warm: RefCell::new(None),
             warm_periodic: Cell::new(None),
-        })
+            gradients: Gradients::Exact,
+            last: RefCell::new(None),
+        }
+        .with_gradients(Gradients::Exact))
+    }
+
+    /// The problem with derivatives by `gradients` (default [`Gradients::Exact`]). Exact ones
+    /// need the shots' state sensitivities, which this turns on (and off for central
+    /// differences, which need none).
+    pub fn with_gradients(mut self, gradients: Gradients) -> Self {
+        self.gradients = gradients;
+        self.shooting.state_sensitivities = gradients == Gradients::Exact && self.timing.closed_form_swing_time();
+        self
+    }
+
+    /// How the SQP gets this problem's first derivatives.
+    pub fn gradients(&self) -> Gradients {
+        self.gradients
     }
 
     /// Number of design variables: 1 (step length) for `mochon-mcmahon`, else 2 (step length,
@@ -329,9 +351,30 @@ impl ConstrainedProblem for GaitProblem {
 
     fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
         let e = self.evaluate_gait(x)?;
-        Ok(Point {
+        let point = Point {
             objective: e.cost_per_m,
-            constraints: e.path,
-        })
+            constraints: e.path.clone(),
+        };
+        if self.has_exact_derivatives() {
+            *self.last.borrow_mut() = Some((x.clone(), self.samples(), e));
+        }
+        Ok(point)
+    }
+
+    /// Exact derivatives (see [`super::sensitivity`]) from the last evaluation if it was at `x`,
+    /// else from a new one; `None` where the problem has none.
+    fn derivatives(&self, x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
+        if !self.has_exact_derivatives() {
+            return None;
+        }
+        let cached = self.last.borrow_mut().take();
+        let e = match cached {
+            Some((y, n, e)) if &y == x && n == self.samples() => e,
+            _ => match self.evaluate_gait(x) {
+                Ok(e) => e,
+                Err(err) => return Some(Err(err)),
+            },
+        };
+        Some(self.design_derivatives(x, &e))
     }
 }

@@ -59,6 +59,12 @@ impl Timing {
         Ok(())
     }
 
+    /// Whether the swing time is a closed-form function of the design (every closure but
+    /// `periodic`, whose swing time is solved for with double support).
+    pub fn closed_form_swing_time(&self) -> bool {
+        !matches!(self, Timing::Periodic)
+    }
+
     /// The run-file name of the closure.
     pub fn name(&self) -> &'static str {
         match self {

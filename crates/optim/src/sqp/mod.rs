@@ -3,8 +3,8 @@
 //!
 //! Fletcher's Sl1QP: each step solves an elastic QP (clarabel, see [`crate::qp`]) inside a box
 //! trust region, is judged on the l1 merit `f + mu sum max(0, -c_i)`, and updates a damped BFGS
-//! model of the Lagrangian's Hessian. Gradients are central finite differences (one-sided at a
-//! bound). A failed evaluation is an infeasible trial point: the step is rejected and the trust
+//! model of the Lagrangian's Hessian. Gradients are the problem's own where it has them
+//! ([`ConstrainedProblem::derivatives`]), else central finite differences (one-sided at a bound). A failed evaluation is an infeasible trial point: the step is rejected and the trust
 //! region shrinks. The iteration is driven by argmin's `Executor`, and [`multistart`] runs it from
 //! several screened starting points.
 
@@ -13,7 +13,7 @@ mod problem;
 mod solver;
 
 pub use drivers::{multistart, run};
-pub use problem::{ConstrainedProblem, Point};
+pub use problem::{ConstrainedProblem, Derivatives, Point};
 pub use solver::{Solution, Sqp, SqpSettings, Status};
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! The problem the SQP sees: bounds, named constraints, and the objective and constraints at a point.
 
 use crate::error::OptimError;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 /// An optimisation problem: objective and inequality constraints `c(x) >= 0` within bounds.
 pub trait ConstrainedProblem {
@@ -11,6 +11,20 @@ pub trait ConstrainedProblem {
     fn constraint_names(&self) -> Vec<String>;
     /// The objective and constraints at `x`; an error marks `x` as an infeasible point.
     fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError>;
+    /// Exact first derivatives at `x`, a point just evaluated. `None` (the default) when the
+    /// problem has none: the SQP then takes central differences.
+    fn derivatives(&self, _x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
+        None
+    }
+}
+
+/// First derivatives at one design point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Derivatives {
+    /// `d f / d x`.
+    pub gradient: DVector<f64>,
+    /// `d c / d x`, one row per constraint in the order of [`Point::constraints`].
+    pub jacobian: DMatrix<f64>,
 }
 
 impl<T: ConstrainedProblem + ?Sized> ConstrainedProblem for &T {
@@ -22,6 +36,9 @@ impl<T: ConstrainedProblem + ?Sized> ConstrainedProblem for &T {
     }
     fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
         (**self).evaluate(x)
+    }
+    fn derivatives(&self, x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
+        (**self).derivatives(x)
     }
 }
 

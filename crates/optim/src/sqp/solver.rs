@@ -175,12 +175,25 @@ impl Sqp {
         Ok(r)
     }
 
-    /// Central differences of objective and constraints at `self.x` (one-sided at a bound or
-    /// where the other side fails).
+    /// First derivatives at `self.x`: the problem's own if it has them (and they have the
+    /// point's shape), else central differences of objective and constraints (one-sided at a
+    /// bound or where the other side fails).
     fn differentiate<O: ConstrainedProblem>(&mut self, problem: &mut Problem<O>) -> Result<(), OptimError> {
         let n = self.x.len();
         let base = self.point.clone();
         let m = base.constraints.len();
+        let exact = problem
+            .problem("derivative_count", |p| Ok(p.derivatives(&self.x)))
+            .ok()
+            .flatten();
+        if let Some(Ok(d)) = exact {
+            let finite = d.gradient.iter().chain(d.jacobian.iter()).all(|z| z.is_finite());
+            if finite && d.gradient.len() == n && d.jacobian.shape() == (m, n) {
+                self.gradient = d.gradient;
+                self.jacobian = d.jacobian;
+                return Ok(());
+            }
+        }
         self.gradient = DVector::zeros(n);
         self.jacobian = DMatrix::zeros(m, n);
         for j in 0..n {

@@ -1,0 +1,318 @@
+//! Exact design sensitivities: the cost's gradient and the constraints' Jacobian with respect to
+//! the design `x` (`S`, and `theta_i` where it is free), from one evaluation's own swing, in place
+//! of `2n` more swing solves for central differences.
+//!
+//! The design fixes the boundary problem, `b(x) = (q(0), q_target, T)`, by the closed-form
+//! geometry of MODEL.md section 6 and the timing closure. The swing's initial rates `v0` solve
+//! `q(T; q(0), v0) = q_target`, so by the implicit function theorem
+//! `dv0 = (dq(T)/dv0)^-1 (dq_target - dq(T)/dq(0) dq(0) - q'(T) dT)`, with every matrix from the
+//! variational equations the shot integrated ([`gait_model::dynamics::Variational::State`]).
+//! The state at sample time `t_k = c_k T` then moves by `Phi(t_k) (dq(0), dv0) + x'(t_k) c_k dT`
+//! (`Phi` from the dense variational solution), the friction integral by its own quadrature's
+//! sensitivities plus `D(T) dT`, and the muscles' positive work by the quadrature of its
+//! integrand's sensitivity over the same positive pieces plus `sum max(0, P_i(T)) dT`.
+//!
+//! What remains are closed-form maps of those quantities: the section 6 geometry, the impacts,
+//! the ledger and cost, and the constraint formulas. Their directional derivatives along the
+//! exact tangent are taken by the fourth-order central difference, whose error (step `1e-4`, no
+//! integration inside) is at rounding level, far below the integrator's tolerance. The swing time
+//! of the periodic closure is itself the root of a double-support solve, so that closure keeps
+//! central differences of whole evaluations.
+
+use super::constraints::{clearance_at, end_constraints, knee_at, reaction_at, sample_times};
+use super::names::PATH_CONSTRAINTS;
+use super::problem::{Evaluation, GaitProblem};
+use crate::cost::CostTerm;
+use crate::error::OptimError;
+use crate::sqp::Derivatives;
+use gait_model::energy::{anti_gravity_positive_work_tangent, Ledger};
+use gait_model::impact::HeelStrike;
+use nalgebra::{DMatrix, DVector, Vector3};
+
+/// How the SQP differentiates the gait problem (run-file field `gradients`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Gradients {
+    /// Exact sensitivities from the swing's variational equations (module docs); the periodic
+    /// closure takes central differences. The default.
+    #[default]
+    Exact,
+    /// Central differences of whole evaluations for every closure (`2n` more swing solves per
+    /// derivative): kept to check the exact ones, and to reproduce results made with them.
+    CentralDifferences,
+}
+
+impl Gradients {
+    /// The run-file name: `exact` or `central-differences`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Gradients::Exact => "exact",
+            Gradients::CentralDifferences => "central-differences",
+        }
+    }
+}
+
+/// The quantities of one evaluation from which its cost and constraints follow by closed-form
+/// maps (or, as a tangent, their rates of change along one design direction).
+#[derive(Clone, Debug, PartialEq)]
+struct Local {
+    /// The design point.
+    design: DVector<f64>,
+    /// Angles at toe-off, rad.
+    start: Vector3<f64>,
+    /// Swing time, s.
+    duration: f64,
+    /// Hip travel in double support, m.
+    travel: f64,
+    /// Initial swing rates, rad/s.
+    rates: Vector3<f64>,
+    /// `(q, v)` at each sample time `(k + 1/2) T / n`.
+    samples: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// `(q, v)` at heel strike, before the knee lock.
+    end: (Vector3<f64>, Vector3<f64>),
+    /// Friction over the swing, J.
+    friction: f64,
+    /// Positive work of the anti-gravity muscles over the swing, J.
+    positive_work: f64,
+}
+
+impl Local {
+    /// `self + s d`.
+    fn step(&self, s: f64, d: &Local) -> Local {
+        Local {
+            design: &self.design + s * &d.design,
+            start: self.start + s * d.start,
+            duration: self.duration + s * d.duration,
+            travel: self.travel + s * d.travel,
+            rates: self.rates + s * d.rates,
+            samples: self
+                .samples
+                .iter()
+                .zip(&d.samples)
+                .map(|(a, b)| (a.0 + s * b.0, a.1 + s * b.1))
+                .collect(),
+            end: (self.end.0 + s * d.end.0, self.end.1 + s * d.end.1),
+            friction: self.friction + s * d.friction,
+            positive_work: self.positive_work + s * d.positive_work,
+        }
+    }
+}
+
+/// `d f / d s` at `s = 0` by the fourth-order central difference with step `h`.
+fn central4(f: impl Fn(f64) -> Result<DVector<f64>, OptimError>, h: f64) -> Result<DVector<f64>, OptimError> {
+    let (p1, m1, p2, m2) = (f(h)?, f(-h)?, f(2.0 * h)?, f(-2.0 * h)?);
+    Ok(((p1 - m1) * 8.0 - (p2 - m2)) / (12.0 * h))
+}
+
+impl GaitProblem {
+    /// Whether [`GaitProblem::design_derivatives`] applies: exact gradients asked for, a closure
+    /// with a closed-form swing time, and shots that carry the state sensitivities.
+    pub fn has_exact_derivatives(&self) -> bool {
+        self.gradients() == Gradients::Exact
+            && self.timing.closed_form_swing_time()
+            && self.shooting.state_sensitivities
+    }
+
+    /// The cost's gradient (J/m per design unit) and the constraints' Jacobian (rows in the
+    /// order of [`crate::sqp::ConstrainedProblem::constraint_names`]) at design `x`, whose
+    /// evaluation is `e`.
+    pub fn design_derivatives(&self, x: &DVector<f64>, e: &Evaluation) -> Result<Derivatives, OptimError> {
+        if !self.has_exact_derivatives() {
+            return Err(OptimError::InvalidInput {
+                field: "gradients",
+                value: f64::NAN,
+                reason: format!(
+                    "no exact derivatives for the `{}` closure with these settings",
+                    self.timing.name()
+                ),
+            });
+        }
+        let base = self.local(x, e)?;
+        let m = e.path.len();
+        let mut gradient = DVector::zeros(x.len());
+        let mut jacobian = DMatrix::zeros(m, x.len());
+        for j in 0..x.len() {
+            let h = 1e-4 * x[j].abs().max(1.0);
+            let tangent = self.tangent(x, e, j, h)?;
+            let d = central4(|s| self.local_values(&base.step(s, &tangent)), h)?;
+            gradient[j] = d[0];
+            jacobian.set_column(j, &d.rows(1, m));
+        }
+        Ok(Derivatives { gradient, jacobian })
+    }
+
+    /// The evaluation's local quantities.
+    fn local(&self, x: &DVector<f64>, e: &Evaluation) -> Result<Local, OptimError> {
+        let traj = &e.step.shot.trajectory;
+        let n = self.samples().max(8);
+        let samples = sample_times(n, e.gait.swing_time)
+            .into_iter()
+            .map(|t| traj.at(t).map(|(q, v, _)| (q, v)).ok_or_else(|| outside(t)))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Local {
+            design: x.clone(),
+            start: e.gait.boundary.start,
+            duration: e.gait.swing_time,
+            travel: e.gait.double_support_travel,
+            rates: e.step.shot.initial_rates,
+            samples,
+            end: (e.step.shot.end.q, e.step.shot.end.v),
+            friction: e.step.ledger.friction,
+            positive_work: e.step.ledger.anti_gravity_positive_work,
+        })
+    }
+
+    /// The rates of change of the local quantities along design direction `j` (per unit of
+    /// `x_j`); `h` is the step of the geometry's central difference.
+    fn tangent(&self, x: &DVector<f64>, e: &Evaluation, j: usize, h: f64) -> Result<Local, OptimError> {
+        let w = &self.walker;
+        let mut dx = DVector::zeros(x.len());
+        dx[j] = 1.0;
+        // The boundary problem's geometry and timing: closed form.
+        let geometry = |s: f64| -> Result<DVector<f64>, OptimError> {
+            let g = self.gait(&(x + s * &dx))?;
+            let b = g.boundary;
+            Ok(DVector::from_iterator(
+                8,
+                b.start
+                    .iter()
+                    .chain(b.target.iter())
+                    .copied()
+                    .chain([b.duration, g.double_support_travel]),
+            ))
+        };
+        let dg = central4(geometry, h)?;
+        let dq0 = Vector3::new(dg[0], dg[1], dg[2]);
+        let dtarget = Vector3::new(dg[3], dg[4], dg[5]);
+        let (dt, dtravel) = (dg[6], dg[7]);
+        // The implicit function theorem on the shooting residual.
+        let end = &e.step.shot.end;
+        let phi = end.tangent();
+        let (q1, v1) = (end.q, end.v);
+        let acceleration = |q: &Vector3<f64>, v: &Vector3<f64>| {
+            w.swing.accelerations(q, v).ok_or(OptimError::NonFinite {
+                what: "the swing's acceleration (singular mass matrix)".into(),
+            })
+        };
+        let a1 = acceleration(&q1, &v1)?;
+        let rhs = dtarget - phi.q_q0 * dq0 - v1 * dt;
+        let dv0 = phi.q_v0.lu().solve(&rhs).ok_or(OptimError::NonFinite {
+            what: "the shooting Jacobian dq(T)/dv(0) (singular)".into(),
+        })?;
+        let traj = &e.step.shot.trajectory;
+        let n = self.samples().max(8);
+        let times = sample_times(n, e.gait.swing_time);
+        let mut samples = Vec::with_capacity(n);
+        for (k, &t) in times.iter().enumerate() {
+            let (q, v, _) = traj.at(t).ok_or_else(|| outside(t))?;
+            let tangent = traj.tangent_at(t).ok_or_else(|| outside(t))?;
+            let (dq, dv) = tangent.apply(&dq0, &dv0);
+            // The sample's time is a fixed fraction of the swing time.
+            let c = (k as f64 + 0.5) / n as f64;
+            samples.push((dq + v * (c * dt), dv + acceleration(&q, &v)? * (c * dt)));
+        }
+        let (dq1, dv1) = phi.apply(&dq0, &dv0);
+        let friction = end.dfriction_q0.dot(&dq0) + end.dfriction_v0.dot(&dv0) + w.swing.dissipated_power(&v1) * dt;
+        // Only the `anti_gravity_work` term reads the positive work.
+        let (gq, gv, end_power) = if self.cost.terms.contains(&CostTerm::AntiGravityWork) {
+            let (gq, gv) = anti_gravity_positive_work_tangent(&w.swing, traj);
+            let end_power: f64 = w.swing.anti_gravity_powers(&q1, &v1).iter().map(|p| p.max(0.0)).sum();
+            (gq, gv, end_power)
+        } else {
+            (Vector3::zeros(), Vector3::zeros(), 0.0)
+        };
+        Ok(Local {
+            design: dx,
+            start: dq0,
+            duration: dt,
+            travel: dtravel,
+            rates: dv0,
+            samples,
+            end: (dq1 + v1 * dt, dv1 + a1 * dt),
+            friction,
+            positive_work: gq.dot(&dq0) + gv.dot(&dv0) + end_power * dt,
+        })
+    }
+
+    /// The cost per metre followed by the constraints the SQP sees, from the local quantities:
+    /// the closed-form maps of [`GaitProblem::evaluate_gait`], in its order.
+    fn local_values(&self, l: &Local) -> Result<DVector<f64>, OptimError> {
+        let w = &self.walker;
+        let n = l.samples.len();
+        let times = sample_times(n, l.duration);
+        let (q1, v1) = l.end;
+        let mut out = Vec::with_capacity(1 + PATH_CONSTRAINTS.len() * n + 5);
+        out.push(f64::NAN);
+        out.extend(
+            l.samples
+                .iter()
+                .zip(&times)
+                .map(|((q, _), &t)| clearance_at(w, q, t, l.duration)),
+        );
+        out.extend(
+            l.samples
+                .iter()
+                .zip(&times)
+                .map(|((q, _), &t)| knee_at(q, t, l.duration)),
+        );
+        out.extend(l.samples.iter().map(|(q, v)| reaction_at(w, q, v)));
+        out.push(l.travel);
+        out.extend(end_constraints(w, (&l.start, &l.rates), (&q1, &v1)));
+        let knee_lock = w.knee_lock(&q1, &v1)?;
+        let heel_strike = w.heel_strike(self.heel_strike, &q1, &knee_lock.after)?;
+        if self.heel_strike == HeelStrike::Transfer {
+            out.push(heel_strike.released_foot_vertical_velocity);
+        }
+        let ledger = Ledger::of_step(
+            w,
+            (&l.start, &l.rates),
+            (&q1, &v1),
+            (l.friction, l.positive_work),
+            &knee_lock,
+            heel_strike.loss,
+        );
+        let step_length = l.design[0];
+        let terms = self.cost.per_step(w, self.speed, step_length, &ledger, None);
+        out[0] = terms.iter().map(|t| t.1).sum::<f64>() / step_length;
+        Ok(DVector::from_vec(out))
+    }
+}
+
+/// The error for a sample time outside the swing (never expected: every time lies inside).
+fn outside(t: f64) -> OptimError {
+    OptimError::NonFinite {
+        what: format!("the swing at {t} s (outside the swing)"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cost::CostModel;
+    use crate::gait::Timing;
+    use gait_model::body::Body;
+    use gait_model::shooting::ShootingSettings;
+    use gait_model::walker::{SwingParameters, Walker};
+
+    #[test]
+    fn the_local_maps_reproduce_the_evaluation_exactly() {
+        let walker = Walker::new(
+            Body::from_height_mass(1.75, 70.0).unwrap(),
+            SwingParameters::thesis_improved(),
+        )
+        .unwrap();
+        let p = GaitProblem::new(
+            walker,
+            1.3,
+            Timing::FixedFraction { swing_fraction: 0.8 },
+            HeelStrike::Transfer,
+            CostModel::thesis(),
+            ShootingSettings::default(),
+        )
+        .unwrap();
+        let x = DVector::from_vec(vec![0.7, 0.2]);
+        let e = p.evaluate_gait(&x).unwrap();
+        let values = p.local_values(&p.local(&x, &e).unwrap()).unwrap();
+        assert_eq!(values[0], e.cost_per_m);
+        assert_eq!(values.rows(1, e.path.len()).into_owned(), e.path);
+    }
+}

@@ -1,0 +1,206 @@
+//! Exact design sensitivities against Richardson-extrapolated central differences of whole
+//! evaluations, at many pseudo-random designs, bodies, closures, heel-strike models and costs.
+
+use gait_model::body::Body;
+use gait_model::impact::HeelStrike;
+use gait_model::integrate::{IntegratorSettings, Method};
+use gait_model::shooting::ShootingSettings;
+use gait_model::walker::{SwingParameters, Walker};
+use gait_optim::cost::{CostModel, CostTerm};
+use gait_optim::gait::{GaitProblem, Gradients, Timing, PATH_CONSTRAINTS};
+use nalgebra::{DMatrix, DVector};
+
+/// SplitMix64: a fixed, portable sequence of cases.
+struct Cases(u64);
+
+impl Cases {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        (z ^ (z >> 31)) as f64 / u64::MAX as f64
+    }
+    fn within(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+    fn pick<T: Copy>(&mut self, items: &[T]) -> T {
+        items[((self.next() * items.len() as f64) as usize).min(items.len() - 1)]
+    }
+}
+
+/// Tight shooting, so that the differences' noise (the solves' own error over the step) stays
+/// well below the tolerance checked.
+fn tight() -> ShootingSettings {
+    ShootingSettings {
+        tolerance: 1e-12,
+        integrator: IntegratorSettings {
+            method: Method::Adaptive { tolerance: 1e-12 },
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+/// `(cost, constraints)` at `x`, the swing warm-started from `rates` (the base point's branch).
+fn values(p: &GaitProblem, x: &DVector<f64>, rates: nalgebra::Vector3<f64>) -> Option<DVector<f64>> {
+    p.warm_start(rates);
+    let e = p.evaluate_gait(x).ok()?;
+    let mut v = vec![e.cost_per_m];
+    v.extend(e.path.iter());
+    Some(DVector::from_vec(v))
+}
+
+/// Central differences in `x_j` with steps `h` and `h/2`, Richardson-extrapolated.
+fn richardson(
+    p: &GaitProblem,
+    x: &DVector<f64>,
+    j: usize,
+    h: f64,
+    rates: nalgebra::Vector3<f64>,
+) -> Option<DVector<f64>> {
+    let d = |h: f64| {
+        let mut xp = x.clone();
+        let mut xm = x.clone();
+        xp[j] += h;
+        xm[j] -= h;
+        Some((values(p, &xp, rates)? - values(p, &xm, rates)?) / (2.0 * h))
+    };
+    let (coarse, fine) = (d(h)?, d(0.5 * h)?);
+    Some((4.0 * fine - coarse) / 3.0)
+}
+
+#[test]
+fn exact_gradients_match_richardson_differences_at_random_designs() {
+    let mut cases = Cases(20261216);
+    let closures = [
+        Timing::MochonMcmahon,
+        Timing::HipTravel,
+        Timing::FixedFraction { swing_fraction: 0.75 },
+        Timing::FixedFraction { swing_fraction: 0.85 },
+    ];
+    let impacts = [
+        HeelStrike::Transfer,
+        HeelStrike::DoubleSupport,
+        HeelStrike::ThesisEuclidean,
+    ];
+    let costs = [
+        CostModel::thesis(),
+        CostModel::new(
+            vec![
+                CostTerm::HeelStrike,
+                CostTerm::SwingLaunch,
+                CostTerm::AntiGravityWork,
+                CostTerm::KuoSwing,
+            ],
+            Some(0.1),
+        )
+        .unwrap(),
+    ];
+    let (mut checked, mut entries, mut worst) = (0, 0usize, [0.0f64; 3]);
+    for case in 0..40 {
+        let body = Body::from_height_mass(cases.within(1.55, 1.95), cases.within(50.0, 100.0)).unwrap();
+        let parameters = if cases.next() < 0.3 {
+            SwingParameters::free()
+        } else {
+            SwingParameters {
+                anti_gravity: [0.0, cases.within(0.0, 0.4), cases.within(0.3, 0.8)],
+                hip_friction: cases.within(0.0, 0.2),
+                knee_friction: cases.within(0.0, 0.2),
+                gravity: 9.81,
+            }
+        };
+        let walker = Walker::new(body, parameters).unwrap();
+        let l = walker.body.leg_length();
+        let timing = cases.pick(&closures);
+        let speed = cases.within(0.8, 1.8);
+        let impact = cases.pick(&impacts);
+        let cost = costs[cases.pick(&[0, 1])].clone();
+        // The differences on a problem of their own, so that they leave the exact one untouched.
+        let reference = GaitProblem::new(walker.clone(), speed, timing, impact, cost.clone(), tight()).unwrap();
+        let p = GaitProblem::new(walker, speed, timing, impact, cost, tight())
+            .unwrap()
+            .with_gradients(Gradients::Exact);
+        let s = cases.within(0.55, 0.95) * l;
+        let x = match timing {
+            Timing::MochonMcmahon => DVector::from_vec(vec![s]),
+            _ => DVector::from_vec(vec![s, cases.within(0.3, 0.95) * (s / (2.0 * l)).asin()]),
+        };
+        let Ok(e) = p.evaluate_gait(&x) else { continue };
+        let rates = e.step.shot.initial_rates;
+        let sv = e.step.shot.end.dq.singular_values();
+        let condition = sv.max() / sv.min();
+        let exact = p.design_derivatives(&x, &e).unwrap();
+        let mut ex = DMatrix::zeros(1 + e.path.len(), x.len());
+        for j in 0..x.len() {
+            ex[(0, j)] = exact.gradient[j];
+            ex.view_mut((1, j), (e.path.len(), 1))
+                .copy_from(&exact.jacobian.column(j));
+        }
+        let n = e.path.len();
+        let samples = p.samples();
+        // The clearance is the lower of sole and toe heights: not smooth where they cross.
+        let kink: Vec<bool> = (0..samples)
+            .map(|k| {
+                let t = (k as f64 + 0.5) * e.gait.swing_time / samples as f64;
+                let (q, _, _) = e.step.shot.trajectory.at(t).unwrap();
+                let lm = p.walker.landmarks(&q);
+                (lm.sole.y - lm.toe.y).abs() < 5e-3
+            })
+            .collect();
+        for j in 0..x.len() {
+            let h = 1e-4 * x[j].abs().max(0.1);
+            let Some(fd) = richardson(&reference, &x, j, h, rates) else {
+                continue;
+            };
+            // Each row's scale: the largest derivative of its family (cost; each path
+            // constraint's samples; each scalar constraint).
+            let family = |i: usize| -> std::ops::Range<usize> {
+                if i == 0 {
+                    0..1
+                } else if i <= PATH_CONSTRAINTS.len() * samples {
+                    let c = (i - 1) / samples;
+                    1 + c * samples..1 + (c + 1) * samples
+                } else {
+                    i..i + 1
+                }
+            };
+            for i in 0..=n {
+                if i >= 1 && i <= samples && kink[i - 1] {
+                    continue;
+                }
+                let scale = family(i).map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
+                let err = (ex[(i, j)] - fd[i]).abs() / scale;
+                // The path samples come from the dense output between integrator steps, whose
+                // rates are accurate to about 1e-7 relative at this tolerance (the model's
+                // interpolation test), and the margins' end scaling multiplies that by up to
+                // 1 / (1 / 2n + END), about 60: they are held to 1e-5, the rest to 1e-6.
+                let path = i >= 1 && i <= PATH_CONSTRAINTS.len() * samples;
+                let class = if i == 0 {
+                    0
+                } else if path {
+                    1
+                } else {
+                    2
+                };
+                worst[class] = worst[class].max(err);
+                entries += 1;
+                let bound = if path { 1e-5 } else { 1e-6 };
+                assert!(
+                    err <= bound,
+                    "case {case} ({}, {:?}, x {x}), row {i} of {n}, d/dx{j}: exact {} vs differences {} (relative {err:.2e}; dq(T)/dv0 condition {condition:.1e})",
+                    timing.name(),
+                    p.heel_strike,
+                    ex[(i, j)],
+                    fd[i]
+                );
+            }
+        }
+        checked += 1;
+    }
+    println!(
+        "{checked} cases, {entries} derivatives; worst relative error: cost {:.2e}, path samples {:.2e}, scalar constraints {:.2e}",
+        worst[0], worst[1], worst[2]
+    );
+    assert!(checked >= 25, "only {checked} of 40 cases evaluated");
+}
