@@ -33,7 +33,8 @@ pub fn problem(run: &RunFile, speed: f64) -> Result<GaitProblem, GaitError> {
         run.heel_strike,
         CostModel::new(run.cost.clone(), run.kuo_coefficient)?,
         run.shooting_settings()?,
-    )?)
+    )?
+    .with_gradients(run.gradients))
 }
 
 /// Optimises the run file's gait at `speed` (or its `speed_m_s`).

@@ -262,6 +262,29 @@ pub fn shoot<const N: usize>(
     }
 }
 
+/// The converged `shot` replayed with the sensitivities to the whole initial state
+/// ([`Variational::State`]) along it, for design sensitivities. The sensitivities do not enter
+/// the step-size control, so the replay takes the shot's own steps: its angles and rates are
+/// the shot's, bit for bit. The settings must be the shot's own.
+pub fn with_state_sensitivities<const N: usize>(
+    swing: &Swing<N>,
+    shot: &Shot<N>,
+    settings: &ShootingSettings,
+) -> Result<Shot<N>, ModelError> {
+    let full = ShootingSettings {
+        state_sensitivities: true,
+        ..*settings
+    };
+    // A residual of 0 asks for the full tolerance, the converged shot's.
+    let (end, evaluations, _, trajectory) = fire(swing, &shot.boundary, &shot.initial_rates, &full, 0.0)?;
+    Ok(Shot {
+        end,
+        trajectory,
+        rhs_evaluations: shot.rhs_evaluations + evaluations,
+        ..shot.clone()
+    })
+}
+
 /// Creeping (thesis section 3.4): solve at a short swing time from `guess`, then continue the
 /// solution in `T` up to `boundary.duration`, predicting each step's guess by extrapolating the
 /// last two solutions and halving the step on failure. Returns the final shot and the steps.

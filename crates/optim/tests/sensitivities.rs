@@ -204,3 +204,52 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
     );
     assert!(checked >= 25, "only {checked} of 40 cases evaluated");
 }
+
+#[test]
+fn exact_gradients_find_the_same_optimum_as_central_differences() {
+    // The whole optimisation with either derivative: the same status, and the same optimum or a
+    // lower feasible one. (`make optimal-gait` with `--set gradients=central-differences` makes
+    // the same comparison over the canonical sweep; the README gives its result.)
+    let walker = Walker::new(
+        Body::from_height_mass(1.72, 70.2).unwrap(),
+        SwingParameters::thesis_improved(),
+    )
+    .unwrap();
+    let closures = [
+        Timing::MochonMcmahon,
+        Timing::HipTravel,
+        Timing::FixedFraction { swing_fraction: 0.8 },
+    ];
+    for timing in closures {
+        for speed in [0.9, 1.3, 1.7] {
+            let run = |gradients| {
+                let p = GaitProblem::new(
+                    walker.clone(),
+                    speed,
+                    timing,
+                    HeelStrike::Transfer,
+                    CostModel::thesis(),
+                    ShootingSettings::default(),
+                )
+                .unwrap()
+                .with_gradients(gradients);
+                gait_optim::optimum::optimize(&p, &gait_optim::optimum::OptimizeSettings::default(), &[])
+            };
+            let (exact, differences) = (run(Gradients::Exact), run(Gradients::CentralDifferences));
+            let what = format!("{} at {speed} m/s", timing.name());
+            assert_eq!(exact.status, differences.status, "{what}");
+            if let (Some(a), Some(b)) = (exact.cost_per_m, differences.cost_per_m) {
+                assert!(
+                    (a - b) / b <= 1e-6,
+                    "{what}: exact {a} J/m above central differences' {b}"
+                );
+                assert!(
+                    exact.evaluations < differences.evaluations,
+                    "{what}: {} vs {} evaluations",
+                    exact.evaluations,
+                    differences.evaluations
+                );
+            }
+        }
+    }
+}

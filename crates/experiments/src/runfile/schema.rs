@@ -3,7 +3,7 @@
 
 use gait_model::impact::HeelStrike;
 use gait_optim::cost::CostTerm;
-use gait_optim::gait::Timing;
+use gait_optim::gait::{Gradients, Timing};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
@@ -135,6 +135,11 @@ pub struct RunFile {
     /// Integrator. Default adaptive, tolerance 1e-10 rad.
     #[serde(default)]
     pub integrator: IntegratorSpec,
+    /// How the optimiser differentiates: `exact` (the default: the swing's variational
+    /// equations) or `central-differences` (to check them, or to reproduce results made with
+    /// them). The periodic closure always takes central differences.
+    #[serde(default)]
+    pub gradients: Gradients,
     /// Walking speed for `gait optimize`, m/s.
     #[serde(default)]
     pub speed_m_s: Option<f64>,

@@ -140,16 +140,12 @@ impl GaitProblem {
             warm_periodic: Cell::new(None),
             gradients: Gradients::Exact,
             last: RefCell::new(None),
-        }
-        .with_gradients(Gradients::Exact))
+        })
     }
 
-    /// The problem with derivatives by `gradients` (default [`Gradients::Exact`]). Exact ones
-    /// need the shots' state sensitivities, which this turns on (and off for central
-    /// differences, which need none).
+    /// The problem with derivatives by `gradients` (default [`Gradients::Exact`]).
     pub fn with_gradients(mut self, gradients: Gradients) -> Self {
         self.gradients = gradients;
-        self.shooting.state_sensitivities = gradients == Gradients::Exact && self.timing.closed_form_swing_time();
         self
     }
 

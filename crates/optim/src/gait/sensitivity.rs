@@ -27,10 +27,13 @@ use crate::error::OptimError;
 use crate::sqp::Derivatives;
 use gait_model::energy::{anti_gravity_positive_work_tangent, Ledger};
 use gait_model::impact::HeelStrike;
+use gait_model::shooting::{with_state_sensitivities, Shot};
 use nalgebra::{DMatrix, DVector, Vector3};
+use serde::{Deserialize, Serialize};
 
 /// How the SQP differentiates the gait problem (run-file field `gradients`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Gradients {
     /// Exact sensitivities from the swing's variational equations (module docs); the periodic
     /// closure takes central differences. The default.
@@ -104,12 +107,10 @@ fn central4(f: impl Fn(f64) -> Result<DVector<f64>, OptimError>, h: f64) -> Resu
 }
 
 impl GaitProblem {
-    /// Whether [`GaitProblem::design_derivatives`] applies: exact gradients asked for, a closure
-    /// with a closed-form swing time, and shots that carry the state sensitivities.
+    /// Whether [`GaitProblem::design_derivatives`] applies: exact gradients asked for and a
+    /// closure with a closed-form swing time.
     pub fn has_exact_derivatives(&self) -> bool {
-        self.gradients() == Gradients::Exact
-            && self.timing.closed_form_swing_time()
-            && self.shooting.state_sensitivities
+        self.gradients() == Gradients::Exact && self.timing.closed_form_swing_time()
     }
 
     /// The cost's gradient (J/m per design unit) and the constraints' Jacobian (rows in the
@@ -126,13 +127,23 @@ impl GaitProblem {
                 ),
             });
         }
-        let base = self.local(x, e)?;
+        // The shots carry only the rates' sensitivities unless asked for more: replay the
+        // converged one with the whole state's, which costs one integration per derivative
+        // instead of more for every shot (screening and rejected trials need none).
+        let replayed;
+        let shot = if self.shooting.state_sensitivities {
+            &e.step.shot
+        } else {
+            replayed = with_state_sensitivities(&self.walker.swing, &e.step.shot, &self.shooting)?;
+            &replayed
+        };
+        let base = self.local(x, e, shot)?;
         let m = e.path.len();
         let mut gradient = DVector::zeros(x.len());
         let mut jacobian = DMatrix::zeros(m, x.len());
         for j in 0..x.len() {
             let h = 1e-4 * x[j].abs().max(1.0);
-            let tangent = self.tangent(x, e, j, h)?;
+            let tangent = self.tangent(x, e, shot, j, h)?;
             let d = central4(|s| self.local_values(&base.step(s, &tangent)), h)?;
             gradient[j] = d[0];
             jacobian.set_column(j, &d.rows(1, m));
@@ -140,9 +151,9 @@ impl GaitProblem {
         Ok(Derivatives { gradient, jacobian })
     }
 
-    /// The evaluation's local quantities.
-    fn local(&self, x: &DVector<f64>, e: &Evaluation) -> Result<Local, OptimError> {
-        let traj = &e.step.shot.trajectory;
+    /// The local quantities of evaluation `e`, whose swing is `shot`.
+    fn local(&self, x: &DVector<f64>, e: &Evaluation, shot: &Shot<3>) -> Result<Local, OptimError> {
+        let traj = &shot.trajectory;
         let n = self.samples().max(8);
         let samples = sample_times(n, e.gait.swing_time)
             .into_iter()
@@ -153,9 +164,9 @@ impl GaitProblem {
             start: e.gait.boundary.start,
             duration: e.gait.swing_time,
             travel: e.gait.double_support_travel,
-            rates: e.step.shot.initial_rates,
+            rates: shot.initial_rates,
             samples,
-            end: (e.step.shot.end.q, e.step.shot.end.v),
+            end: (shot.end.q, shot.end.v),
             friction: e.step.ledger.friction,
             positive_work: e.step.ledger.anti_gravity_positive_work,
         })
@@ -163,7 +174,7 @@ impl GaitProblem {
 
     /// The rates of change of the local quantities along design direction `j` (per unit of
     /// `x_j`); `h` is the step of the geometry's central difference.
-    fn tangent(&self, x: &DVector<f64>, e: &Evaluation, j: usize, h: f64) -> Result<Local, OptimError> {
+    fn tangent(&self, x: &DVector<f64>, e: &Evaluation, shot: &Shot<3>, j: usize, h: f64) -> Result<Local, OptimError> {
         let w = &self.walker;
         let mut dx = DVector::zeros(x.len());
         dx[j] = 1.0;
@@ -185,7 +196,7 @@ impl GaitProblem {
         let dtarget = Vector3::new(dg[3], dg[4], dg[5]);
         let (dt, dtravel) = (dg[6], dg[7]);
         // The implicit function theorem on the shooting residual.
-        let end = &e.step.shot.end;
+        let end = &shot.end;
         let phi = end.tangent();
         let (q1, v1) = (end.q, end.v);
         let acceleration = |q: &Vector3<f64>, v: &Vector3<f64>| {
@@ -198,7 +209,7 @@ impl GaitProblem {
         let dv0 = phi.q_v0.lu().solve(&rhs).ok_or(OptimError::NonFinite {
             what: "the shooting Jacobian dq(T)/dv(0) (singular)".into(),
         })?;
-        let traj = &e.step.shot.trajectory;
+        let traj = &shot.trajectory;
         let n = self.samples().max(8);
         let times = sample_times(n, e.gait.swing_time);
         let mut samples = Vec::with_capacity(n);
@@ -311,8 +322,14 @@ mod tests {
         .unwrap();
         let x = DVector::from_vec(vec![0.7, 0.2]);
         let e = p.evaluate_gait(&x).unwrap();
-        let values = p.local_values(&p.local(&x, &e).unwrap()).unwrap();
-        assert_eq!(values[0], e.cost_per_m);
-        assert_eq!(values.rows(1, e.path.len()).into_owned(), e.path);
+        // The replay with the state's sensitivities takes the shot's own steps: the same swing.
+        let replay = with_state_sensitivities(&p.walker.swing, &e.step.shot, &p.shooting).unwrap();
+        assert_eq!((replay.end.q, replay.end.v), (e.step.shot.end.q, e.step.shot.end.v));
+        assert_ne!(replay.end.dq_q0, e.step.shot.end.dq_q0);
+        for shot in [&e.step.shot, &replay] {
+            let values = p.local_values(&p.local(&x, &e, shot).unwrap()).unwrap();
+            assert_eq!(values[0], e.cost_per_m);
+            assert_eq!(values.rows(1, e.path.len()).into_owned(), e.path);
+        }
     }
 }
