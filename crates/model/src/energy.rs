@@ -176,7 +176,8 @@ pub fn anti_gravity_positive_work<const N: usize>(swing: &Swing<N>, trajectory: 
     positive_pieces(swing, trajectory)
         .into_iter()
         .map(|(i, from, to)| gauss_legendre(|t| SVector::<f64, 1>::new(powers(t)[i]), from, to)[0])
-        .sum()
+        // A fold from +0: an empty sum is no work, not -0.
+        .fold(0.0, |total, piece| total + piece)
 }
 
 /// Sensitivities of [`anti_gravity_positive_work`] to the swing's initial angles and rates at a

@@ -6,6 +6,7 @@
 //! the swing and double support; [`sensitivity`] differentiates cost and constraints exactly.
 
 pub mod constraints;
+pub mod gradients;
 pub mod names;
 pub mod periodic;
 pub mod problem;
@@ -13,7 +14,7 @@ pub mod sensitivity;
 pub mod timing;
 pub mod warm_start;
 
+pub use gradients::Gradients;
 pub use names::{DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT};
 pub use problem::{Evaluation, Gait, GaitProblem, Margin};
-pub use sensitivity::Gradients;
 pub use timing::Timing;

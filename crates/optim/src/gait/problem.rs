@@ -1,9 +1,9 @@
 //! The gait problem: a design point to its gait, step, cost and constraints, for the SQP.
 
+use super::gradients::Gradients;
 use super::names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT,
 };
-use super::sensitivity::Gradients;
 use super::timing::Timing;
 use super::warm_start::PeriodicWarmStart;
 use crate::cost::{CostModel, CostTerm};

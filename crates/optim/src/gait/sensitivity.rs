@@ -20,6 +20,7 @@
 //! central differences of whole evaluations.
 
 use super::constraints::{clearance_at, end_constraints, knee_at, reaction_at, sample_times};
+use super::gradients::Gradients;
 use super::names::PATH_CONSTRAINTS;
 use super::problem::{Evaluation, GaitProblem};
 use crate::cost::CostTerm;
@@ -29,30 +30,6 @@ use gait_model::energy::{anti_gravity_positive_work_tangent, Ledger};
 use gait_model::impact::HeelStrike;
 use gait_model::shooting::{with_state_sensitivities, Shot};
 use nalgebra::{DMatrix, DVector, Vector3};
-use serde::{Deserialize, Serialize};
-
-/// How the SQP differentiates the gait problem (run-file field `gradients`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Gradients {
-    /// Exact sensitivities from the swing's variational equations (module docs); the periodic
-    /// closure takes central differences. The default.
-    #[default]
-    Exact,
-    /// Central differences of whole evaluations for every closure (`2n` more swing solves per
-    /// derivative): kept to check the exact ones, and to reproduce results made with them.
-    CentralDifferences,
-}
-
-impl Gradients {
-    /// The run-file name: `exact` or `central-differences`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Gradients::Exact => "exact",
-            Gradients::CentralDifferences => "central-differences",
-        }
-    }
-}
 
 /// The quantities of one evaluation from which its cost and constraints follow by closed-form
 /// maps (or, as a tangent, their rates of change along one design direction).
