@@ -66,9 +66,12 @@ fuzz:
 	GAIT_CASES=20000 $(CARGO) test --workspace --release --locked --test runfile_fuzz
 	GAIT_CASES=2000 $(CARGO) test --workspace --release --locked --test properties --test periodic
 
-## Criterion benchmarks: the thesis example's shooting solve and one optimisation at 1.3 m/s.
-bench:
+## Benchmarks, before and after exact gradients in one run: criterion's shooting solve of the
+## thesis example and one optimisation at 1.3 m/s (exact and central differences), then the
+## canonical sweep (1 and 2 threads) and `make calibrate` with each (about 10 minutes).
+bench: build
 	$(CARGO) bench --workspace --locked
+	experiments/bench/sweeps.sh $(GAIT)
 
 ## The thesis's Table 1-3 example.
 thesis-example: build

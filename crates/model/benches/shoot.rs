@@ -5,7 +5,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gait_model::body::Body;
-use gait_model::dynamics::{Flow, SwingState, Variational};
+use gait_model::dynamics::{Flow, SwingState};
 use gait_model::integrate::{integrate, IntegratorSettings, Method};
 use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, ShootingSettings};
 use gait_model::walker::{SwingParameters, Walker};
@@ -67,7 +67,7 @@ fn thesis(c: &mut Criterion) {
     });
     let flow = Flow {
         swing: &improved.swing,
-        variational: Variational::Rates,
+        variational: true,
     };
     c.bench_function("one variational integration, 0.40 s, DOP853 1e-11", |bench| {
         bench.iter(|| {

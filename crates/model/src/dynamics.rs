@@ -39,20 +39,8 @@ pub struct Swing<const N: usize> {
     pub rate_limit: f64,
 }
 
-/// Which sensitivities the variational equations carry along a swing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variational {
-    /// None: angles, rates and the friction integral only.
-    Off,
-    /// `d(q, v)/d v(0)`: the shooting method's Jacobian.
-    Rates,
-    /// `d(q, v, friction)/d(q(0), v(0))`: the whole initial state, for design sensitivities.
-    State,
-}
-
 /// The state integrated along a swing: angles, rates, the friction integral and, when wanted,
-/// the sensitivities of angles and rates to the initial rates and angles (variational
-/// equations, see [`Variational`]); blocks not integrated stay at their start values.
+/// the sensitivities of angles and rates to the initial rates (variational equations).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SwingState<const N: usize> {
     /// Absolute link angles from the downward vertical, rad (positive forward).
@@ -65,14 +53,6 @@ pub struct SwingState<const N: usize> {
     pub dq: SMatrix<f64, N, N>,
     /// `d v / d v(0)`, dimensionless.
     pub dv: SMatrix<f64, N, N>,
-    /// `d q / d q(0)`, dimensionless.
-    pub dq_q0: SMatrix<f64, N, N>,
-    /// `d v / d q(0)`, 1/s.
-    pub dv_q0: SMatrix<f64, N, N>,
-    /// `d friction / d q(0)`, J/rad.
-    pub dfriction_q0: SVector<f64, N>,
-    /// `d friction / d v(0)`, J s/rad.
-    pub dfriction_v0: SVector<f64, N>,
 }
 
 impl<const N: usize> SwingState<N> {
@@ -84,6 +64,57 @@ impl<const N: usize> SwingState<N> {
             friction: 0.0,
             dq: SMatrix::zeros(),
             dv: SMatrix::identity(),
+        }
+    }
+}
+
+impl<const N: usize> OdeState for SwingState<N> {
+    fn axpy(&mut self, a: f64, x: &Self) {
+        self.q += a * x.q;
+        self.v += a * x.v;
+        self.friction += a * x.friction;
+        self.dq += a * x.dq;
+        self.dv += a * x.dv;
+    }
+    fn zero() -> Self {
+        SwingState {
+            q: SVector::zeros(),
+            v: SVector::zeros(),
+            friction: 0.0,
+            dq: SMatrix::zeros(),
+            dv: SMatrix::zeros(),
+        }
+    }
+}
+
+impl<const N: usize> AsRef<SwingState<N>> for SwingState<N> {
+    fn as_ref(&self) -> &SwingState<N> {
+        self
+    }
+}
+
+/// The swing state with the sensitivities to the whole initial state `(q(0), v(0))`, for design
+/// sensitivities: the [`SwingState`] (whose blocks are `d/dv(0)`), the angle blocks and the
+/// friction integral's sensitivities. Integrated by [`TangentFlow`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TangentState<const N: usize> {
+    /// Angles, rates, friction and their sensitivities to the initial rates.
+    pub swing: SwingState<N>,
+    /// `d q / d q(0)`, dimensionless.
+    pub dq_q0: SMatrix<f64, N, N>,
+    /// `d v / d q(0)`, 1/s.
+    pub dv_q0: SMatrix<f64, N, N>,
+    /// `d friction / d q(0)`, J/rad.
+    pub dfriction_q0: SVector<f64, N>,
+    /// `d friction / d v(0)`, J s/rad.
+    pub dfriction_v0: SVector<f64, N>,
+}
+
+impl<const N: usize> TangentState<N> {
+    /// The state at angles `q` and rates `v`, with zero friction and identity sensitivities.
+    pub fn start(q: SVector<f64, N>, v: SVector<f64, N>) -> Self {
+        TangentState {
+            swing: SwingState::start(q, v),
             dq_q0: SMatrix::identity(),
             dv_q0: SMatrix::zeros(),
             dfriction_q0: SVector::zeros(),
@@ -91,14 +122,38 @@ impl<const N: usize> SwingState<N> {
         }
     }
 
-    /// The sensitivities of this state to the initial state (meaningful when integrated with
-    /// [`Variational::State`]).
+    /// The sensitivities of angles and rates to the initial state.
     pub fn tangent(&self) -> Tangent<N> {
         Tangent {
             q_q0: self.dq_q0,
-            q_v0: self.dq,
+            q_v0: self.swing.dq,
             v_q0: self.dv_q0,
-            v_v0: self.dv,
+            v_v0: self.swing.dv,
+        }
+    }
+}
+
+impl<const N: usize> AsRef<SwingState<N>> for TangentState<N> {
+    fn as_ref(&self) -> &SwingState<N> {
+        &self.swing
+    }
+}
+
+impl<const N: usize> OdeState for TangentState<N> {
+    fn axpy(&mut self, a: f64, x: &Self) {
+        self.swing.axpy(a, &x.swing);
+        self.dq_q0 += a * x.dq_q0;
+        self.dv_q0 += a * x.dv_q0;
+        self.dfriction_q0 += a * x.dfriction_q0;
+        self.dfriction_v0 += a * x.dfriction_v0;
+    }
+    fn zero() -> Self {
+        TangentState {
+            swing: SwingState::zero(),
+            dq_q0: SMatrix::zeros(),
+            dv_q0: SMatrix::zeros(),
+            dfriction_q0: SVector::zeros(),
+            dfriction_v0: SVector::zeros(),
         }
     }
 }
@@ -123,32 +178,8 @@ impl<const N: usize> Tangent<N> {
     }
 }
 
-impl<const N: usize> OdeState for SwingState<N> {
-    fn axpy(&mut self, a: f64, x: &Self) {
-        self.q += a * x.q;
-        self.v += a * x.v;
-        self.friction += a * x.friction;
-        self.dq += a * x.dq;
-        self.dv += a * x.dv;
-        self.dq_q0 += a * x.dq_q0;
-        self.dv_q0 += a * x.dv_q0;
-        self.dfriction_q0 += a * x.dfriction_q0;
-        self.dfriction_v0 += a * x.dfriction_v0;
-    }
-    fn zero() -> Self {
-        SwingState {
-            q: SVector::zeros(),
-            v: SVector::zeros(),
-            friction: 0.0,
-            dq: SMatrix::zeros(),
-            dv: SMatrix::zeros(),
-            dq_q0: SMatrix::zeros(),
-            dv_q0: SMatrix::zeros(),
-            dfriction_q0: SVector::zeros(),
-            dfriction_v0: SVector::zeros(),
-        }
-    }
-}
+/// `(d q''/d q, d q''/d v)`, 1/s^2 and 1/s.
+type AccelerationJacobians<const N: usize> = (SMatrix<f64, N, N>, SMatrix<f64, N, N>);
 
 /// `sin(q_i - q_j)` and `cos(q_i - q_j)` for all pairs, from one `sin_cos` per angle.
 struct Differences<const N: usize> {
@@ -312,33 +343,54 @@ impl<const N: usize> Swing<N> {
         (inverse * gq, inverse * gv)
     }
 
-    /// Time derivative of the swing state, with the sensitivity blocks `variational` asks for.
+    /// Time derivative of the swing state; with `variational` the sensitivity blocks too.
     /// A singular mass matrix yields a non-finite derivative, which the integrator reports.
-    pub fn derivative(&self, x: &SwingState<N>, variational: Variational) -> SwingState<N> {
+    pub fn derivative(&self, x: &SwingState<N>, variational: bool) -> SwingState<N> {
+        self.derivative_and_jacobians(x, variational).0
+    }
+
+    /// The derivative and, with `variational`, the acceleration Jacobians `(d q''/d q, d q''/d v)`.
+    fn derivative_and_jacobians(
+        &self,
+        x: &SwingState<N>,
+        variational: bool,
+    ) -> (SwingState<N>, Option<AccelerationJacobians<N>>) {
         let d = Differences::of(&x.q);
         // The explicit inverse (closed form for small N) is cheaper than a factorisation here,
         // where it multiplies the forces and both Jacobian blocks.
         let Some(inverse) = self.cb.component_mul(&d.cos).try_inverse() else {
             let mut bad = SwingState::zero();
             bad.friction = f64::NAN;
-            return bad;
+            return (bad, None);
         };
         let a = inverse * self.forces(&d, &x.v);
-        let mut dx = SwingState::zero();
-        dx.q = x.v;
-        dx.v = a;
-        dx.friction = self.dissipated_power(&x.v);
-        if variational != Variational::Off {
-            let (aq, av) = self.acceleration_jacobians(&inverse, &d, &x.v, &a);
-            dx.dq = x.dv;
-            dx.dv = aq * x.dq + av * x.dv;
-            if variational == Variational::State {
-                dx.dq_q0 = x.dv_q0;
-                dx.dv_q0 = aq * x.dq_q0 + av * x.dv_q0;
-                let g = self.dissipated_power_gradient(&x.v);
-                dx.dfriction_q0 = x.dv_q0.tr_mul(&g);
-                dx.dfriction_v0 = x.dv.tr_mul(&g);
-            }
+        let mut dx = SwingState {
+            q: x.v,
+            v: a,
+            friction: self.dissipated_power(&x.v),
+            dq: SMatrix::zeros(),
+            dv: SMatrix::zeros(),
+        };
+        if !variational {
+            return (dx, None);
+        }
+        let (aq, av) = self.acceleration_jacobians(&inverse, &d, &x.v, &a);
+        dx.dq = x.dv;
+        dx.dv = aq * x.dq + av * x.dv;
+        (dx, Some((aq, av)))
+    }
+
+    /// Time derivative of the state with the whole initial state's sensitivities.
+    pub fn tangent_derivative(&self, x: &TangentState<N>) -> TangentState<N> {
+        let (swing, jacobians) = self.derivative_and_jacobians(&x.swing, true);
+        let mut dx = TangentState::zero();
+        dx.swing = swing;
+        if let Some((aq, av)) = jacobians {
+            dx.dq_q0 = x.dv_q0;
+            dx.dv_q0 = aq * x.dq_q0 + av * x.dv_q0;
+            let g = self.dissipated_power_gradient(&x.swing.v);
+            dx.dfriction_q0 = x.dv_q0.tr_mul(&g);
+            dx.dfriction_v0 = x.swing.dv.tr_mul(&g);
         }
         dx
     }
@@ -349,8 +401,8 @@ impl<const N: usize> Swing<N> {
 pub struct Flow<'a, const N: usize> {
     /// The dynamics.
     pub swing: &'a Swing<N>,
-    /// The sensitivities integrated alongside the state.
-    pub variational: Variational,
+    /// Integrate the variational equations alongside the state.
+    pub variational: bool,
 }
 
 impl<const N: usize> OdeSystem for Flow<'_, N> {
@@ -384,5 +436,38 @@ impl<const N: usize> OdeSystem for Flow<'_, N> {
             ));
         }
         Ok(())
+    }
+}
+
+/// The swing flow with the sensitivities to the whole initial state ([`TangentState`]). Its
+/// step-size control and checks read only the [`SwingState`] part (without its sensitivities,
+/// as [`Flow`]'s), so it takes the same steps as [`Flow`] and gives the same swing bit for bit.
+#[derive(Clone, Copy, Debug)]
+pub struct TangentFlow<'a, const N: usize> {
+    /// The dynamics.
+    pub swing: &'a Swing<N>,
+}
+
+impl<const N: usize> OdeSystem for TangentFlow<'_, N> {
+    type State = TangentState<N>;
+
+    fn derivative(&self, _t: f64, x: &TangentState<N>) -> TangentState<N> {
+        self.swing.tangent_derivative(x)
+    }
+
+    fn error_norm(&self, err: &TangentState<N>, y0: &TangentState<N>, y1: &TangentState<N>, tol: f64) -> f64 {
+        let flow = Flow {
+            swing: self.swing,
+            variational: true,
+        };
+        flow.error_norm(&err.swing, &y0.swing, &y1.swing, tol)
+    }
+
+    fn check(&self, x: &TangentState<N>) -> Result<(), String> {
+        let flow = Flow {
+            swing: self.swing,
+            variational: true,
+        };
+        flow.check(&x.swing)
     }
 }

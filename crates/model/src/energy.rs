@@ -1,7 +1,7 @@
 //! The energy ledger of one step (MODEL.md section 3): friction, impact losses, muscle work and
 //! the closure check, with whole-body and swing-leg energies at toe-off and heel strike.
 
-use crate::dynamics::Swing;
+use crate::dynamics::{Swing, SwingState, TangentState};
 use crate::impact::ImpactEvent;
 use crate::shooting::Trajectory;
 use crate::walker::{Walker, SHANK, THIGH};
@@ -171,7 +171,10 @@ impl PeriodicLedger {
 /// whose power keeps one sign there is integrated over the whole step by 5-point Gauss-Legendre,
 /// and a quarter where it changes sign is split at the root (Illinois regula falsi) and each
 /// piece integrated alone.
-pub fn anti_gravity_positive_work<const N: usize>(swing: &Swing<N>, trajectory: &Trajectory<N>) -> f64 {
+pub fn anti_gravity_positive_work<const N: usize, S: AsRef<SwingState<N>>>(
+    swing: &Swing<N>,
+    trajectory: &Trajectory<N, S>,
+) -> f64 {
     let powers = |t: f64| dense_powers(swing, trajectory, t);
     positive_pieces(swing, trajectory)
         .into_iter()
@@ -181,13 +184,13 @@ pub fn anti_gravity_positive_work<const N: usize>(swing: &Swing<N>, trajectory: 
 }
 
 /// Sensitivities of [`anti_gravity_positive_work`] to the swing's initial angles and rates at a
-/// fixed swing time, `(d W / d q(0), d W / d v(0))` in J/rad and J s/rad, for a trajectory
-/// integrated with state sensitivities ([`crate::shooting::Trajectory::tangent_at`]). The pieces'
+/// fixed swing time, `(d W / d q(0), d W / d v(0))` in J/rad and J s/rad, along a swing
+/// replayed with its tangents ([`crate::shooting::replay_with_tangents`]). The pieces'
 /// ends where a power changes sign add nothing (the integrand vanishes there); a change of the
 /// swing time `T` adds `sum_i max(0, P_i(T))` per second, which the caller applies.
 pub fn anti_gravity_positive_work_tangent<const N: usize>(
     swing: &Swing<N>,
-    trajectory: &Trajectory<N>,
+    trajectory: &Trajectory<N, TangentState<N>>,
 ) -> (SVector<f64, N>, SVector<f64, N>) {
     // Row 0: d P_i / d q(0); row 1: d P_i / d v(0), along the exact tangent of the swing.
     let gradient = |i: usize, t: f64| -> SMatrix<f64, 2, N> {
@@ -197,8 +200,8 @@ pub fn anti_gravity_positive_work_tangent<const N: usize>(
         let c = -swing.k[i] * swing.w[i];
         let (dp_dq, dp_dv) = (c * q[i].cos() * v[i], c * q[i].sin());
         let mut g = SMatrix::<f64, 2, N>::zeros();
-        g.set_row(0, &(dp_dq * tangent.q_q0.row(i) + dp_dv * tangent.v_q0.row(i)));
-        g.set_row(1, &(dp_dq * tangent.q_v0.row(i) + dp_dv * tangent.v_v0.row(i)));
+        g.set_row(0, &(tangent.q_q0.row(i) * dp_dq + tangent.v_q0.row(i) * dp_dv));
+        g.set_row(1, &(tangent.q_v0.row(i) * dp_dq + tangent.v_v0.row(i) * dp_dv));
         g
     };
     let total = positive_pieces(swing, trajectory)
@@ -210,7 +213,11 @@ pub fn anti_gravity_positive_work_tangent<const N: usize>(
 }
 
 /// The link powers at time `t` of the dense swing (NaN outside it: every time asked lies inside).
-fn dense_powers<const N: usize>(swing: &Swing<N>, trajectory: &Trajectory<N>, t: f64) -> SVector<f64, N> {
+fn dense_powers<const N: usize, S: AsRef<SwingState<N>>>(
+    swing: &Swing<N>,
+    trajectory: &Trajectory<N, S>,
+    t: f64,
+) -> SVector<f64, N> {
     match trajectory.at(t) {
         Some((q, v, _)) => swing.anti_gravity_powers(&q, &v),
         None => SVector::repeat(f64::NAN),
@@ -220,7 +227,10 @@ fn dense_powers<const N: usize>(swing: &Swing<N>, trajectory: &Trajectory<N>, t:
 /// The pieces `(link, from, to)` (s) of the swing on which a link's anti-gravity power is
 /// positive, in the order the work sums them: per integrator step, per link, the whole step if
 /// the power is positive at all its quarters, else each quarter's positive part.
-fn positive_pieces<const N: usize>(swing: &Swing<N>, trajectory: &Trajectory<N>) -> Vec<(usize, f64, f64)> {
+fn positive_pieces<const N: usize, S: AsRef<SwingState<N>>>(
+    swing: &Swing<N>,
+    trajectory: &Trajectory<N, S>,
+) -> Vec<(usize, f64, f64)> {
     let mut pieces = Vec::new();
     if swing.k.iter().all(|&k| k == 0.0) {
         return pieces;

@@ -3,14 +3,13 @@
 //! `r(v0) = q(T; v0) - q_target` with the exact Jacobian `dq(T)/dv0` from the variational
 //! equations, and creeping (continuation in `T`) when Newton fails from the guess.
 
-use crate::dynamics::{Flow, Swing, SwingState, Tangent, Variational};
+use crate::dynamics::{Flow, Swing, SwingState, Tangent, TangentFlow, TangentState};
 use crate::error::ModelError;
 use crate::integrate::{hermite5, hermite5_weights, integrate, IntegratorSettings, Knot};
 use nalgebra::{SMatrix, SVector};
 
 /// Shooting settings. Defaults: residual tolerance 1e-10 rad, 30 Newton iterations, step
-/// damping halved down to 1/1024, the default integrator, sensitivities to the initial rates
-/// only.
+/// damping halved down to 1/1024, the default integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShootingSettings {
     /// Convergence when `max_i |q_i(T) - target_i|` falls below this, rad.
@@ -21,11 +20,6 @@ pub struct ShootingSettings {
     pub min_damping: f64,
     /// The integrator used for every shot.
     pub integrator: IntegratorSettings,
-    /// Carry the sensitivities to the whole initial state ([`Variational::State`]) along every
-    /// shot, so that the converged swing and its trajectory give design sensitivities
-    /// ([`Trajectory::tangent_at`]). They do not enter the step-size control, so the swing
-    /// itself is the same either way. Default `false`: the rates' block Newton needs.
-    pub state_sensitivities: bool,
 }
 
 impl Default for ShootingSettings {
@@ -35,7 +29,6 @@ impl Default for ShootingSettings {
             max_iterations: 30,
             min_damping: 1.0 / 1024.0,
             integrator: IntegratorSettings::default(),
-            state_sensitivities: false,
         }
     }
 }
@@ -137,10 +130,9 @@ fn fire<const N: usize>(
     swing: &Swing<N>,
     b: &Boundary<N>,
     v0: &SVector<f64, N>,
-    shooting: &ShootingSettings,
+    integrator: &IntegratorSettings,
     residual: f64,
 ) -> Result<(SwingState<N>, usize, f64, Trajectory<N>), ModelError> {
-    let integrator = &shooting.integrator;
     let mut settings = *integrator;
     let mut used = 0.0;
     if let Some(tolerance) = integrator.method.tolerance() {
@@ -153,11 +145,7 @@ fn fire<const N: usize>(
     }
     let flow = Flow {
         swing,
-        variational: if shooting.state_sensitivities {
-            Variational::State
-        } else {
-            Variational::Rates
-        },
+        variational: true,
     };
     // Only a shot at the full tolerance can be the converged one: record the steps of those.
     let full = integrator.method.tolerance().is_none_or(|t| used == t);
@@ -196,7 +184,8 @@ pub fn shoot<const N: usize>(
         });
     }
     let full = settings.integrator.method.tolerance().unwrap_or(0.0);
-    let (mut end, mut evals, mut used, mut trajectory) = fire(swing, boundary, guess, settings, f64::INFINITY)?;
+    let (mut end, mut evals, mut used, mut trajectory) =
+        fire(swing, boundary, guess, &settings.integrator, f64::INFINITY)?;
     let mut v0 = *guess;
     let residual = |e: &SwingState<N>| (e.q - boundary.target).amax();
     let mut log = vec![Iterate {
@@ -231,7 +220,7 @@ pub fn shoot<const N: usize>(
         let mut lambda = 1.0;
         loop {
             let trial = v0 + lambda * step;
-            match fire(swing, boundary, &trial, settings, r) {
+            match fire(swing, boundary, &trial, &settings.integrator, r) {
                 Ok((e, n, tol, traj)) => {
                     evals += n;
                     let rt = residual(&e);
@@ -262,26 +251,39 @@ pub fn shoot<const N: usize>(
     }
 }
 
-/// The converged `shot` replayed with the sensitivities to the whole initial state
-/// ([`Variational::State`]) along it, for design sensitivities. The sensitivities do not enter
-/// the step-size control, so the replay takes the shot's own steps: its angles and rates are
-/// the shot's, bit for bit. The settings must be the shot's own.
-pub fn with_state_sensitivities<const N: usize>(
+/// A converged swing replayed with the sensitivities to its whole initial state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TangentSwing<const N: usize> {
+    /// The state at `T` with its sensitivities.
+    pub end: TangentState<N>,
+    /// The swing at every integrator step, sensitivities included.
+    pub trajectory: Trajectory<N, TangentState<N>>,
+}
+
+/// The converged `shot` replayed with the sensitivities to its whole initial state
+/// ([`TangentFlow`]), for design sensitivities, by `integrator` (the shot's own). The
+/// sensitivities do not enter the step-size control, so the replay takes the shot's own steps:
+/// its angles and rates are the shot's, bit for bit.
+pub fn replay_with_tangents<const N: usize>(
     swing: &Swing<N>,
     shot: &Shot<N>,
-    settings: &ShootingSettings,
-) -> Result<Shot<N>, ModelError> {
-    let full = ShootingSettings {
-        state_sensitivities: true,
-        ..*settings
-    };
-    // A residual of 0 asks for the full tolerance, the converged shot's.
-    let (end, evaluations, _, trajectory) = fire(swing, &shot.boundary, &shot.initial_rates, &full, 0.0)?;
-    Ok(Shot {
-        end,
-        trajectory,
-        rhs_evaluations: shot.rhs_evaluations + evaluations,
-        ..shot.clone()
+    integrator: &IntegratorSettings,
+) -> Result<TangentSwing<N>, ModelError> {
+    let mut knots = Vec::new();
+    let r = integrate(
+        &TangentFlow { swing },
+        integrator,
+        0.0,
+        TangentState::start(shot.boundary.start, shot.initial_rates),
+        shot.boundary.duration,
+        Some(&mut knots),
+    )?;
+    Ok(TangentSwing {
+        end: r.x,
+        trajectory: Trajectory {
+            knots,
+            rhs_evaluations: r.rhs_evaluations,
+        },
     })
 }
 
@@ -389,11 +391,12 @@ pub fn solve<const N: usize>(
     }
 }
 
-/// A swing sampled densely: every integrator step with angles, rates and accelerations, and
-/// quintic Hermite interpolation between them.
+/// A swing sampled densely: every integrator step with angles, rates and accelerations (and, for
+/// a state `S` = [`TangentState`], the sensitivities), and quintic Hermite interpolation between
+/// them.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Trajectory<const N: usize> {
-    knots: Vec<Knot<SwingState<N>>>,
+pub struct Trajectory<const N: usize, S = SwingState<N>> {
+    knots: Vec<Knot<S>>,
     rhs_evaluations: usize,
 }
 
@@ -410,7 +413,7 @@ impl<const N: usize> Trajectory<N> {
         let mut knots = Vec::new();
         let flow = Flow {
             swing,
-            variational: Variational::Off,
+            variational: false,
         };
         let r = integrate(
             &flow,
@@ -425,7 +428,9 @@ impl<const N: usize> Trajectory<N> {
             rhs_evaluations: r.rhs_evaluations,
         })
     }
+}
 
+impl<const N: usize, S: AsRef<SwingState<N>>> Trajectory<N, S> {
     /// The swing time, s.
     pub fn duration(&self) -> f64 {
         self.knots.last().map_or(0.0, |k| k.t)
@@ -438,13 +443,13 @@ impl<const N: usize> Trajectory<N> {
     }
 
     /// The integrator's step end points: `(t, state, derivative)`.
-    pub fn knots(&self) -> &[Knot<SwingState<N>>] {
+    pub fn knots(&self) -> &[Knot<S>] {
         &self.knots
     }
 
     /// The time `t` (s) within the swing and the integrator step around it; `None` for a time
     /// outside `[0, T]` beyond rounding (1e-12 of T).
-    fn step_at(&self, t: f64) -> Option<(f64, &Knot<SwingState<N>>, &Knot<SwingState<N>>)> {
+    fn step_at(&self, t: f64) -> Option<(f64, &Knot<S>, &Knot<S>)> {
         let end = self.duration();
         let slack = 1e-12 * end.max(1.0);
         if !(t >= -slack && t <= end + slack) || self.knots.len() < 2 {
@@ -459,30 +464,35 @@ impl<const N: usize> Trajectory<N> {
     /// interpolated to the integrator's order; `None` for a time outside `[0, T]` beyond rounding
     /// (1e-12 of T): such a time is refused, never clamped to the swing's ends.
     pub fn at(&self, t: f64) -> Option<(SVector<f64, N>, SVector<f64, N>, f64)> {
-        let (t, a, b) = self.step_at(t)?;
+        let (t, ka, kb) = self.step_at(t)?;
+        let (a, b) = (
+            (ka.t, ka.x.as_ref(), ka.dx.as_ref()),
+            (kb.t, kb.x.as_ref(), kb.dx.as_ref()),
+        );
         let mut q = SVector::zeros();
         let mut v = SVector::zeros();
         for j in 0..N {
             let (qj, vj) = hermite5(
-                a.t,
-                b.t,
-                [a.x.q[j], b.x.q[j]],
-                [a.x.v[j], b.x.v[j]],
-                [a.dx.v[j], b.dx.v[j]],
+                a.0,
+                b.0,
+                [a.1.q[j], b.1.q[j]],
+                [a.1.v[j], b.1.v[j]],
+                [a.2.v[j], b.2.v[j]],
                 t,
             );
             q[j] = qj;
             v[j] = vj;
         }
-        let s = (t - a.t) / (b.t - a.t);
-        let friction = a.x.friction + s * (b.x.friction - a.x.friction);
+        let s = (t - a.0) / (b.0 - a.0);
+        let friction = a.1.friction + s * (b.1.friction - a.1.friction);
         Some((q, v, friction))
     }
+}
 
+impl<const N: usize> Trajectory<N, TangentState<N>> {
     /// The sensitivities of angles and rates at time `t` (s) to the initial state, interpolated
     /// like the angles (quintic Hermite: the angle block's derivative is the rate block, whose
-    /// derivative the knots hold). Meaningful for a shot integrated with
-    /// [`ShootingSettings::state_sensitivities`]; `None` for a time outside `[0, T]`.
+    /// derivative the knots hold); `None` for a time outside `[0, T]`.
     pub fn tangent_at(&self, t: f64) -> Option<Tangent<N>> {
         let (t, a, b) = self.step_at(t)?;
         let (w, dw) = hermite5_weights(a.t, b.t, t);
@@ -497,7 +507,11 @@ impl<const N: usize> Trajectory<N> {
             }
             (value, rate)
         };
-        let (q_v0, v_v0) = block([&a.x.dq, &b.x.dq], [&a.x.dv, &b.x.dv], [&a.dx.dv, &b.dx.dv]);
+        let (q_v0, v_v0) = block(
+            [&a.x.swing.dq, &b.x.swing.dq],
+            [&a.x.swing.dv, &b.x.swing.dv],
+            [&a.dx.swing.dv, &b.dx.swing.dv],
+        );
         let (q_q0, v_q0) = block(
             [&a.x.dq_q0, &b.x.dq_q0],
             [&a.x.dv_q0, &b.x.dv_q0],

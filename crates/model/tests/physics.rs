@@ -3,11 +3,11 @@
 
 use gait_model::body::Body;
 use gait_model::chain::{Chain, Link};
-use gait_model::dynamics::{Flow, Swing, SwingState, Variational};
+use gait_model::dynamics::{Flow, Swing, SwingState, TangentFlow, TangentState};
 use gait_model::error::ModelError;
 use gait_model::impact::{plastic_impact, HeelStrike};
 use gait_model::integrate::{integrate, IntegratorSettings, Method};
-use gait_model::shooting::{creep, shoot, Boundary, CreepSettings, ShootingSettings, Trajectory};
+use gait_model::shooting::{creep, replay_with_tangents, shoot, Boundary, CreepSettings, ShootingSettings, Trajectory};
 use gait_model::step::solve_step;
 use gait_model::walker::{SwingParameters, Walker};
 use nalgebra::{SMatrix, SVector, Vector1, Vector3, Vector5};
@@ -72,7 +72,7 @@ fn frictionless_swing_conserves_energy() {
     let v0 = Vector3::new(-80.0, 180.0, 40.0) * DEG;
     let flow = Flow {
         swing: &w.swing,
-        variational: Variational::Off,
+        variational: false,
     };
     let end = integrate(&flow, &tight(1e-12), 0.0, SwingState::start(q0, v0), 0.4, None)
         .unwrap()
@@ -213,10 +213,23 @@ fn state_sensitivities_match_finite_differences() {
         .unwrap()
         .x
     };
-    let exact = run(q0, v0, Variational::State);
-    // The shooting's own mode integrates the same rate block.
-    let rates = run(q0, v0, Variational::Rates);
-    assert!((rates.dq - exact.dq).amax() < 1e-12 && (rates.dv - exact.dv).amax() < 1e-12);
+    let exact = integrate(
+        &TangentFlow { swing: &w.swing },
+        &s,
+        0.0,
+        TangentState::start(q0, v0),
+        0.4,
+        None,
+    )
+    .unwrap()
+    .x;
+    // The shooting's own flow integrates the same rate blocks, and the same swing bit for bit.
+    let rates = run(q0, v0, true);
+    assert_eq!(
+        (rates.q, rates.v, rates.friction),
+        (exact.swing.q, exact.swing.v, exact.swing.friction)
+    );
+    assert!((rates.dq - exact.swing.dq).amax() < 1e-12 && (rates.dv - exact.swing.dv).amax() < 1e-12);
     assert!(exact.dfriction_q0.amax() > 0.0 && exact.dfriction_v0.amax() > 0.0);
     let h = 1e-5;
     let close = |what: &str, fd: f64, ex: f64| {
@@ -226,19 +239,11 @@ fn state_sensitivities_match_finite_differences() {
         let mut e = Vector3::zeros();
         e[j] = h;
         for (wrt, plus, minus) in [
-            (
-                "v0",
-                run(q0, v0 + e, Variational::Off),
-                run(q0, v0 - e, Variational::Off),
-            ),
-            (
-                "q0",
-                run(q0 + e, v0, Variational::Off),
-                run(q0 - e, v0, Variational::Off),
-            ),
+            ("v0", run(q0, v0 + e, false), run(q0, v0 - e, false)),
+            ("q0", run(q0 + e, v0, false), run(q0 - e, v0, false)),
         ] {
             let (dq, dv, df) = if wrt == "v0" {
-                (exact.dq, exact.dv, exact.dfriction_v0)
+                (exact.swing.dq, exact.swing.dv, exact.dfriction_v0)
             } else {
                 (exact.dq_q0, exact.dv_q0, exact.dfriction_q0)
             };
@@ -460,7 +465,7 @@ fn a_blow_up_is_an_error_value() {
     let q0 = thesis_boundary(0.4).start;
     let flow = Flow {
         swing: &w.swing,
-        variational: Variational::Rates,
+        variational: true,
     };
     let r = integrate(
         &flow,
@@ -515,7 +520,7 @@ fn rk4_agrees_with_the_adaptive_integrator() {
 fn acceleration_jacobian_matches_finite_differences() {
     let w = walker(SwingParameters::thesis_improved());
     let x = SwingState::start(Vector3::new(0.1, -0.3, -0.8), Vector3::new(-1.3, 3.1, 1.7));
-    let d = w.swing.derivative(&x, Variational::State);
+    let d = w.swing.derivative(&x, true);
     // With dq = 0 and dv = I at the start, dv' is exactly d(accel)/dv.
     let h = 1e-6;
     let mut fd = SMatrix::<f64, 3, 3>::zeros();
@@ -531,7 +536,7 @@ fn acceleration_jacobian_matches_finite_differences() {
     let mut y = x;
     y.dq = SMatrix::identity();
     y.dv = SMatrix::zeros();
-    let dy = w.swing.derivative(&y, Variational::State);
+    let dy = w.swing.derivative(&y, true);
     for j in 0..3 {
         let mut e = Vector3::zeros();
         e[j] = h;
@@ -541,7 +546,8 @@ fn acceleration_jacobian_matches_finite_differences() {
     }
     assert!((fd - dy.dv).amax() < 1e-5, "{fd} vs {}", dy.dv);
     // The angle block of the state sensitivities starts at the identity: the same Jacobian.
-    assert!((d.dv_q0 - dy.dv).amax() < 1e-12);
+    let t = w.swing.tangent_derivative(&TangentState::start(x.q, x.v));
+    assert!((t.dv_q0 - dy.dv).amax() < 1e-12 && (t.swing.dv - d.dv).amax() < 1e-12);
 }
 
 #[test]
@@ -556,27 +562,32 @@ fn interpolated_tangents_match_the_variational_solution_between_knots() {
         duration: 0.4,
     };
     let settings = ShootingSettings {
-        state_sensitivities: true,
         integrator: tight(1e-12),
         ..Default::default()
     };
     let shot = shoot(&w.swing, &b, &b.straight_guess(), &settings).unwrap();
-    let flow = Flow {
-        swing: &w.swing,
-        variational: Variational::State,
-    };
+    let replay = replay_with_tangents(&w.swing, &shot, &settings.integrator).unwrap();
+    // The replay takes the shot's own steps: the same swing, bit for bit.
+    assert_eq!(replay.trajectory.knots().len(), shot.trajectory.knots().len());
+    for (r, k) in replay.trajectory.knots().iter().zip(shot.trajectory.knots()) {
+        assert_eq!(
+            (r.t, r.x.swing.q, r.x.swing.v, r.dx.swing.v),
+            (k.t, k.x.q, k.x.v, k.dx.v)
+        );
+    }
+    let flow = TangentFlow { swing: &w.swing };
     for t in [0.013, 0.1234, 0.2718, 0.39] {
         let direct = integrate(
             &flow,
             &tight(1e-13),
             0.0,
-            SwingState::start(b.start, shot.initial_rates),
+            TangentState::start(b.start, shot.initial_rates),
             t,
             None,
         )
         .unwrap()
         .x;
-        let tangent = shot.trajectory.tangent_at(t).unwrap();
+        let tangent = replay.trajectory.tangent_at(t).unwrap();
         let truth = direct.tangent();
         // Quintic Hermite between DOP853 steps: the rate blocks (its derivative) are one order
         // less accurate than the angle blocks, as the rates are.
@@ -591,6 +602,6 @@ fn interpolated_tangents_match_the_variational_solution_between_knots() {
         }
     }
     // At the end the dense tangent is the integrated one.
-    let end = shot.trajectory.tangent_at(0.4).unwrap();
-    assert!((end.q_q0 - shot.end.dq_q0).amax() < 1e-12 && (end.v_v0 - shot.end.dv).amax() < 1e-12);
+    let end = replay.trajectory.tangent_at(0.4).unwrap();
+    assert!((end.q_q0 - replay.end.dq_q0).amax() < 1e-12 && (end.v_v0 - replay.end.swing.dv).amax() < 1e-12);
 }

@@ -6,7 +6,7 @@ use crate::error::GaitError;
 use crate::plot::{self, Curve};
 use crate::runfile::{deg_vec, RunFile};
 use crate::shoot;
-use gait_model::dynamics::{Flow, SwingState, Variational};
+use gait_model::dynamics::{Flow, SwingState};
 use gait_model::energy::Ledger;
 use gait_model::impact::HeelStrike;
 use gait_model::integrate::integrate;
@@ -110,7 +110,7 @@ pub fn figure6_blowup(charts: &mut Charts, run: &RunFile, walker: &Walker, free:
     let mut knots = Vec::new();
     let flow = Flow {
         swing: &walker.swing,
-        variational: Variational::Off,
+        variational: false,
     };
     let wild = free.shot.initial_rates * 12.0;
     let start = SwingState::start(boundary(run)?.start, wild);

@@ -6,7 +6,8 @@
 //! geometry of MODEL.md section 6 and the timing closure. The swing's initial rates `v0` solve
 //! `q(T; q(0), v0) = q_target`, so by the implicit function theorem
 //! `dv0 = (dq(T)/dv0)^-1 (dq_target - dq(T)/dq(0) dq(0) - q'(T) dT)`, with every matrix from the
-//! variational equations the shot integrated ([`gait_model::dynamics::Variational::State`]).
+//! variational equations, integrated along a replay of the converged swing
+//! ([`gait_model::shooting::replay_with_tangents`]).
 //! The state at sample time `t_k = c_k T` then moves by `Phi(t_k) (dq(0), dv0) + x'(t_k) c_k dT`
 //! (`Phi` from the dense variational solution), the friction integral by its own quadrature's
 //! sensitivities plus `D(T) dT`, and the muscles' positive work by the quadrature of its
@@ -26,9 +27,10 @@ use super::problem::{Evaluation, GaitProblem};
 use crate::cost::CostTerm;
 use crate::error::OptimError;
 use crate::sqp::Derivatives;
+use gait_model::dynamics::SwingState;
 use gait_model::energy::{anti_gravity_positive_work_tangent, Ledger};
 use gait_model::impact::HeelStrike;
-use gait_model::shooting::{with_state_sensitivities, Shot};
+use gait_model::shooting::{replay_with_tangents, TangentSwing, Trajectory};
 use nalgebra::{DMatrix, DVector, Vector3};
 
 /// The quantities of one evaluation from which its cost and constraints follow by closed-form
@@ -104,23 +106,17 @@ impl GaitProblem {
                 ),
             });
         }
-        // The shots carry only the rates' sensitivities unless asked for more: replay the
-        // converged one with the whole state's, which costs one integration per derivative
-        // instead of more for every shot (screening and rejected trials need none).
-        let replayed;
-        let shot = if self.shooting.state_sensitivities {
-            &e.step.shot
-        } else {
-            replayed = with_state_sensitivities(&self.walker.swing, &e.step.shot, &self.shooting)?;
-            &replayed
-        };
-        let base = self.local(x, e, shot)?;
+        // The shots carry only the rates' sensitivities, which Newton needs: the converged one is
+        // replayed with the whole state's, one integration per derivative (screening and
+        // rejected trials need none).
+        let shot = replay_with_tangents(&self.walker.swing, &e.step.shot, &self.shooting.integrator)?;
+        let base = self.local(x, e, &shot.trajectory)?;
         let m = e.path.len();
         let mut gradient = DVector::zeros(x.len());
         let mut jacobian = DMatrix::zeros(m, x.len());
         for j in 0..x.len() {
             let h = 1e-4 * x[j].abs().max(1.0);
-            let tangent = self.tangent(x, e, shot, j, h)?;
+            let tangent = self.tangent(x, e, &shot, j, h)?;
             let d = central4(|s| self.local_values(&base.step(s, &tangent)), h)?;
             gradient[j] = d[0];
             jacobian.set_column(j, &d.rows(1, m));
@@ -128,9 +124,14 @@ impl GaitProblem {
         Ok(Derivatives { gradient, jacobian })
     }
 
-    /// The local quantities of evaluation `e`, whose swing is `shot`.
-    fn local(&self, x: &DVector<f64>, e: &Evaluation, shot: &Shot<3>) -> Result<Local, OptimError> {
-        let traj = &shot.trajectory;
+    /// The local quantities of evaluation `e`, its swing sampled from `traj` (its own or its
+    /// replay).
+    fn local<S: AsRef<SwingState<3>>>(
+        &self,
+        x: &DVector<f64>,
+        e: &Evaluation,
+        traj: &Trajectory<3, S>,
+    ) -> Result<Local, OptimError> {
         let n = self.samples().max(8);
         let samples = sample_times(n, e.gait.swing_time)
             .into_iter()
@@ -141,9 +142,9 @@ impl GaitProblem {
             start: e.gait.boundary.start,
             duration: e.gait.swing_time,
             travel: e.gait.double_support_travel,
-            rates: shot.initial_rates,
+            rates: e.step.shot.initial_rates,
             samples,
-            end: (shot.end.q, shot.end.v),
+            end: (e.step.shot.end.q, e.step.shot.end.v),
             friction: e.step.ledger.friction,
             positive_work: e.step.ledger.anti_gravity_positive_work,
         })
@@ -151,7 +152,14 @@ impl GaitProblem {
 
     /// The rates of change of the local quantities along design direction `j` (per unit of
     /// `x_j`); `h` is the step of the geometry's central difference.
-    fn tangent(&self, x: &DVector<f64>, e: &Evaluation, shot: &Shot<3>, j: usize, h: f64) -> Result<Local, OptimError> {
+    fn tangent(
+        &self,
+        x: &DVector<f64>,
+        e: &Evaluation,
+        shot: &TangentSwing<3>,
+        j: usize,
+        h: f64,
+    ) -> Result<Local, OptimError> {
         let w = &self.walker;
         let mut dx = DVector::zeros(x.len());
         dx[j] = 1.0;
@@ -175,7 +183,7 @@ impl GaitProblem {
         // The implicit function theorem on the shooting residual.
         let end = &shot.end;
         let phi = end.tangent();
-        let (q1, v1) = (end.q, end.v);
+        let (q1, v1) = (end.swing.q, end.swing.v);
         let acceleration = |q: &Vector3<f64>, v: &Vector3<f64>| {
             w.swing.accelerations(q, v).ok_or(OptimError::NonFinite {
                 what: "the swing's acceleration (singular mass matrix)".into(),
@@ -300,11 +308,16 @@ mod tests {
         let x = DVector::from_vec(vec![0.7, 0.2]);
         let e = p.evaluate_gait(&x).unwrap();
         // The replay with the state's sensitivities takes the shot's own steps: the same swing.
-        let replay = with_state_sensitivities(&p.walker.swing, &e.step.shot, &p.shooting).unwrap();
-        assert_eq!((replay.end.q, replay.end.v), (e.step.shot.end.q, e.step.shot.end.v));
-        assert_ne!(replay.end.dq_q0, e.step.shot.end.dq_q0);
-        for shot in [&e.step.shot, &replay] {
-            let values = p.local_values(&p.local(&x, &e, shot).unwrap()).unwrap();
+        let replay = replay_with_tangents(&p.walker.swing, &e.step.shot, &p.shooting.integrator).unwrap();
+        assert_eq!(
+            (replay.end.swing.q, replay.end.swing.v),
+            (e.step.shot.end.q, e.step.shot.end.v)
+        );
+        for values in [
+            p.local_values(&p.local(&x, &e, &e.step.shot.trajectory).unwrap())
+                .unwrap(),
+            p.local_values(&p.local(&x, &e, &replay.trajectory).unwrap()).unwrap(),
+        ] {
             assert_eq!(values[0], e.cost_per_m);
             assert_eq!(values.rows(1, e.path.len()).into_owned(), e.path);
         }
