@@ -15,8 +15,9 @@
 //!
 //! What remains are closed-form maps of those quantities: the section 6 geometry, the impacts,
 //! the ledger and cost, and the constraint formulas. Their directional derivatives along the
-//! exact tangent are taken by the fourth-order central difference, whose error (step `1e-4`, no
-//! integration inside) is at rounding level, far below the integrator's tolerance. The swing time
+//! exact tangent are taken by central differences (step `1e-5` relative; fourth order with step
+//! `1e-4` for the geometry), whose error (no integration inside) is near rounding level, far
+//! below the integrator's tolerance. The swing time
 //! of the periodic closure is itself the root of a double-support solve, so that closure keeps
 //! central differences of whole evaluations.
 
@@ -79,7 +80,13 @@ impl Local {
     }
 }
 
-/// `d f / d s` at `s = 0` by the fourth-order central difference with step `h`.
+/// `d f / d s` at `s = 0` by the central difference with step `h`.
+fn central(f: impl Fn(f64) -> Result<DVector<f64>, OptimError>, h: f64) -> Result<DVector<f64>, OptimError> {
+    Ok((f(h)? - f(-h)?) / (2.0 * h))
+}
+
+/// `d f / d s` at `s = 0` by the fourth-order central difference with step `h`: for the toe-off
+/// geometry, whose curvature is large.
 fn central4(f: impl Fn(f64) -> Result<DVector<f64>, OptimError>, h: f64) -> Result<DVector<f64>, OptimError> {
     let (p1, m1, p2, m2) = (f(h)?, f(-h)?, f(2.0 * h)?, f(-2.0 * h)?);
     Ok(((p1 - m1) * 8.0 - (p2 - m2)) / (12.0 * h))
@@ -115,9 +122,9 @@ impl GaitProblem {
         let mut gradient = DVector::zeros(x.len());
         let mut jacobian = DMatrix::zeros(m, x.len());
         for j in 0..x.len() {
-            let h = 1e-4 * x[j].abs().max(1.0);
+            let h = 1e-5 * x[j].abs().max(1.0);
             let tangent = self.tangent(x, e, &shot, j, h)?;
-            let d = central4(|s| self.local_values(&base.step(s, &tangent)), h)?;
+            let d = central(|s| self.local_values(&base.step(s, &tangent)), h)?;
             gradient[j] = d[0];
             jacobian.set_column(j, &d.rows(1, m));
         }
@@ -176,7 +183,7 @@ impl GaitProblem {
                     .chain([b.duration, g.double_support_travel]),
             ))
         };
-        let dg = central4(geometry, h)?;
+        let dg = central4(geometry, 10.0 * h)?;
         let dq0 = Vector3::new(dg[0], dg[1], dg[2]);
         let dtarget = Vector3::new(dg[3], dg[4], dg[5]);
         let (dt, dtravel) = (dg[6], dg[7]);
