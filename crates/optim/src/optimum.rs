@@ -106,7 +106,8 @@ pub struct Optimum {
     pub kkt_residual: Option<f64>,
     /// The design point: `[step length m]`, or `[step length m, stance angle at toe-off rad]`.
     pub design: Option<Vec<f64>>,
-    /// Step evaluations (swing solves) spent, screening and finite differences included.
+    /// Step evaluations (swing solves) spent, screening and finite differences included (the
+    /// replay of a swing with its tangents for an exact derivative is not one).
     pub evaluations: usize,
     /// SQP iterations of the polished run that won.
     pub sqp_iterations: u64,
