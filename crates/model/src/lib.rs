@@ -7,9 +7,11 @@
 //!
 //! - [`body`]: segment data, explicit or scaled from height and mass (Dempster/Winter).
 //! - [`chain`]: any planar chain in absolute angles -> mass and gravity coefficients.
-//! - [`dynamics`]: the swing equations and their exact Jacobian (variational equations).
+//! - [`dynamics`]: the swing equations and their exact Jacobian (variational equations), and
+//!   the sensitivities to the whole initial state ([`dynamics::TangentFlow`]).
 //! - [`integrate`]: fixed-step RK4 and adaptive Dormand-Prince 8(5,3) and 5(4), dense output.
-//! - [`shooting`]: damped Newton shooting with an iteration log, creeping in swing time.
+//! - [`shooting`]: damped Newton shooting with an iteration log, creeping in swing time, and a
+//!   converged swing replayed with its tangents for design sensitivities.
 //! - [`double_support`]: the periodic step's heel strike onto double support, its 1-dof
 //!   motion with a push-off force, the feet's reactions and the toe-off launch.
 //! - [`impact`]: the floating-base plastic impact: knee lock and three heel-strike models.

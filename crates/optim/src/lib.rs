@@ -7,7 +7,7 @@
 //! (MODEL.md sections 6 and 7), and report the active constraints and the KKT residual.
 //!
 //! - [`gait`]: design variables to boundary conditions and swing time, the step's evaluation,
-//!   constraints sampled along the dense swing.
+//!   constraints sampled along the dense swing, and their exact design sensitivities.
 //! - [`cost`]: the cost-model library, each term with its citation.
 //! - [`sqp`]: a trust-region Sl1QP method behind the [`sqp::ConstrainedProblem`] trait, run by
 //!   argmin's executor, and a screening multistart; [`qp`]: its QP subproblem on clarabel.
