@@ -14,7 +14,7 @@ fn cases() -> u32 {
         .unwrap_or(512)
 }
 
-const FIELDS: [&str; 27] = [
+const FIELDS: [&str; 28] = [
     "body",
     "anti_gravity",
     "hip_friction",
@@ -25,6 +25,7 @@ const FIELDS: [&str; 27] = [
     "swing_time_s",
     "heel_strike",
     "integrator",
+    "gradients",
     "speed_m_s",
     "timing",
     "cost",
@@ -67,6 +68,8 @@ fn leaf() -> impl Strategy<Value = Value> {
             Just("adaptive"),
             Just("rk4"),
             Just("hip-travel"),
+            Just("exact"),
+            Just("central-differences"),
             Just("heel_strike"),
             Just("kuo_swing"),
             Just("anti_gravity_work"),

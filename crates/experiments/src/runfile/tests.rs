@@ -149,6 +149,7 @@ fn every_kind_of_serde_failure_names_the_whole_field_path() {
             "integrator.tolerance",
             "invalid type",
         ),
+        (r#""gradients": "approximate""#, "gradients", "unknown variant"),
     ];
     for (fragment, field, what) in cases {
         let base = if fragment.starts_with(r#""body""#) {
