@@ -10,12 +10,18 @@ fn repo() -> PathBuf {
 /// Runs `gait COMMAND RUN --out <fresh temporary folder named NAME>` in the repository and
 /// returns the folder.
 fn run_gait(command: &str, run: &str, name: &str) -> PathBuf {
+    run_gait_with(command, run, name, &[])
+}
+
+/// [`run_gait`] with extra arguments (`--set FIELD=VALUE`).
+fn run_gait_with(command: &str, run: &str, name: &str, extra: &[&str]) -> PathBuf {
     let out = std::env::temp_dir().join(format!("gaitopt-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let status = Command::new(env!("CARGO_BIN_EXE_gait"))
         .current_dir(repo())
         .args([command, run, "--out"])
         .arg(&out)
+        .args(extra)
         .output()
         .unwrap();
     assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
@@ -34,6 +40,43 @@ fn committed_optimal_gait_summary_is_reproduced() {
             "results/optimal-gait/{file} is stale: run `make optimal-gait` and commit it"
         );
     }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn exact_gradients_give_every_canonical_point_the_same_status_and_optimum_as_central_differences() {
+    // The committed sweep (exact gradients) against the same sweep with central differences:
+    // the same status at every point, and at every optimal one the same optimum or a lower one.
+    let out = run_gait_with(
+        "sweep",
+        "experiments/optimal-gait.json",
+        "canonical-differences",
+        &["--set", "gradients=central-differences"],
+    );
+    let read =
+        |path: PathBuf| -> serde_json::Value { serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap() };
+    let differences = read(out.join("summary.json"));
+    let exact = read(repo().join("results/optimal-gait/summary.json"));
+    let points = |s: &serde_json::Value| -> Vec<serde_json::Value> { s["points"].as_array().unwrap().clone() };
+    let (a, b) = (points(&exact), points(&differences));
+    assert_eq!(a.len(), b.len());
+    assert!(a.len() > 500);
+    let kind = |p: &serde_json::Value| p["status"].as_str().unwrap().split(':').next().unwrap().to_string();
+    let mut optimal = 0;
+    for (e, d) in a.iter().zip(&b) {
+        let at = format!("{} at {} m/s", e["variant"], e["speed_m_s"]);
+        assert_eq!((&e["variant"], &e["speed_m_s"]), (&d["variant"], &d["speed_m_s"]));
+        assert_eq!(kind(e), kind(d), "{at}");
+        if kind(e) == "optimal" {
+            let (ce, cd) = (e["cost_J_per_m"].as_f64().unwrap(), d["cost_J_per_m"].as_f64().unwrap());
+            assert!(
+                (ce - cd) / cd <= 1e-6,
+                "{at}: exact {ce} J/m above central differences' {cd}"
+            );
+            optimal += 1;
+        }
+    }
+    assert!(optimal > 400, "{optimal} optimal points");
     let _ = std::fs::remove_dir_all(&out);
 }
 
