@@ -12,6 +12,16 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// Runs `gait ARGS` in `dir` and asserts that it succeeds.
+fn run_in(dir: &Path, args: &[&str]) {
+    let out = gait().current_dir(dir).args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("gaitopt-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -257,14 +267,7 @@ const GRID: &str = r#"{
 fn three_shards_merge_to_the_unsharded_sweep_byte_for_byte() {
     let dir = temp("shards");
     std::fs::write(dir.join("grid.json"), GRID).unwrap();
-    let run = |args: &[&str]| {
-        let out = gait().current_dir(&dir).args(args).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    };
+    let run = |args: &[&str]| run_in(&dir, args);
     run(&["sweep", "grid.json", "--out", "whole"]);
     for k in 1..=3 {
         run(&[
@@ -675,14 +678,7 @@ fn shards_whose_variants_link_different_files_merge_to_the_unsharded_sweep() {
         ]
     }"#;
     std::fs::write(dir.join("run.json"), run_file).unwrap();
-    let run = |args: &[&str]| {
-        let out = gait().current_dir(&dir).args(args).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    };
+    let run = |args: &[&str]| run_in(&dir, args);
     run(&["sweep", "run.json", "--out", "whole"]);
     run(&["sweep", "run.json", "--out", "s1", "--shard", "1/2"]);
     run(&["sweep", "run.json", "--out", "s2", "--shard", "2/2"]);

@@ -69,10 +69,17 @@ pub fn complete_step(
     creep: Vec<CreepStep<3>>,
     model: HeelStrike,
 ) -> Result<Step, ModelError> {
-    let (q1, v1) = (shot.end.q, shot.end.v);
-    let knee_lock = walker.knee_lock(&q1, &v1)?;
-    let heel_strike = walker.heel_strike(model, &q1, &knee_lock.after)?;
-    let ledger = swing_ledger(walker, &shot, &knee_lock, heel_strike.loss);
+    let integrals = (
+        shot.end.friction,
+        anti_gravity_positive_work(&walker.swing, &shot.trajectory),
+    );
+    let (knee_lock, heel_strike, ledger) = impacts_and_ledger(
+        walker,
+        model,
+        (&shot.boundary.start, &shot.initial_rates),
+        (&shot.end.q, &shot.end.v),
+        integrals,
+    )?;
     Ok(Step {
         shot,
         creep,
@@ -80,6 +87,24 @@ pub fn complete_step(
         landing: Landing::Impact(heel_strike),
         ledger,
     })
+}
+
+/// The knee lock, the heel strike of `model` and the ledger of a swing from `start` to `end`
+/// (each `(q, v)`, rad and rad/s) whose friction and anti-gravity positive work are `integrals`
+/// (J): the closed-form end of [`complete_step`], also evaluated on its own along the design
+/// sensitivities' tangents.
+pub fn impacts_and_ledger(
+    walker: &Walker,
+    model: HeelStrike,
+    start: (&Vector3<f64>, &Vector3<f64>),
+    end: (&Vector3<f64>, &Vector3<f64>),
+    integrals: (f64, f64),
+) -> Result<(ImpactEvent, ImpactEvent, Ledger), ModelError> {
+    let (q1, v1) = end;
+    let knee_lock = walker.knee_lock(q1, v1)?;
+    let heel_strike = walker.heel_strike(model, q1, &knee_lock.after)?;
+    let ledger = Ledger::of_step(walker, start, end, integrals, &knee_lock, heel_strike.loss);
+    Ok((knee_lock, heel_strike, ledger))
 }
 
 /// Completes a converged swing of a step of length `step_m` (m) into a periodic step: the knee

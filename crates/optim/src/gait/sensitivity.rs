@@ -28,10 +28,11 @@ use super::problem::{Evaluation, GaitProblem};
 use crate::cost::CostTerm;
 use crate::error::OptimError;
 use crate::sqp::Derivatives;
-use gait_model::dynamics::SwingState;
-use gait_model::energy::{anti_gravity_positive_work_tangent, Ledger};
+use gait_model::dynamics::Tangent;
+use gait_model::energy::anti_gravity_positive_work_tangent;
 use gait_model::impact::HeelStrike;
-use gait_model::shooting::{replay_with_tangents, TangentSwing, Trajectory};
+use gait_model::shooting::{replay_with_tangents, TangentSwing};
+use gait_model::step::impacts_and_ledger;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 /// The quantities of one evaluation from which its cost and constraints follow by closed-form
@@ -80,6 +81,22 @@ impl Local {
     }
 }
 
+/// `(q, v, q'')` (rad, rad/s, rad/s^2) and the tangent at one time of the swing.
+type SwingPoint = (Vector3<f64>, Vector3<f64>, Vector3<f64>, Tangent<3>);
+
+/// What every design direction shares: the replayed swing's state, acceleration and tangent at
+/// each sample time and at heel strike, and the sensitivities of its two integrals.
+struct Shared {
+    /// The swing at each sample time `(k + 1/2) T / n`.
+    samples: Vec<SwingPoint>,
+    /// The swing at heel strike.
+    end: SwingPoint,
+    /// `d friction / d(q0, v0)` (J/rad, J s/rad) and the dissipated power at `T` (W).
+    friction: (Vector3<f64>, Vector3<f64>, f64),
+    /// The same for the muscles' positive work (zero when no cost term reads it).
+    positive_work: (Vector3<f64>, Vector3<f64>, f64),
+}
+
 /// `d f / d s` at `s = 0` by the central difference with step `h`.
 fn central(f: impl Fn(f64) -> Result<DVector<f64>, OptimError>, h: f64) -> Result<DVector<f64>, OptimError> {
     Ok((f(h)? - f(-h)?) / (2.0 * h))
@@ -117,13 +134,14 @@ impl GaitProblem {
         // replayed with the whole state's, one integration per derivative (screening and
         // rejected trials need none).
         let shot = replay_with_tangents(&self.walker.swing, &e.step.shot, &self.shooting.integrator)?;
-        let base = self.local(x, e, &shot.trajectory)?;
+        let shared = self.shared(e, &shot)?;
+        let base = self.local(x, e, &shared);
         let m = e.path.len();
         let mut gradient = DVector::zeros(x.len());
         let mut jacobian = DMatrix::zeros(m, x.len());
         for j in 0..x.len() {
             let h = 1e-5 * x[j].abs().max(1.0);
-            let tangent = self.tangent(x, e, &shot, j, h)?;
+            let tangent = self.tangent(x, &shared, j, h)?;
             let d = central(|s| self.local_values(&base.step(s, &tangent)), h)?;
             gradient[j] = d[0];
             jacobian.set_column(j, &d.rows(1, m));
@@ -131,43 +149,60 @@ impl GaitProblem {
         Ok(Derivatives { gradient, jacobian })
     }
 
-    /// The local quantities of evaluation `e`, its swing sampled from `traj` (its own or its
-    /// replay).
-    fn local<S: AsRef<SwingState<3>>>(
-        &self,
-        x: &DVector<f64>,
-        e: &Evaluation,
-        traj: &Trajectory<3, S>,
-    ) -> Result<Local, OptimError> {
-        let n = self.samples().max(8);
-        let samples = sample_times(n, e.gait.swing_time)
+    /// What the design directions share, from evaluation `e` and its swing replayed with its
+    /// tangents.
+    fn shared(&self, e: &Evaluation, shot: &TangentSwing<3>) -> Result<Shared, OptimError> {
+        let w = &self.walker;
+        let traj = &shot.trajectory;
+        let acceleration = |q: &Vector3<f64>, v: &Vector3<f64>| {
+            w.swing.accelerations(q, v).ok_or(OptimError::NonFinite {
+                what: "the swing's acceleration (singular mass matrix)".into(),
+            })
+        };
+        let samples = sample_times(self.samples().max(8), e.gait.swing_time)
             .into_iter()
-            .map(|t| traj.at(t).map(|(q, v, _)| (q, v)).ok_or_else(|| outside(t)))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(Local {
+            .map(|t| {
+                let (q, v, _) = traj.at(t).ok_or_else(|| outside(t))?;
+                let tangent = traj.tangent_at(t).ok_or_else(|| outside(t))?;
+                Ok((q, v, acceleration(&q, &v)?, tangent))
+            })
+            .collect::<Result<Vec<_>, OptimError>>()?;
+        let end = &shot.end;
+        let (q1, v1) = (end.swing.q, end.swing.v);
+        // Only the `anti_gravity_work` term reads the positive work.
+        let positive_work = if self.cost.terms.contains(&CostTerm::AntiGravityWork) {
+            let (gq, gv) = anti_gravity_positive_work_tangent(&w.swing, traj);
+            let end_power: f64 = w.swing.anti_gravity_powers(&q1, &v1).iter().map(|p| p.max(0.0)).sum();
+            (gq, gv, end_power)
+        } else {
+            (Vector3::zeros(), Vector3::zeros(), 0.0)
+        };
+        Ok(Shared {
+            samples,
+            end: (q1, v1, acceleration(&q1, &v1)?, end.tangent()),
+            friction: (end.dfriction_q0, end.dfriction_v0, w.swing.dissipated_power(&v1)),
+            positive_work,
+        })
+    }
+
+    /// The local quantities of evaluation `e`, its swing sampled as `shared` holds it.
+    fn local(&self, x: &DVector<f64>, e: &Evaluation, shared: &Shared) -> Local {
+        Local {
             design: x.clone(),
             start: e.gait.boundary.start,
             duration: e.gait.swing_time,
             travel: e.gait.double_support_travel,
             rates: e.step.shot.initial_rates,
-            samples,
-            end: (e.step.shot.end.q, e.step.shot.end.v),
+            samples: shared.samples.iter().map(|s| (s.0, s.1)).collect(),
+            end: (shared.end.0, shared.end.1),
             friction: e.step.ledger.friction,
             positive_work: e.step.ledger.anti_gravity_positive_work,
-        })
+        }
     }
 
     /// The rates of change of the local quantities along design direction `j` (per unit of
     /// `x_j`); `h` is the step of the geometry's central difference.
-    fn tangent(
-        &self,
-        x: &DVector<f64>,
-        e: &Evaluation,
-        shot: &TangentSwing<3>,
-        j: usize,
-        h: f64,
-    ) -> Result<Local, OptimError> {
-        let w = &self.walker;
+    fn tangent(&self, x: &DVector<f64>, shared: &Shared, j: usize, h: f64) -> Result<Local, OptimError> {
         let mut dx = DVector::zeros(x.len());
         dx[j] = 1.0;
         // The boundary problem's geometry and timing: closed form.
@@ -188,41 +223,27 @@ impl GaitProblem {
         let dtarget = Vector3::new(dg[3], dg[4], dg[5]);
         let (dt, dtravel) = (dg[6], dg[7]);
         // The implicit function theorem on the shooting residual.
-        let end = &shot.end;
-        let phi = end.tangent();
-        let (q1, v1) = (end.swing.q, end.swing.v);
-        let acceleration = |q: &Vector3<f64>, v: &Vector3<f64>| {
-            w.swing.accelerations(q, v).ok_or(OptimError::NonFinite {
-                what: "the swing's acceleration (singular mass matrix)".into(),
-            })
-        };
-        let a1 = acceleration(&q1, &v1)?;
+        let (_, v1, a1, phi) = &shared.end;
         let rhs = dtarget - phi.q_q0 * dq0 - v1 * dt;
         let dv0 = phi.q_v0.lu().solve(&rhs).ok_or(OptimError::NonFinite {
             what: "the shooting Jacobian dq(T)/dv(0) (singular)".into(),
         })?;
-        let traj = &shot.trajectory;
-        let n = self.samples().max(8);
-        let times = sample_times(n, e.gait.swing_time);
-        let mut samples = Vec::with_capacity(n);
-        for (k, &t) in times.iter().enumerate() {
-            let (q, v, _) = traj.at(t).ok_or_else(|| outside(t))?;
-            let tangent = traj.tangent_at(t).ok_or_else(|| outside(t))?;
-            let (dq, dv) = tangent.apply(&dq0, &dv0);
-            // The sample's time is a fixed fraction of the swing time.
-            let c = (k as f64 + 0.5) / n as f64;
-            samples.push((dq + v * (c * dt), dv + acceleration(&q, &v)? * (c * dt)));
-        }
+        let n = shared.samples.len();
+        let samples = shared
+            .samples
+            .iter()
+            .enumerate()
+            .map(|(k, (_, v, a, tangent))| {
+                let (dq, dv) = tangent.apply(&dq0, &dv0);
+                // The sample's time is a fixed fraction of the swing time.
+                let c = (k as f64 + 0.5) / n as f64;
+                (dq + v * (c * dt), dv + a * (c * dt))
+            })
+            .collect();
         let (dq1, dv1) = phi.apply(&dq0, &dv0);
-        let friction = end.dfriction_q0.dot(&dq0) + end.dfriction_v0.dot(&dv0) + w.swing.dissipated_power(&v1) * dt;
-        // Only the `anti_gravity_work` term reads the positive work.
-        let (gq, gv, end_power) = if self.cost.terms.contains(&CostTerm::AntiGravityWork) {
-            let (gq, gv) = anti_gravity_positive_work_tangent(&w.swing, traj);
-            let end_power: f64 = w.swing.anti_gravity_powers(&q1, &v1).iter().map(|p| p.max(0.0)).sum();
-            (gq, gv, end_power)
-        } else {
-            (Vector3::zeros(), Vector3::zeros(), 0.0)
-        };
+        // An integral over the swing: its sensitivity to the initial state, plus its integrand
+        // at the end times the change of the swing time.
+        let integral = |(gq, gv, end): (Vector3<f64>, Vector3<f64>, f64)| gq.dot(&dq0) + gv.dot(&dv0) + end * dt;
         Ok(Local {
             design: dx,
             start: dq0,
@@ -231,8 +252,8 @@ impl GaitProblem {
             rates: dv0,
             samples,
             end: (dq1 + v1 * dt, dv1 + a1 * dt),
-            friction,
-            positive_work: gq.dot(&dq0) + gv.dot(&dv0) + end_power * dt,
+            friction: integral(shared.friction),
+            positive_work: integral(shared.positive_work),
         })
     }
 
@@ -260,19 +281,16 @@ impl GaitProblem {
         out.extend(l.samples.iter().map(|(q, v)| reaction_at(w, q, v)));
         out.push(l.travel);
         out.extend(end_constraints(w, (&l.start, &l.rates), (&q1, &v1)));
-        let knee_lock = w.knee_lock(&q1, &v1)?;
-        let heel_strike = w.heel_strike(self.heel_strike, &q1, &knee_lock.after)?;
-        if self.heel_strike == HeelStrike::Transfer {
-            out.push(heel_strike.released_foot_vertical_velocity);
-        }
-        let ledger = Ledger::of_step(
+        let (_, heel_strike, ledger) = impacts_and_ledger(
             w,
+            self.heel_strike,
             (&l.start, &l.rates),
             (&q1, &v1),
             (l.friction, l.positive_work),
-            &knee_lock,
-            heel_strike.loss,
-        );
+        )?;
+        if self.heel_strike == HeelStrike::Transfer {
+            out.push(heel_strike.released_foot_vertical_velocity);
+        }
         let step_length = l.design[0];
         let terms = self.cost.per_step(w, self.speed, step_length, &ledger, None);
         out[0] = terms.iter().map(|t| t.1).sum::<f64>() / step_length;
@@ -320,13 +338,15 @@ mod tests {
             (replay.end.swing.q, replay.end.swing.v),
             (e.step.shot.end.q, e.step.shot.end.v)
         );
-        for values in [
-            p.local_values(&p.local(&x, &e, &e.step.shot.trajectory).unwrap())
-                .unwrap(),
-            p.local_values(&p.local(&x, &e, &replay.trajectory).unwrap()).unwrap(),
-        ] {
-            assert_eq!(values[0], e.cost_per_m);
-            assert_eq!(values.rows(1, e.path.len()).into_owned(), e.path);
+        let shared = p.shared(&e, &replay).unwrap();
+        // The samples the derivatives start from are the evaluation's own, from either trajectory.
+        let times = sample_times(p.samples(), e.gait.swing_time);
+        for (s, &t) in shared.samples.iter().zip(&times) {
+            let (q, v, _) = e.step.shot.trajectory.at(t).unwrap();
+            assert_eq!((s.0, s.1), (q, v));
         }
+        let values = p.local_values(&p.local(&x, &e, &shared)).unwrap();
+        assert_eq!(values[0], e.cost_per_m);
+        assert_eq!(values.rows(1, e.path.len()).into_owned(), e.path);
     }
 }
