@@ -130,47 +130,82 @@ pub fn complete_periodic_step(
             ),
         });
     }
-    let b = shot.boundary;
-    let (q1, v1) = (shot.end.q, shot.end.v);
-    let path = RearLegPath::new(&walker.body, step_m, &b.start)?;
-    let knee_lock = walker.knee_lock(&q1, &v1)?;
+    let integrals = (
+        shot.end.friction,
+        anti_gravity_positive_work(&walker.swing, &shot.trajectory),
+    );
+    let solve = PushOffSolve {
+        friction_guess,
+        integrator,
+        mesh: None,
+    };
+    let (knee_lock, end, ledger) = periodic_end(
+        walker,
+        step_m,
+        (&shot.boundary.start, &shot.initial_rates),
+        (&shot.end.q, &shot.end.v),
+        integrals,
+        &solve,
+    )?;
+    Ok(Step {
+        shot,
+        creep,
+        knee_lock,
+        landing: Landing::DoubleSupport(Box::new(end)),
+        ledger,
+    })
+}
+
+/// How [`periodic_end`] solves double support for its push-off force.
+#[derive(Clone, Copy, Debug)]
+pub struct PushOffSolve<'a> {
+    /// Double support's friction (J) the Newton iteration's first guess assumes.
+    pub friction_guess: f64,
+    /// The integrator.
+    pub integrator: &'a IntegratorSettings,
+    /// `None`: adaptive steps; else the steps at these fractions of the span (a replay of
+    /// another phase, see [`double_support::simulate`]).
+    pub mesh: Option<&'a [f64]>,
+}
+
+/// The knee lock, the heel strike onto double support, double support and the ledgers of a
+/// periodic step of length `step_m` (m) whose swing runs from `start` to `end` (each `(q, v)`,
+/// rad and rad/s) with friction and anti-gravity positive work `integrals` (J): the end of
+/// [`complete_periodic_step`] after the swing, also evaluated on its own along the design
+/// sensitivities' tangents. Returns the knee lock, the periodic end and the swing's ledger.
+pub fn periodic_end(
+    walker: &Walker,
+    step_m: f64,
+    start: (&Vector3<f64>, &Vector3<f64>),
+    end: (&Vector3<f64>, &Vector3<f64>),
+    integrals: (f64, f64),
+    solve: &PushOffSolve,
+) -> Result<(ImpactEvent, PeriodicEnd, Ledger), ModelError> {
+    let (q0, v0) = start;
+    let (q1, v1) = end;
+    let path = RearLegPath::new(&walker.body, step_m, q0)?;
+    let knee_lock = walker.knee_lock(q1, v1)?;
     let landing = double_support::land(walker, &path, &knee_lock.after)?;
     let phase = double_support::solve(
         walker,
         &path,
         landing,
-        shot.initial_rates[STANCE],
-        friction_guess,
-        integrator,
+        v0[STANCE],
+        solve.friction_guess,
+        solve.integrator,
+        solve.mesh,
     )?;
-    let ledger = swing_ledger(walker, &shot, &knee_lock, landing.loss);
-    let launch = phase.launch_work(walker, &b.start, &shot.initial_rates)?;
+    let ledger = Ledger::of_step(walker, start, end, integrals, &knee_lock, landing.loss);
+    let launch = phase.launch_work(walker, q0, v0)?;
     let periodic = PeriodicLedger::of_step(&ledger, &phase, launch);
-    Ok(Step {
-        shot,
-        creep,
+    Ok((
         knee_lock,
-        landing: Landing::DoubleSupport(Box::new(PeriodicEnd {
+        PeriodicEnd {
             phase,
             ledger: periodic,
-        })),
+        },
         ledger,
-    })
-}
-
-/// The swing's ledger: the shot, its knee lock and a heel strike losing `heel_strike_loss` J.
-fn swing_ledger(walker: &Walker, shot: &Shot<3>, knee_lock: &ImpactEvent, heel_strike_loss: f64) -> Ledger {
-    Ledger::of_step(
-        walker,
-        (&shot.boundary.start, &shot.initial_rates),
-        (&shot.end.q, &shot.end.v),
-        (
-            shot.end.friction,
-            anti_gravity_positive_work(&walker.swing, &shot.trajectory),
-        ),
-        knee_lock,
-        heel_strike_loss,
-    )
+    ))
 }
 
 impl Step {

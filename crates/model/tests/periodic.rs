@@ -163,7 +163,7 @@ fn without_friction_or_push_off_double_support_conserves_energy() {
     let integrator = IntegratorSettings::default();
     let mut knots = Vec::new();
     let rate = -1.4;
-    let run = simulate(&w, &p, rate, 0.0, &integrator, Some(&mut knots)).unwrap();
+    let run = simulate(&w, &p, rate, 0.0, &integrator, None, Some(&mut knots)).unwrap();
     let (a, b) = (p.at(p.landing_angle).unwrap(), p.at(p.toe_off_angle).unwrap());
     let e0 = w.swing.effective_energy(&a.q, &(a.g * rate));
     let e1 = w.swing.effective_energy(&b.q, &(b.g * run.x.rate()));
@@ -185,7 +185,7 @@ fn without_friction_or_push_off_double_support_conserves_energy() {
         ),
     )
     .unwrap();
-    let ds = solve(&w, &p, landing, -1.2, 0.0, &integrator).unwrap();
+    let ds = solve(&w, &p, landing, -1.2, 0.0, &integrator, None).unwrap();
     assert!((ds.end_rate + 1.2).abs() < 1e-10);
     let change =
         w.swing.effective_energy(&b.q, &(b.g * ds.end_rate)) - w.swing.effective_energy(&a.q, &(a.g * landing.rate));
@@ -225,6 +225,42 @@ fn periodic_steps_balance_their_energy() {
             );
         }
     }
+}
+
+#[test]
+fn double_support_replayed_on_its_own_mesh_is_the_same_phase_and_smooth_nearby() {
+    let integrator = IntegratorSettings::default();
+    let w = walker(SwingParameters::thesis_improved());
+    let (step, theta, duration) = (0.7, 0.12, 0.4);
+    let (shot, creep) = swing(&w, step, theta, duration);
+    let s = complete_periodic_step(&w, shot, creep, step, 0.0, &integrator).unwrap();
+    let phase = &s.periodic().unwrap().phase;
+    let mesh = phase.mesh();
+    assert!(mesh[0] == 0.0 && mesh[mesh.len() - 1] == 1.0 && mesh.windows(2).all(|m| m[1] > m[0]));
+    let rate = s.shot.initial_rates[STANCE];
+    let replay = |landing_rate: f64| {
+        let landing = gait_model::double_support::Landing {
+            rate: landing_rate,
+            ..phase.landing
+        };
+        solve(&w, &phase.path, landing, rate, phase.friction, &integrator, Some(&mesh)).unwrap()
+    };
+    let same = replay(phase.landing.rate);
+    for (a, b) in [
+        (same.duration, phase.duration),
+        (same.push_off_force, phase.push_off_force),
+        (same.friction, phase.friction),
+    ] {
+        assert!((a - b).abs() <= 1e-13 * b.abs().max(1.0), "{a} vs {b}");
+    }
+    // On a frozen mesh the push-off force is a smooth function of the landing rate: central
+    // differences at two steps agree to second order, where differences of adaptive solves
+    // would carry the tolerance's noise divided by the step.
+    let d = |h: f64| {
+        (replay(phase.landing.rate + h).push_off_force - replay(phase.landing.rate - h).push_off_force) / (2.0 * h)
+    };
+    let (coarse, fine) = (d(1e-4), d(5e-5));
+    assert!((coarse - fine).abs() <= 1e-6 * fine.abs(), "{coarse} vs {fine}");
 }
 
 #[test]

@@ -27,15 +27,25 @@ impl Cases {
     fn pick<T: Copy>(&mut self, items: &[T]) -> T {
         items[((self.next() * items.len() as f64) as usize).min(items.len() - 1)]
     }
+    /// Anti-gravity factors and friction coefficients within the fits' ranges.
+    fn parameters(&mut self) -> SwingParameters {
+        SwingParameters {
+            anti_gravity: [0.0, self.within(0.0, 0.4), self.within(0.3, 0.8)],
+            hip_friction: self.within(0.0, 0.2),
+            knee_friction: self.within(0.0, 0.2),
+            gravity: 9.81,
+        }
+    }
 }
 
-/// Tight shooting, so that the differences' noise (the solves' own error over the step) stays
-/// well below the tolerance checked.
-fn tight() -> ShootingSettings {
+/// Shooting and integration to `tolerance` (1e-14 here, the tightest the settings allow), so
+/// that the differences' noise (the solves' own error over the step) stays well below the
+/// tolerance checked.
+fn tight_to(tolerance: f64) -> ShootingSettings {
     ShootingSettings {
-        tolerance: 1e-12,
+        tolerance,
         integrator: IntegratorSettings {
-            method: Method::Adaptive { tolerance: 1e-12 },
+            method: Method::Adaptive { tolerance },
             ..Default::default()
         },
         ..Default::default()
@@ -103,12 +113,7 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
         let parameters = if cases.next() < 0.3 {
             SwingParameters::free()
         } else {
-            SwingParameters {
-                anti_gravity: [0.0, cases.within(0.0, 0.4), cases.within(0.3, 0.8)],
-                hip_friction: cases.within(0.0, 0.2),
-                knee_friction: cases.within(0.0, 0.2),
-                gravity: 9.81,
-            }
+            cases.parameters()
         };
         let walker = Walker::new(body, parameters).unwrap();
         let l = walker.body.leg_length();
@@ -117,8 +122,8 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
         let impact = cases.pick(&impacts);
         let cost = costs[cases.pick(&[0, 1])].clone();
         // The differences on a problem of their own, so that they leave the exact one untouched.
-        let reference = GaitProblem::new(walker.clone(), speed, timing, impact, cost.clone(), tight()).unwrap();
-        let p = GaitProblem::new(walker, speed, timing, impact, cost, tight())
+        let reference = GaitProblem::new(walker.clone(), speed, timing, impact, cost.clone(), tight_to(1e-14)).unwrap();
+        let p = GaitProblem::new(walker, speed, timing, impact, cost, tight_to(1e-14))
             .unwrap()
             .with_gradients(Gradients::Exact);
         let s = cases.within(0.55, 0.95) * l;
@@ -171,10 +176,10 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
                 }
                 let scale = family(i).map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
                 let err = (ex[(i, j)] - fd[i]).abs() / scale;
-                // The path samples come from the dense output between integrator steps, whose
-                // rates are accurate to about 1e-7 relative at this tolerance (the model's
-                // interpolation test), and the margins' end scaling multiplies that by up to
-                // 1 / (1 / 2n + END), about 60: they are held to 1e-5, the rest to 1e-6.
+                // The path samples come from the dense output between integrator steps, and the
+                // margins' end scaling multiplies its error by up to 1 / (1 / 2n + END), about
+                // 60: at tolerance 1e-12 they reach 6.5e-6, at 1e-14 1.05e-6. They are held to
+                // 2e-6, the rest to 1e-6.
                 let path = i >= 1 && i <= PATH_CONSTRAINTS.len() * samples;
                 let class = if i == 0 {
                     0
@@ -185,7 +190,7 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
                 };
                 worst[class] = worst[class].max(err);
                 entries += 1;
-                let bound = if path { 1e-5 } else { 1e-6 };
+                let bound = if path { 2e-6 } else { 1e-6 };
                 assert!(
                     err <= bound,
                     "case {case} ({}, {:?}, x {x}), row {i} of {n}, d/dx{j}: exact {} vs differences {} (relative {err:.2e}; dq(T)/dv0 condition {condition:.1e})",
@@ -219,8 +224,18 @@ fn exact_gradients_find_the_same_optimum_as_central_differences() {
         Timing::MochonMcmahon,
         Timing::HipTravel,
         Timing::FixedFraction { swing_fraction: 0.8 },
+        Timing::Periodic,
     ];
     for timing in closures {
+        // Both legs are the same leg in the periodic closure.
+        let walker = match timing {
+            Timing::Periodic => Walker::new(
+                walker.body.clone().with_stance_leg_from_thigh_and_shank(),
+                walker.parameters,
+            )
+            .unwrap(),
+            _ => walker.clone(),
+        };
         for speed in [0.9, 1.3, 1.7] {
             let run = |gradients| {
                 let p = GaitProblem::new(
@@ -252,4 +267,106 @@ fn exact_gradients_find_the_same_optimum_as_central_differences() {
             }
         }
     }
+}
+
+#[test]
+fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
+    // The periodic closure: the swing time is the root of the period's residual and double
+    // support is solved for its push-off force, so the exact derivatives go through both
+    // implicit functions. The differences are of whole evaluations (both root solves included),
+    // central with steps h and h/2 Richardson-extrapolated, h = 1e-3 (design units, at least
+    // 1e-4): large enough that the root solves' residuals do not show.
+    let mut cases = Cases(20261217);
+    let costs = [
+        CostModel::new(vec![CostTerm::PushOff, CostTerm::ToeOffLaunch], None).unwrap(),
+        CostModel::new(
+            vec![CostTerm::HeelStrike, CostTerm::Friction, CostTerm::AntiGravityWork],
+            None,
+        )
+        .unwrap(),
+    ];
+    let ds = gait_optim::gait::DOUBLE_SUPPORT_CONSTRAINTS.len();
+    let (mut checked, mut entries, mut worst) = (0, 0usize, [0.0f64; 4]);
+    for case in 0..16 {
+        let body = Body::from_height_mass(cases.within(1.6, 1.9), cases.within(55.0, 95.0))
+            .unwrap()
+            .with_stance_leg_from_thigh_and_shank();
+        let walker = Walker::new(body, cases.parameters()).unwrap();
+        let l = walker.body.leg_length();
+        let speed = cases.within(0.9, 1.6);
+        let cost = costs[cases.pick(&[0, 1])].clone();
+        // The differences go through two root solves and double support's dense output: at
+        // tolerance 1e-12 their errors reach 4e-5 of a derivative, and as the tolerance is
+        // tightened the exact side moves least (the differences are the noisy side).
+        let settings = tight_to(1e-14);
+        let new = || {
+            GaitProblem::new(
+                walker.clone(),
+                speed,
+                Timing::Periodic,
+                HeelStrike::Transfer,
+                cost.clone(),
+                settings,
+            )
+            .unwrap()
+        };
+        let (reference, p) = (new(), new().with_gradients(Gradients::Exact));
+        let s = cases.within(0.6, 0.9) * l;
+        let x = DVector::from_vec(vec![s, cases.within(0.3, 0.9) * (s / (2.0 * l)).asin()]);
+        let Ok(e) = p.evaluate_gait(&x) else { continue };
+        let rates = e.step.shot.initial_rates;
+        let exact = p.design_derivatives(&x, &e).unwrap();
+        let n = e.path.len();
+        let samples = p.samples();
+        let m = (n - PATH_CONSTRAINTS.len() * samples - 4 - 2) / ds;
+        // Rows: cost; the swing's path samples; double_support and the end rates; double
+        // support's sampled constraints; its two scalars.
+        let swing_end = 1 + PATH_CONSTRAINTS.len() * samples;
+        let ds_start = swing_end + 4;
+        let family = |i: usize| -> (usize, std::ops::Range<usize>) {
+            if i == 0 {
+                (0, 0..1)
+            } else if i < swing_end {
+                let c = (i - 1) / samples;
+                (1, 1 + c * samples..1 + (c + 1) * samples)
+            } else if i >= ds_start && i < ds_start + ds * m {
+                let c = (i - ds_start) / m;
+                (2, ds_start + c * m..ds_start + (c + 1) * m)
+            } else {
+                (3, i..i + 1)
+            }
+        };
+        for j in 0..2 {
+            let h = 1e-3 * x[j].abs().max(0.1);
+            let Some(fd) = richardson(&reference, &x, j, h, rates) else {
+                continue;
+            };
+            for i in 0..=n {
+                let (class, rows) = family(i);
+                let scale = rows.map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
+                let exact_ij = if i == 0 {
+                    exact.gradient[j]
+                } else {
+                    exact.jacobian[(i - 1, j)]
+                };
+                let err = (exact_ij - fd[i]).abs() / scale;
+                worst[class] = worst[class].max(err);
+                entries += 1;
+                // Double support's samples come from its cubic Hermite dense output, less
+                // accurate than the swing's quintic one: held to 1e-5, the rest to 1e-6.
+                let bound = if class == 2 { 1e-5 } else { 1e-6 };
+                assert!(
+                    err <= bound,
+                    "case {case} (x {x}), row {i} of {n}, d/dx{j}: exact {exact_ij} vs differences {} (relative {err:.2e})",
+                    fd[i]
+                );
+            }
+        }
+        checked += 1;
+    }
+    println!(
+        "{checked} periodic cases, {entries} derivatives; worst relative error: cost {:.2e}, swing samples {:.2e}, double-support samples {:.2e}, scalars {:.2e}",
+        worst[0], worst[1], worst[2], worst[3]
+    );
+    assert!(checked >= 10, "only {checked} of 16 cases evaluated");
 }

@@ -6,7 +6,7 @@ use super::path::{PathPoint, RearLegPath};
 use crate::chain::{link_direction, link_direction_rate, position};
 use crate::dynamics::Swing;
 use crate::error::ModelError;
-use crate::integrate::{integrate, IntegratorSettings, Knot, OdeState, OdeSystem};
+use crate::integrate::{integrate, integrate_on_mesh, IntegratorSettings, Knot, OdeState, OdeSystem};
 use crate::walker::Walker;
 use nalgebra::{SMatrix, Vector2, Vector3};
 
@@ -193,14 +193,17 @@ fn energy(swing: &Swing<3>, p: &PathPoint, rate: f64) -> f64 {
 
 /// Integrates double support on `path` from the landing rate `landing_rate` (rad/s, < 0) under
 /// the constant push-off force `tau` (N m) up to toe-off (`s = theta_i`), recording the
-/// integrator's steps in `knots` if given. The state at the end: `e`, `T_ds`, friction, muscle
-/// work. A stall before toe-off is an error.
+/// integrator's steps in `knots` if given. With `mesh` (increasing fractions of the span
+/// `s+ - theta_i` from 0 to 1, e.g. another phase's [`DoubleSupportPhase::mesh`]) the steps are
+/// those, without error control (a replay); without, adaptive to `integrator`'s tolerance. The
+/// state at the end: `e`, `T_ds`, friction, muscle work. A stall before toe-off is an error.
 pub fn simulate(
     walker: &Walker,
     path: &RearLegPath,
     landing_rate: f64,
     tau: f64,
     integrator: &IntegratorSettings,
+    mesh: Option<&[f64]>,
     knots: Option<&mut Vec<Knot<DoubleSupportState>>>,
 ) -> Result<crate::integrate::Integration<DoubleSupportState>, ModelError> {
     let x0 = DoubleSupportState {
@@ -212,20 +215,22 @@ pub fn simulate(
         path,
         tau,
     };
-    integrate(
-        &flow,
-        integrator,
-        0.0,
-        x0,
-        path.landing_angle - path.toe_off_angle,
-        knots,
-    )
+    let span = path.landing_angle - path.toe_off_angle;
+    match mesh {
+        None => integrate(&flow, integrator, 0.0, x0, span, knots),
+        Some(fractions) => {
+            let times: Vec<f64> = fractions.iter().map(|f| f * span).collect();
+            integrate_on_mesh(&flow, &integrator.method, &times, x0, knots)
+        }
+    }
 }
 
 /// Solves double support on `path` after `landing`, so that it ends at `s = theta_i` with the
 /// stance rate `toe_off_rate` (rad/s, the swing's `theta'_i`): Newton on the push-off force, from
 /// the value the energy balance along the path gives when friction dissipates `friction_guess`
 /// J (exact without friction; a neighbouring solution's friction makes it nearly exact).
+/// `mesh` as for [`simulate`]: `None` in a gait's own solve, another phase's steps when the
+/// design sensitivities replay it.
 pub fn solve(
     walker: &Walker,
     path: &RearLegPath,
@@ -233,6 +238,7 @@ pub fn solve(
     toe_off_rate: f64,
     friction_guess: f64,
     integrator: &IntegratorSettings,
+    mesh: Option<&[f64]>,
 ) -> Result<DoubleSupportPhase, ModelError> {
     let fail = |reason: String| ModelError::DoubleSupport { reason };
     if landing.rate.is_nan() || landing.rate >= 0.0 {
@@ -256,7 +262,7 @@ pub fn solve(
     let mut last_good: Option<(f64, f64)> = None;
     for iteration in 1..=40 {
         let mut knots = Vec::new();
-        match simulate(walker, path, landing.rate, tau, integrator, Some(&mut knots)) {
+        match simulate(walker, path, landing.rate, tau, integrator, mesh, Some(&mut knots)) {
             Ok(run) => {
                 rhs += run.rhs_evaluations;
                 let x = run.x;
@@ -311,6 +317,17 @@ impl DoubleSupportPhase {
     /// The integrator's steps: `u = s+ - s` (rad), the state and its derivative in `u`.
     pub fn knots(&self) -> &[Knot<DoubleSupportState>] {
         &self.knots
+    }
+
+    /// The integrator's steps as fractions of the span `s+ - theta_i`, 0 to 1: the mesh on which
+    /// [`solve`] replays this phase for a nearby design.
+    pub fn mesh(&self) -> Vec<f64> {
+        let span = self.path.landing_angle - self.path.toe_off_angle;
+        let last = self.knots.len().saturating_sub(1);
+        // The last step ends on toe-off exactly, whatever rounding the division leaves.
+        (0..=last)
+            .map(|i| if i == last { 1.0 } else { self.knots[i].t / span })
+            .collect()
     }
 
     /// The motion at `u = s+ - s` in `[0, s+ - theta_i]` (rad): `(time s, rate rad/s)`, by cubic

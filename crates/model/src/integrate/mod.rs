@@ -133,6 +133,84 @@ pub fn integrate<S: OdeSystem>(
     t1: f64,
     mut knots: Option<&mut Vec<Knot<S::State>>>,
 ) -> Result<Integration<S::State>, ModelError> {
+    let (f0, mut out) = begin(system, t0, x0, knots.as_deref_mut())?;
+    match settings.method {
+        Method::Rk4 { step_s } => rk4(system, settings, (t0, t1), step_s, f0, &mut out, knots)?,
+        Method::Adaptive { tolerance } | Method::Dopri5 { tolerance } => {
+            let high_order = matches!(settings.method, Method::Adaptive { .. });
+            adaptive(system, settings, (t0, t1), (tolerance, high_order), f0, &mut out, knots)?
+        }
+    }
+    Ok(out)
+}
+
+/// Integrates `system` from `x0` at `mesh[0]` through the increasing times `mesh`, one step of
+/// `method` from each time to the next and no error control; `knots` as for [`integrate`].
+///
+/// Replaying an adaptive integration's accepted steps (its knots' times, or the same times
+/// rescaled) gives the same solution, but as a smooth function of the system's parameters: the
+/// step-size control no longer switches with them. Difference quotients of such replays are the
+/// derivatives of the discrete solution itself ("internal numerical differentiation", Bock
+/// 1981), free of the tolerance-level noise that differences of independent adaptive runs carry.
+pub fn integrate_on_mesh<S: OdeSystem>(
+    system: &S,
+    method: &Method,
+    mesh: &[f64],
+    x0: S::State,
+    mut knots: Option<&mut Vec<Knot<S::State>>>,
+) -> Result<Integration<S::State>, ModelError> {
+    let t0 = *mesh.first().ok_or_else(|| ModelError::InvalidInput {
+        field: "mesh",
+        value: 0.0,
+        reason: "a replay needs at least its start time".into(),
+    })?;
+    let (mut f0, mut out) = begin(system, t0, x0, knots.as_deref_mut())?;
+    for pair in mesh.windows(2) {
+        let (t, t1) = (pair[0], pair[1]);
+        let h = t1 - t;
+        if h.is_nan() || h <= 0.0 {
+            return Err(ModelError::InvalidInput {
+                field: "mesh",
+                value: t1,
+                reason: format!("the replay's times must increase (after {t})"),
+            });
+        }
+        let (x1, f1, rhs) = match method {
+            Method::Rk4 { .. } => {
+                let x1 = rk4_step(system, t, &out.x, &f0, h);
+                (x1, system.derivative(t1, &x1), 4)
+            }
+            Method::Adaptive { .. } => {
+                let (x1, f1, _, _) = dop853_step(system, t, &out.x, &f0, h);
+                (x1, f1, 12)
+            }
+            Method::Dopri5 { .. } => {
+                let (x1, f1, _) = dopri_step(system, t, &out.x, &f0, h);
+                (x1, f1, 6)
+            }
+        };
+        system
+            .check(&x1)
+            .map_err(|reason| ModelError::BlowUp { time_s: t1, reason })?;
+        out.x = x1;
+        f0 = f1;
+        out.rhs_evaluations += rhs;
+        out.steps += 1;
+        if let Some(k) = knots.as_deref_mut() {
+            k.push(Knot { t: t1, x: x1, dx: f1 });
+        }
+    }
+    Ok(out)
+}
+
+/// The start of an integration from `(t0, x0)`: the state checked, its derivative (which must be
+/// finite), the first knot recorded; returns the derivative and the integration so far.
+fn begin<S: OdeSystem>(
+    system: &S,
+    t0: f64,
+    x0: S::State,
+    knots: Option<&mut Vec<Knot<S::State>>>,
+) -> Result<(S::State, Integration<S::State>), ModelError> {
     system.check(&x0).map_err(|reason| ModelError::BlowUp {
         time_s: t0,
         reason: format!("at the start: {reason}"),
@@ -144,22 +222,23 @@ pub fn integrate<S: OdeSystem>(
             reason: "the initial derivative is non-finite (singular mass matrix?)".into(),
         });
     }
-    if let Some(k) = knots.as_deref_mut() {
+    if let Some(k) = knots {
         k.push(Knot { t: t0, x: x0, dx: f0 });
     }
-    let mut out = Integration {
+    let out = Integration {
         x: x0,
         rhs_evaluations: 1,
         steps: 0,
     };
-    match settings.method {
-        Method::Rk4 { step_s } => rk4(system, settings, (t0, t1), step_s, f0, &mut out, knots)?,
-        Method::Adaptive { tolerance } | Method::Dopri5 { tolerance } => {
-            let high_order = matches!(settings.method, Method::Adaptive { .. });
-            adaptive(system, settings, (t0, t1), (tolerance, high_order), f0, &mut out, knots)?
-        }
-    }
-    Ok(out)
+    Ok((f0, out))
+}
+
+/// One classical RK4 step of size `h` from `(t, x)`, `f0` the derivative there.
+fn rk4_step<S: OdeSystem>(system: &S, t: f64, x: &S::State, f0: &S::State, h: f64) -> S::State {
+    let k2 = system.derivative(t + 0.5 * h, &stage(x, &[(0.5 * h, f0)]));
+    let k3 = system.derivative(t + 0.5 * h, &stage(x, &[(0.5 * h, &k2)]));
+    let k4 = system.derivative(t + h, &stage(x, &[(h, &k3)]));
+    stage(x, &[(h / 6.0, f0), (h / 3.0, &k2), (h / 3.0, &k3), (h / 6.0, &k4)])
 }
 
 /// The fixed-step RK4 integration of `out.x` over `span` with a step near `step_s` (s),
@@ -184,12 +263,7 @@ fn rk4<S: OdeSystem>(
     let h = span / n as f64;
     for i in 0..n {
         let t = t0 + i as f64 * h;
-        let x = out.x;
-        let k1 = f0;
-        let k2 = system.derivative(t + 0.5 * h, &stage(&x, &[(0.5 * h, &k1)]));
-        let k3 = system.derivative(t + 0.5 * h, &stage(&x, &[(0.5 * h, &k2)]));
-        let k4 = system.derivative(t + h, &stage(&x, &[(h, &k3)]));
-        out.x = stage(&x, &[(h / 6.0, &k1), (h / 3.0, &k2), (h / 3.0, &k3), (h / 6.0, &k4)]);
+        out.x = rk4_step(system, t, &out.x, &f0, h);
         let tn = if i + 1 == n { t1 } else { t0 + (i + 1) as f64 * h };
         system
             .check(&out.x)
@@ -378,6 +452,39 @@ mod tests {
                 Err("nan".into())
             }
         }
+    }
+
+    #[test]
+    fn a_replay_on_the_adaptive_mesh_is_the_adaptive_solution() {
+        for method in [
+            Method::Adaptive { tolerance: 1e-9 },
+            Method::Dopri5 { tolerance: 1e-9 },
+            Method::Rk4 { step_s: 0.1 },
+        ] {
+            let s = IntegratorSettings {
+                method,
+                max_steps: 100_000,
+            };
+            let mut knots = Vec::new();
+            let r = integrate(&Growth, &s, 0.0, Scalar(1.0), 3.0, Some(&mut knots)).unwrap();
+            let mesh: Vec<f64> = knots.iter().map(|k| k.t).collect();
+            let mut replayed = Vec::new();
+            let p = integrate_on_mesh(&Growth, &method, &mesh, Scalar(1.0), Some(&mut replayed)).unwrap();
+            assert_eq!(p.steps, r.steps);
+            assert!((p.x.0 - r.x.0).abs() < 1e-14, "{method:?}: {} vs {}", p.x.0, r.x.0);
+            for (a, b) in replayed.iter().zip(&knots) {
+                assert!(a.t == b.t && (a.x.0 - b.x.0).abs() < 1e-14);
+            }
+        }
+        // Times that do not increase are refused, naming the mesh.
+        let bad = integrate_on_mesh(
+            &Growth,
+            &Method::Rk4 { step_s: 0.1 },
+            &[0.0, 0.5, 0.5],
+            Scalar(1.0),
+            None,
+        );
+        assert!(matches!(bad, Err(ModelError::InvalidInput { field: "mesh", .. })));
     }
 
     #[test]

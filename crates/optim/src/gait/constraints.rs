@@ -7,7 +7,7 @@ use super::names::{
 };
 use super::problem::{Gait, GaitProblem, Margin};
 use crate::error::OptimError;
-use gait_model::double_support::DoubleSupportPhase;
+use gait_model::double_support::{DoubleSupportPhase, Sample};
 use gait_model::impact::HeelStrike;
 use gait_model::step::Step;
 use gait_model::walker::{Walker, SHANK, THIGH};
@@ -93,9 +93,41 @@ impl GaitProblem {
         (self.samples.get() / 2).max(8)
     }
 
-    /// Double support's constraints (the periodic step, MODEL.md section 9): B's vertical ground
-    /// reaction and A's heel height, each sampled at the cell centres of `u = s+ - s`, then the
-    /// slowest stance rate and the loop closure's smallest margin over the samples and both ends.
+    /// Double support's constraints (the periodic step, MODEL.md section 9) as the SQP sees them:
+    /// B's vertical ground reaction (body weights) at `m` nodes spanning `u = s+ - s` ends
+    /// included, A's heel height (m, scaled near heel strike) at the `m` cell centres, then the
+    /// slowest stance rate (rad/s) and the loop closure's smallest margin over the centres and
+    /// both ends.
+    pub(super) fn double_support_values(&self, phase: &DoubleSupportPhase) -> Result<Vec<f64>, OptimError> {
+        let w = &self.walker;
+        let (span, m) = (phase_span(phase), self.double_support_samples());
+        let mut values = Vec::with_capacity(2 * m + 2);
+        for k in 0..m {
+            values.push(reaction_of(w, &phase.sample(w, k as f64 * span / (m - 1) as f64)?));
+        }
+        let centres = (0..m)
+            .map(|k| {
+                let u = (k as f64 + 0.5) * span / m as f64;
+                Ok((u, phase.sample(w, u)?))
+            })
+            .collect::<Result<Vec<_>, OptimError>>()?;
+        values.extend(centres.iter().map(|(u, s)| heel_of(s, *u, span)));
+        let mut slowest = (-phase.landing.rate).min(-phase.end_rate);
+        let mut closure = f64::INFINITY;
+        for (_, s) in &centres {
+            slowest = slowest.min(-s.rate);
+            closure = closure.min(s.path.closure_margin);
+        }
+        for angle in [phase.path.landing_angle, phase.path.toe_off_angle] {
+            closure = closure.min(phase.path.at(angle)?.closure_margin);
+        }
+        values.extend([slowest, closure]);
+        Ok(values)
+    }
+
+    /// Double support's constraints into the SQP's vector `path` (see
+    /// [`GaitProblem::double_support_values`]), and their tightest margins: each sampled one
+    /// refined between its samples.
     fn double_support_margins(
         &self,
         phase: &DoubleSupportPhase,
@@ -103,58 +135,53 @@ impl GaitProblem {
         path: &mut Vec<f64>,
     ) -> Result<(), OptimError> {
         let w = &self.walker;
-        let weight = w.chain.total_mass() * w.parameters.gravity;
-        let span = phase.path.landing_angle - phase.path.toe_off_angle;
-        let m = self.double_support_samples();
-        // The reaction does not vanish at either end, so its samples include both; the heel is on
-        // the ground at heel strike, so its samples are the cell centres.
+        let (span, m) = (phase_span(phase), self.double_support_samples());
+        let values = self.double_support_values(phase)?;
         let nodes: Vec<f64> = (0..m).map(|k| k as f64 * span / (m - 1) as f64).collect();
         let centres: Vec<f64> = (0..m).map(|k| (k as f64 + 0.5) * span / m as f64).collect();
-        let reaction = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| s.front_reaction / weight);
-        // The heel is on the ground at heel strike: scaled like the swing's clearance near there.
-        let heel_of =
-            |s: &gait_model::double_support::Sample, u: f64| s.path.rear_heel_height * span / (u + END * span);
-        let heel = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| heel_of(&s, u));
-        // The samples at the cell centres serve the heel, the stance rate and the loop margin.
-        let at_centres = centres
-            .iter()
-            .map(|&u| phase.sample(w, u))
-            .collect::<Result<Vec<_>, _>>()?;
+        let reaction = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| reaction_of(w, &s));
+        let heel = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| heel_of(&s, u, span));
         let h = span / m as f64;
-        // Each constraint: its samples into the SQP's vector, its refined minimum as a margin.
-        let mut record = |c: usize, f: &dyn Fn(f64) -> f64, us: &[f64], values: Vec<f64>, end: f64| {
-            let (value, u) = refine_minimum(f, us, &values, end, span - end);
-            path.extend(values);
+        // The reaction does not vanish at either end, so its samples include both; the heel is on
+        // the ground at heel strike, so its samples are the cell centres.
+        let functions: [&dyn Fn(f64) -> f64; 2] = [&reaction, &heel];
+        let points = [(&nodes, 0.0), (&centres, 1e-3 * h)];
+        for (c, (f, (us, end))) in functions.into_iter().zip(points).enumerate() {
+            let (value, u) = refine_minimum(f, us, &values[c * m..(c + 1) * m], end, span - end);
             margins.push(Margin {
                 name: Cow::Borrowed(DOUBLE_SUPPORT_CONSTRAINTS[c]),
                 value,
                 time_s: phase.at(u).map(|x| x.0),
                 units: Cow::Borrowed(DOUBLE_SUPPORT_UNITS[c]),
             });
-        };
-        record(0, &reaction, &nodes, nodes.iter().map(|&u| reaction(u)).collect(), 0.0);
-        let heels = at_centres.iter().zip(&centres).map(|(s, &u)| heel_of(s, u)).collect();
-        record(1, &heel, &centres, heels, 1e-3 * h);
-        let mut slowest = (-phase.landing.rate).min(-phase.end_rate);
-        let mut closure = f64::INFINITY;
-        for s in &at_centres {
-            slowest = slowest.min(-s.rate);
-            closure = closure.min(s.path.closure_margin);
         }
-        for angle in [phase.path.landing_angle, phase.path.toe_off_angle] {
-            closure = closure.min(phase.path.at(angle)?.closure_margin);
-        }
-        for (i, (value, units)) in [(slowest, "rad/s"), (closure, "1")].into_iter().enumerate() {
-            path.push(value);
+        for (i, units) in ["rad/s", "1"].into_iter().enumerate() {
             margins.push(Margin {
                 name: Cow::Borrowed(DOUBLE_SUPPORT_SCALARS[i]),
-                value,
+                value: values[2 * m + i],
                 time_s: None,
                 units: Cow::Borrowed(units),
             });
         }
+        path.extend(values);
         Ok(())
     }
+}
+
+/// Double support's span `s+ - theta_i`, rad.
+fn phase_span(phase: &DoubleSupportPhase) -> f64 {
+    phase.path.landing_angle - phase.path.toe_off_angle
+}
+
+/// B's vertical ground reaction at a double-support sample, body weights.
+fn reaction_of(w: &Walker, s: &Sample) -> f64 {
+    s.front_reaction / (w.chain.total_mass() * w.parameters.gravity)
+}
+
+/// A's heel height at the sample at `u` of a phase spanning `span` (rad), m: the heel is on the
+/// ground at heel strike, so it is scaled like the swing's clearance near there.
+fn heel_of(s: &Sample, u: f64, span: f64) -> f64 {
+    s.path.rear_heel_height * span / (u + END * span)
 }
 
 /// The swing's sample times for `n` samples per path constraint over a swing of `t_end` s: the

@@ -16,7 +16,9 @@ impl GaitProblem {
     /// support solved for the push-off force). Sets the gait's swing and double-support times.
     pub(super) fn periodic_step(&self, gait: &mut Gait) -> Result<Step, OptimError> {
         let period = gait.step_length / self.speed;
-        let tolerance = 2e-10 * period;
+        // The period to the relative accuracy the swing's own residual has (2e-10 S/v by
+        // default): a tighter shooting tolerance tightens both.
+        let tolerance = 2.0 * self.shooting.tolerance * period;
         let warm = self.warm_periodic.get();
         // Each push-off solve starts from the friction of the one before.
         let friction = Cell::new(warm.map_or(0.0, |w| w.friction));

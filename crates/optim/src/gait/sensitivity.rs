@@ -17,9 +17,17 @@
 //! the ledger and cost, and the constraint formulas. Their directional derivatives along the
 //! exact tangent are taken by central differences (step `1e-5` relative; fourth order with step
 //! `1e-4` for the geometry), whose error (no integration inside) is near rounding level, far
-//! below the integrator's tolerance. The swing time
-//! of the periodic closure is itself the root of a double-support solve, so that closure keeps
-//! central differences of whole evaluations.
+//! below the integrator's tolerance.
+//!
+//! The periodic closure's swing time is not closed form: it is the root of
+//! `h = T + T_ds - S/v = 0`, where double support (itself solved for its push-off force) follows
+//! the swing. There `T` is a third direction of the swing's tangent, and the local map runs the
+//! knee lock, the heel strike onto double support and the push-off solve from the local
+//! quantities, replaying the evaluation's own double-support steps (a frozen mesh: the
+//! differences are then those of one smooth discrete map, not of independent adaptive solves).
+//! The implicit function theorem on `h` then gives `dT/dx = -(dh/dx) / (dh/dT)`, and each
+//! output's total derivative is its derivative at fixed `T` plus its `T` derivative times
+//! `dT/dx`.
 
 use super::constraints::{clearance_at, end_constraints, knee_at, reaction_at, sample_times};
 use super::gradients::Gradients;
@@ -32,7 +40,7 @@ use gait_model::dynamics::Tangent;
 use gait_model::energy::anti_gravity_positive_work_tangent;
 use gait_model::impact::HeelStrike;
 use gait_model::shooting::{replay_with_tangents, TangentSwing};
-use gait_model::step::impacts_and_ledger;
+use gait_model::step::{impacts_and_ledger, periodic_end, PushOffSolve};
 use nalgebra::{DMatrix, DVector, Vector3};
 
 /// The quantities of one evaluation from which its cost and constraints follow by closed-form
@@ -81,6 +89,31 @@ impl Local {
     }
 }
 
+/// The rates of change of the boundary problem along one direction: of the design, the toe-off
+/// angles (rad), the heel-strike angles (rad), the swing time (s) and the hip's travel in double
+/// support (m), each per unit of the direction.
+struct Geometry {
+    design: DVector<f64>,
+    start: Vector3<f64>,
+    target: Vector3<f64>,
+    duration: f64,
+    travel: f64,
+}
+
+impl Geometry {
+    /// The periodic closure's swing-time direction in a design space of dimension `n`: only `T`
+    /// changes, at unit rate.
+    fn swing_time(n: usize) -> Geometry {
+        Geometry {
+            design: DVector::zeros(n),
+            start: Vector3::zeros(),
+            target: Vector3::zeros(),
+            duration: 1.0,
+            travel: 0.0,
+        }
+    }
+}
+
 /// `(q, v, q'')` (rad, rad/s, rad/s^2) and the tangent at one time of the swing.
 type SwingPoint = (Vector3<f64>, Vector3<f64>, Vector3<f64>, Tangent<3>);
 
@@ -109,11 +142,17 @@ fn central4(f: impl Fn(f64) -> Result<DVector<f64>, OptimError>, h: f64) -> Resu
     Ok(((p1 - m1) * 8.0 - (p2 - m2)) / (12.0 * h))
 }
 
+/// What the periodic closure's local map keeps of the evaluation's double support: its steps (as
+/// fractions of its span, replayed) and its friction (J, the push-off solve's first guess).
+struct DoubleSupportBase {
+    mesh: Vec<f64>,
+    friction: f64,
+}
+
 impl GaitProblem {
-    /// Whether [`GaitProblem::design_derivatives`] applies: exact gradients asked for and a
-    /// closure with a closed-form swing time.
+    /// Whether [`GaitProblem::design_derivatives`] applies: exact gradients asked for.
     pub fn has_exact_derivatives(&self) -> bool {
-        self.gradients() == Gradients::Exact && self.timing.closed_form_swing_time()
+        self.gradients() == Gradients::Exact
     }
 
     /// The cost's gradient (J/m per design unit) and the constraints' Jacobian (rows in the
@@ -124,10 +163,7 @@ impl GaitProblem {
             return Err(OptimError::InvalidInput {
                 field: "gradients",
                 value: f64::NAN,
-                reason: format!(
-                    "no exact derivatives for the `{}` closure with these settings",
-                    self.timing.name()
-                ),
+                reason: "exact derivatives were not asked for (gradients = central-differences)".into(),
             });
         }
         // The shots carry only the rates' sensitivities, which Newton needs: the converged one is
@@ -136,17 +172,50 @@ impl GaitProblem {
         let shot = replay_with_tangents(&self.walker.swing, &e.step.shot, &self.shooting.integrator)?;
         let shared = self.shared(e, &shot)?;
         let base = self.local(x, e, &shared);
+        let ds = e.step.periodic().map(|p| DoubleSupportBase {
+            mesh: p.phase.mesh(),
+            friction: p.phase.friction,
+        });
+        let values = |l: &Local| self.local_values(l, ds.as_ref());
         let m = e.path.len();
-        let mut gradient = DVector::zeros(x.len());
-        let mut jacobian = DMatrix::zeros(m, x.len());
+        let mut columns = Vec::with_capacity(x.len());
         for j in 0..x.len() {
             let h = 1e-5 * x[j].abs().max(1.0);
             let tangent = self.tangent(x, &shared, j, h)?;
-            let d = central(|s| self.local_values(&base.step(s, &tangent)), h)?;
-            gradient[j] = d[0];
-            jacobian.set_column(j, &d.rows(1, m));
+            columns.push(central(|s| values(&base.step(s, &tangent)), h)?);
         }
+        if !self.timing.closed_form_swing_time() {
+            // The periodic closure: the columns so far hold `T` fixed; the last row is `h`.
+            let dt = e.gait.swing_time * 1e-5;
+            let tangent = self.propagate(&shared, Geometry::swing_time(x.len()))?;
+            let along_t = central(|s| values(&base.step(s, &tangent)), dt)?;
+            let slope = along_t[1 + m];
+            if !(slope.is_finite() && slope.abs() > 1e-9) {
+                return Err(OptimError::NonFinite {
+                    what: format!("d(T + T_ds)/dT = {slope:e}: the period does not depend on the swing time"),
+                });
+            }
+            let mut gradient_t = [0.0; 2];
+            for (j, column) in columns.iter_mut().enumerate() {
+                let dt_dx = -column[1 + m] / slope;
+                *column += &along_t * dt_dx;
+                gradient_t[j.min(1)] = dt_dx;
+            }
+            self.learn_periodic(x, e.gait.swing_time, gradient_t, slope);
+        }
+        let gradient = DVector::from_iterator(x.len(), columns.iter().map(|c| c[0]));
+        let jacobian = DMatrix::from_fn(m, x.len(), |i, j| columns[j][1 + i]);
         Ok(Derivatives { gradient, jacobian })
+    }
+
+    /// Hands the exact `dT/dx` and `d(T + T_ds)/dT` of the periodic solve at `x` (swing time
+    /// `time` s) to the next root solve's warm start, if it is still the one that solve left.
+    fn learn_periodic(&self, x: &DVector<f64>, time: f64, gradient: [f64; 2], slope: f64) {
+        if let Some(w) = self.warm_periodic.get() {
+            if w.x == [x[0], x[1]] && w.time == time {
+                self.warm_periodic.set(Some(w.with_derivatives(gradient, slope)));
+            }
+        }
     }
 
     /// What the design directions share, from evaluation `e` and its swing replayed with its
@@ -201,7 +270,8 @@ impl GaitProblem {
     }
 
     /// The rates of change of the local quantities along design direction `j` (per unit of
-    /// `x_j`); `h` is the step of the geometry's central difference.
+    /// `x_j`; under the periodic closure at fixed swing time); `h` is the step of the geometry's
+    /// central difference.
     fn tangent(&self, x: &DVector<f64>, shared: &Shared, j: usize, h: f64) -> Result<Local, OptimError> {
         let mut dx = DVector::zeros(x.len());
         dx[j] = 1.0;
@@ -219,9 +289,28 @@ impl GaitProblem {
             ))
         };
         let dg = central4(geometry, 10.0 * h)?;
-        let dq0 = Vector3::new(dg[0], dg[1], dg[2]);
-        let dtarget = Vector3::new(dg[3], dg[4], dg[5]);
-        let (dt, dtravel) = (dg[6], dg[7]);
+        // The periodic closure's `gait` only guesses the swing time: its direction is apart.
+        let duration = if self.timing.closed_form_swing_time() {
+            dg[6]
+        } else {
+            0.0
+        };
+        self.propagate(
+            shared,
+            Geometry {
+                design: dx,
+                start: Vector3::new(dg[0], dg[1], dg[2]),
+                target: Vector3::new(dg[3], dg[4], dg[5]),
+                duration,
+                travel: dg[7],
+            },
+        )
+    }
+
+    /// The rates of change of the local quantities when the boundary problem changes at the
+    /// rates `g`: the implicit function theorem on the shooting residual, then the tangents.
+    fn propagate(&self, shared: &Shared, g: Geometry) -> Result<Local, OptimError> {
+        let (dq0, dtarget, dt) = (g.start, g.target, g.duration);
         // The implicit function theorem on the shooting residual.
         let (_, v1, a1, phi) = &shared.end;
         let rhs = dtarget - phi.q_q0 * dq0 - v1 * dt;
@@ -245,10 +334,10 @@ impl GaitProblem {
         // at the end times the change of the swing time.
         let integral = |(gq, gv, end): (Vector3<f64>, Vector3<f64>, f64)| gq.dot(&dq0) + gv.dot(&dv0) + end * dt;
         Ok(Local {
-            design: dx,
+            design: g.design,
             start: dq0,
             duration: dt,
-            travel: dtravel,
+            travel: g.travel,
             rates: dv0,
             samples,
             end: (dq1 + v1 * dt, dv1 + a1 * dt),
@@ -258,8 +347,10 @@ impl GaitProblem {
     }
 
     /// The cost per metre followed by the constraints the SQP sees, from the local quantities:
-    /// the closed-form maps of [`GaitProblem::evaluate_gait`], in its order.
-    fn local_values(&self, l: &Local) -> Result<DVector<f64>, OptimError> {
+    /// the closed-form maps of [`GaitProblem::evaluate_gait`], in its order. Under the periodic
+    /// closure (`ds` given) double support is solved on its base mesh, and the period's residual
+    /// `h = T + T_ds - S/v` (s) follows the constraints.
+    fn local_values(&self, l: &Local, ds: Option<&DoubleSupportBase>) -> Result<DVector<f64>, OptimError> {
         let w = &self.walker;
         let n = l.samples.len();
         let times = sample_times(n, l.duration);
@@ -281,6 +372,23 @@ impl GaitProblem {
         out.extend(l.samples.iter().map(|(q, v)| reaction_at(w, q, v)));
         out.push(l.travel);
         out.extend(end_constraints(w, (&l.start, &l.rates), (&q1, &v1)));
+        let step_length = l.design[0];
+        if let Some(base) = ds {
+            let solve = PushOffSolve {
+                friction_guess: base.friction,
+                integrator: &self.shooting.integrator,
+                mesh: Some(&base.mesh),
+            };
+            let integrals = (l.friction, l.positive_work);
+            let (_, end, ledger) = periodic_end(w, step_length, (&l.start, &l.rates), (&q1, &v1), integrals, &solve)?;
+            out.extend(self.double_support_values(&end.phase)?);
+            let terms = self
+                .cost
+                .per_step(w, self.speed, step_length, &ledger, Some(&end.ledger));
+            out[0] = terms.iter().map(|t| t.1).sum::<f64>() / step_length;
+            out.push(l.duration + end.phase.duration - step_length / self.speed);
+            return Ok(DVector::from_vec(out));
+        }
         let (_, heel_strike, ledger) = impacts_and_ledger(
             w,
             self.heel_strike,
@@ -291,7 +399,6 @@ impl GaitProblem {
         if self.heel_strike == HeelStrike::Transfer {
             out.push(heel_strike.released_foot_vertical_velocity);
         }
-        let step_length = l.design[0];
         let terms = self.cost.per_step(w, self.speed, step_length, &ledger, None);
         out[0] = terms.iter().map(|t| t.1).sum::<f64>() / step_length;
         Ok(DVector::from_vec(out))
@@ -345,8 +452,48 @@ mod tests {
             let (q, v, _) = e.step.shot.trajectory.at(t).unwrap();
             assert_eq!((s.0, s.1), (q, v));
         }
-        let values = p.local_values(&p.local(&x, &e, &shared)).unwrap();
+        let values = p.local_values(&p.local(&x, &e, &shared), None).unwrap();
         assert_eq!(values[0], e.cost_per_m);
         assert_eq!(values.rows(1, e.path.len()).into_owned(), e.path);
+    }
+
+    #[test]
+    fn the_periodic_local_map_replays_double_support_and_closes_the_period() {
+        let body = Body::from_height_mass(1.75, 70.0)
+            .unwrap()
+            .with_stance_leg_from_thigh_and_shank();
+        let walker = Walker::new(body, SwingParameters::thesis_improved()).unwrap();
+        let terms = vec![CostTerm::PushOff, CostTerm::ToeOffLaunch, CostTerm::Friction];
+        let p = GaitProblem::new(
+            walker,
+            1.2,
+            Timing::Periodic,
+            HeelStrike::Transfer,
+            CostModel::new(terms, None).unwrap(),
+            ShootingSettings::default(),
+        )
+        .unwrap();
+        let x = DVector::from_vec(vec![0.7, 0.15]);
+        let e = p.evaluate_gait(&x).unwrap();
+        let replay = replay_with_tangents(&p.walker.swing, &e.step.shot, &p.shooting.integrator).unwrap();
+        let shared = p.shared(&e, &replay).unwrap();
+        let phase = &e.step.periodic().unwrap().phase;
+        let base = DoubleSupportBase {
+            mesh: phase.mesh(),
+            friction: phase.friction,
+        };
+        let values = p.local_values(&p.local(&x, &e, &shared), Some(&base)).unwrap();
+        let n = e.path.len();
+        // Double support on its own steps is the evaluation's (to rounding: the mesh is stored
+        // as fractions of the span), and the period's residual is the root solve's.
+        assert!((values[0] - e.cost_per_m).abs() <= 1e-12 * e.cost_per_m.abs());
+        let worst = (values.rows(1, n) - &e.path).amax();
+        assert!(worst <= 1e-9, "{worst}");
+        let period = x[0] / p.speed;
+        assert!(
+            values[1 + n].abs() <= 2.0 * p.shooting.tolerance * period,
+            "{}",
+            values[1 + n]
+        );
     }
 }

@@ -6,7 +6,7 @@ use nalgebra::DVector;
 /// design as `T(x) = T0 + g . (x - x0)`, with the gradient learnt by Broyden's rank-one update
 /// from one solve to the next (the optimiser's finite differences step one coordinate at a time,
 /// so the update learns each partial derivative in turn and the opposite step of a central
-/// difference starts next to its root), the secant slope `d(T + T_ds)/dT` and the
+/// difference starts next to its root) or set exactly by the design sensitivities, the slope `d(T + T_ds)/dT` and the
 /// double-support friction (J, the push-off solve's guess).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct PeriodicWarmStart {
@@ -30,6 +30,16 @@ impl PeriodicWarmStart {
     /// The swing time the model predicts at design `x`, s.
     pub(super) fn predict(&self, x: &DVector<f64>) -> f64 {
         self.time + self.gradient[0] * (x[0] - self.x[0]) + self.gradient[1] * (x[1] - self.x[1])
+    }
+
+    /// The same solve with its exact `dT/dx` (s per design unit) and `d(T + T_ds)/dT` (from the
+    /// design sensitivities) in place of the learnt ones.
+    pub(super) fn with_derivatives(self, gradient: [f64; 2], slope: f64) -> Self {
+        PeriodicWarmStart {
+            gradient,
+            slope,
+            ..self
+        }
     }
 
     /// The state after a solve at `x` that found swing time `time`.
