@@ -111,6 +111,8 @@ pub struct Sqp {
     gradient: DVector<f64>,
     jacobian: DMatrix<f64>,
     hessian: DMatrix<f64>,
+    /// The Hessian model's starting scale (`hessian` starts as this times the identity).
+    hessian_scale: f64,
     multipliers: DVector<f64>,
     radius: f64,
     penalty: f64,
@@ -123,6 +125,10 @@ type SqpState = IterState<DVector<f64>, (), (), (), (), f64>;
 
 /// The l1 penalty is never raised above this: beyond it the QP is too badly scaled to trust.
 const MAX_PENALTY: f64 = 1e6;
+
+/// The Hessian model's largest eigenvalue is kept within this factor of its smallest and of its
+/// starting scale.
+const MAX_CONDITION: f64 = 1e12;
 
 impl Sqp {
     /// A solver with `settings`.
@@ -140,6 +146,7 @@ impl Sqp {
             gradient: DVector::zeros(0),
             jacobian: DMatrix::zeros(0, 0),
             hessian: DMatrix::zeros(0, 0),
+            hessian_scale: 1.0,
             multipliers: DVector::zeros(0),
             radius: settings.initial_radius,
             penalty: settings.initial_penalty,
@@ -299,8 +306,8 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         self.point = point;
         self.differentiate(problem)?;
         // Start the Hessian model at a scale the gradient suggests.
-        let scale = (self.gradient.amax() / self.settings.initial_radius.max(1e-12)).clamp(1e-3, 1e6);
-        self.hessian = DMatrix::identity(n, n) * scale;
+        self.hessian_scale = (self.gradient.amax() / self.settings.initial_radius.max(1e-12)).clamp(1e-3, 1e6);
+        self.hessian = DMatrix::identity(n, n) * self.hessian_scale;
         let merit = self.merit(&self.point);
         Ok((state.param(self.x.clone()).cost(merit), None))
     }
@@ -312,6 +319,14 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         let upper = DVector::from_fn(n, |i, _| (self.upper[i] - self.x[i]).min(self.radius));
         let s = match self.subproblem(&point, &lower, &upper) {
             Ok(s) => s,
+            // The quasi-Newton model may be what the QP cannot handle: once more from the start's.
+            Err(_) if self.hessian != DMatrix::identity(n, n) * self.hessian_scale => {
+                self.hessian = DMatrix::identity(n, n) * self.hessian_scale;
+                match self.subproblem(&point, &lower, &upper) {
+                    Ok(s) => s,
+                    Err(status) => return self.stop(state, status),
+                }
+            }
             Err(status) => return self.stop(state, status),
         };
         self.multipliers = s.multipliers.clone();
@@ -503,6 +518,41 @@ impl Sqp {
         if sr <= 1e-300 {
             return;
         }
-        self.hessian += &r * r.transpose() / sr - &bs * bs.transpose() / sbs;
+        let updated = &self.hessian + (&r * r.transpose() / sr - &bs * bs.transpose() / sbs);
+        // Powell's damping keeps the model positive definite in exact arithmetic, but a gradient
+        // that jumps across a tiny step (a kink of a sampled minimum) can push it, through
+        // rounding, to a huge indefinite matrix no QP solver accepts: such an update is skipped.
+        let eigenvalues = updated.clone().symmetric_eigenvalues();
+        let (lowest, highest) = (eigenvalues.min(), eigenvalues.max());
+        if lowest > 0.0 && highest <= MAX_CONDITION * lowest && highest <= MAX_CONDITION * self.hessian_scale {
+            self.hessian = updated;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_gradient_jump_across_a_tiny_step_leaves_the_hessian_model_positive_definite() {
+        let mut sqp = Sqp::new(SqpSettings::default());
+        sqp.hessian_scale = 10.0;
+        sqp.hessian = DMatrix::identity(2, 2) * 10.0;
+        // A smooth step: the update is taken, and stays positive definite.
+        let (s, y) = (DVector::from_vec(vec![1e-2, 0.0]), DVector::from_vec(vec![0.3, 0.05]));
+        sqp.bfgs_update(&s, &y);
+        assert!(sqp.hessian != DMatrix::identity(2, 2) * 10.0);
+        // A kink: the gradient jumps by O(1) over a step of 1e-13, a curvature of 1e13 that no
+        // smooth function has. The model stays positive definite and bounded.
+        for _ in 0..20 {
+            let (s, y) = (
+                DVector::from_vec(vec![1e-13, -7e-14]),
+                DVector::from_vec(vec![2.0, -3.0]),
+            );
+            sqp.bfgs_update(&s, &y);
+            let e = sqp.hessian.clone().symmetric_eigenvalues();
+            assert!(e.min() > 0.0 && e.max() <= MAX_CONDITION * e.min(), "{e}");
+        }
     }
 }
