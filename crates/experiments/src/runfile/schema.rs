@@ -137,7 +137,7 @@ pub struct RunFile {
     pub integrator: IntegratorSpec,
     /// How the optimiser differentiates: `exact` (the default: the swing's variational
     /// equations) or `central-differences` (to check them, or to reproduce results made with
-    /// them). The periodic closure always takes central differences.
+    /// them).
     #[serde(default)]
     pub gradients: Gradients,
     /// Walking speed for `gait optimize`, m/s.

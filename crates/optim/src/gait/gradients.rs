@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Gradients {
-    /// Exact sensitivities from the swing's variational equations ([`super::sensitivity`]);
-    /// the periodic closure takes central differences. The default.
+    /// Exact sensitivities from the swing's variational equations ([`super::sensitivity`]),
+    /// for every closure (the periodic one through its period's root as well). The default.
     #[default]
     Exact,
     /// Central differences of whole evaluations for every closure (`2n` more swing solves per
