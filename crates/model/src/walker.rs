@@ -177,11 +177,7 @@ impl Walker {
     /// (`phi >= sigma`). Fails, naming `toe_off`, if the toe cannot reach that point.
     pub fn toe_off_angles(&self, theta_rad: f64, step_m: f64) -> Result<Vector3<f64>, ModelError> {
         let b = &self.body;
-        let l = b.leg_length();
-        let hip = Vector2::new(-l * theta_rad.sin(), l * theta_rad.cos());
-        let toe = Vector2::new(b.foot_length - step_m, 0.0);
-        let d = toe - hip;
-        let r = d.norm();
+        let (hip, toe, d, r) = self.toe_off_reach(theta_rad, step_m);
         let rho = b.shank_length.hypot(b.foot_length);
         let alpha = b.foot_length.atan2(b.shank_length);
         let cos_beta = (b.thigh_length.powi(2) + r * r - rho * rho) / (2.0 * b.thigh_length * r);
@@ -204,6 +200,29 @@ impl Walker {
         Ok(Vector3::new(theta_rad, phi, sigma))
     }
 
+    /// How far inside its reach the toe-off configuration of [`Walker::toe_off_angles`] is, m:
+    /// the hip-to-toe distance's margin to the leg's longest reach (thigh plus the shank-to-toe
+    /// line, straight) and to its shortest, the smaller of the two. Negative where no
+    /// configuration puts the toe on the ground `step_m` behind the stance foot with the stance
+    /// leg at `theta_rad`; zero on the edge.
+    pub fn toe_reach_margin(&self, theta_rad: f64, step_m: f64) -> f64 {
+        let b = &self.body;
+        let r = self.toe_off_reach(theta_rad, step_m).3;
+        let rho = b.shank_length.hypot(b.foot_length);
+        (b.thigh_length + rho - r).min(r - (b.thigh_length - rho).abs())
+    }
+
+    /// The toe-off geometry: the hip and the toe (m, stance foot at the origin), the hip-to-toe
+    /// vector and its length.
+    fn toe_off_reach(&self, theta_rad: f64, step_m: f64) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>, f64) {
+        let b = &self.body;
+        let l = b.leg_length();
+        let hip = Vector2::new(-l * theta_rad.sin(), l * theta_rad.cos());
+        let toe = Vector2::new(b.foot_length - step_m, 0.0);
+        let d = toe - hip;
+        (hip, toe, d, d.norm())
+    }
+
     /// Ground reaction (N) on the stance foot at angles `q`, rates `v` and accelerations `a`:
     /// the rate of change of the total momentum plus the weight. Its `y` must stay >= 0.
     pub fn ground_reaction(&self, q: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> Vector2<f64> {
@@ -219,6 +238,39 @@ impl Walker {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_toe_reach_margin_is_positive_exactly_where_the_toe_off_configuration_exists() {
+        let w = walker();
+        let b = &w.body;
+        let rho = b.shank_length.hypot(b.foot_length);
+        for step in [0.4, 0.6, 0.8] {
+            let mut crossings = 0;
+            let mut last = None;
+            for k in 0..=400 {
+                let theta = -0.6 + 1.2 * k as f64 / 400.0;
+                let m = w.toe_reach_margin(theta, step);
+                assert_eq!(m > 0.0, w.toe_off_angles(theta, step).is_ok(), "{step} {theta} {m}");
+                if let Some(l) = last {
+                    crossings += usize::from((l > 0.0) != (m > 0.0));
+                }
+                last = Some(m);
+            }
+            // Where the configuration exists, the margin is the hip-to-toe distance's, measured
+            // on the configuration itself: its toe lies on the ground `step` behind.
+            for theta in [-0.2, 0.0, 0.2] {
+                if let Ok(q) = w.toe_off_angles(theta, step) {
+                    let lm = w.landmarks(&q);
+                    assert!((lm.toe - Vector2::new(b.foot_length - step, 0.0)).norm() < 1e-12);
+                    let r = (lm.toe - lm.hip).norm();
+                    let expected = (b.thigh_length + rho - r).min(r - (b.thigh_length - rho).abs());
+                    assert!((w.toe_reach_margin(theta, step) - expected).abs() < 1e-12);
+                }
+            }
+            // Somewhere in the range the stance angle leaves the reach.
+            assert!(crossings >= 1, "{step}");
+        }
+    }
 
     fn walker() -> Walker {
         Walker::new(

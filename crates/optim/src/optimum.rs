@@ -19,7 +19,7 @@
 //! Every step is deterministic, so results do not depend on the thread count.
 
 use crate::cost::CostTerm;
-use crate::gait::{Evaluation, GaitProblem, Margin};
+use crate::gait::{Evaluation, GaitProblem, Margin, TOE_REACH};
 use crate::sqp::{multistart, run, ConstrainedProblem, Solution, SqpSettings, Status};
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
@@ -341,7 +341,7 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
                     m.units,
                     m.time_s.unwrap_or(f64::NAN)
                 ),
-                None => sol.status.label(),
+                None => at_reach_edge(&sol.status, &e).unwrap_or_else(|| sol.status.label()),
             };
             let mut o = report(problem, Some(&e), status, evaluations);
             o.active_constraints = active_names(&sol.active);
@@ -374,6 +374,23 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
         ),
     }
 }
+
+/// The status of a search that ran out of iterations on the edge of the toe-off geometry's
+/// reach (`toe_reach` within [`REACH_EDGE`]): there the toe-off angles are an `acos` of the
+/// reach, so their derivative in the design, and the cost's, grows without bound, and no KKT
+/// point exists in `(S, theta_i)`. The gait reported is feasible and the best the search found.
+fn at_reach_edge(status: &Status, e: &Evaluation) -> Option<String> {
+    let reach = e.margins.iter().find(|m| m.name == TOE_REACH)?;
+    (*status == Status::MaxIterations && reach.value < REACH_EDGE).then(|| {
+        format!(
+            "max-iterations: on the edge of the toe-off reach (toe_reach = {:.1e} m), where the toe-off angles' derivative is unbounded and no KKT point exists in (S, theta_i); the gait is feasible, the best found",
+            reach.value
+        )
+    })
+}
+
+/// How close to the toe-off reach limit (m) a search's end counts as on it.
+const REACH_EDGE: f64 = 1e-4;
 
 /// What a coarse grid of the design space found at a speed without a feasible gait.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

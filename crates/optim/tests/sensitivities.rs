@@ -252,7 +252,9 @@ fn exact_gradients_find_the_same_optimum_as_central_differences() {
             };
             let (exact, differences) = (run(Gradients::Exact), run(Gradients::CentralDifferences));
             let what = format!("{} at {speed} m/s", timing.name());
-            assert_eq!(exact.status, differences.status, "{what}");
+            // The same kind of status; the least violation an infeasible one quotes may differ.
+            let kind = |s: &str| s.split(':').next().unwrap_or_default().to_string();
+            assert_eq!(kind(&exact.status), kind(&differences.status), "{what}");
             if let (Some(a), Some(b)) = (exact.cost_per_m, differences.cost_per_m) {
                 assert!(
                     (a - b) / b <= 1e-6,
@@ -318,11 +320,11 @@ fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
         let exact = p.design_derivatives(&x, &e).unwrap();
         let n = e.path.len();
         let samples = p.samples();
-        let m = (n - PATH_CONSTRAINTS.len() * samples - 4 - 2) / ds;
-        // Rows: cost; the swing's path samples; double_support and the end rates; double
-        // support's sampled constraints; its two scalars.
+        let m = (n - PATH_CONSTRAINTS.len() * samples - 5 - 2) / ds;
+        // Rows: cost; the swing's path samples; double_support, toe_reach and the end rates;
+        // double support's sampled constraints; its two scalars.
         let swing_end = 1 + PATH_CONSTRAINTS.len() * samples;
-        let ds_start = swing_end + 4;
+        let ds_start = swing_end + 5;
         let family = |i: usize| -> (usize, std::ops::Range<usize>) {
             if i == 0 {
                 (0, 0..1)

@@ -3,14 +3,14 @@
 
 use super::names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, DOUBLE_SUPPORT_UNITS, END_CONSTRAINTS, PATH_CONSTRAINTS,
-    PATH_UNITS, RELEASED_FOOT,
+    PATH_UNITS, RELEASED_FOOT, TOE_REACH,
 };
 use super::problem::{Gait, GaitProblem, Margin};
 use crate::error::OptimError;
 use gait_model::double_support::{DoubleSupportPhase, Sample};
 use gait_model::impact::HeelStrike;
 use gait_model::step::Step;
-use gait_model::walker::{Walker, SHANK, THIGH};
+use gait_model::walker::{Walker, SHANK, STANCE, THIGH};
 use nalgebra::{DVector, Vector3};
 use std::borrow::Cow;
 
@@ -27,7 +27,7 @@ impl GaitProblem {
         let n = self.samples.get().max(8);
         let times = sample_times(n, t_end);
         let k = PATH_CONSTRAINTS.len();
-        let mut path = vec![0.0; k * n + 1 + END_CONSTRAINTS.len()];
+        let mut path = vec![0.0; k * n + 2 + END_CONSTRAINTS.len()];
         let mut margins = Vec::new();
         let functions: [&dyn Fn(f64) -> f64; 3] = [&clearance, &knee, &reaction];
         for (c, f) in functions.iter().enumerate() {
@@ -49,6 +49,14 @@ impl GaitProblem {
             time_s: None,
             units: Cow::Borrowed("m"),
         });
+        let reach = w.toe_reach_margin(gait.boundary.start[STANCE], gait.step_length);
+        path[k * n + 1] = reach;
+        margins.push(Margin {
+            name: Cow::Borrowed(TOE_REACH),
+            value: reach,
+            time_s: None,
+            units: Cow::Borrowed("m"),
+        });
         // At the ends the margins above vanish; their rates decide: the toe must lift off, the
         // sole must come down onto the ground and the knee must be extending into the lock.
         let (q0, v0) = (gait.boundary.start, step.shot.initial_rates);
@@ -58,7 +66,7 @@ impl GaitProblem {
             .into_iter()
             .enumerate()
         {
-            path[k * n + 1 + i] = value;
+            path[k * n + 2 + i] = value;
             margins.push(Margin {
                 name: Cow::Borrowed(END_CONSTRAINTS[i]),
                 value,

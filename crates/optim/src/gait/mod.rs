@@ -15,6 +15,8 @@ pub mod timing;
 pub mod warm_start;
 
 pub use gradients::Gradients;
-pub use names::{DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT};
+pub use names::{
+    DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT, TOE_REACH,
+};
 pub use problem::{Evaluation, Gait, GaitProblem, Margin};
 pub use timing::Timing;

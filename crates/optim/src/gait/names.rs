@@ -5,6 +5,11 @@
 /// sole's at heel strike, knee extension rate at the lock.
 pub const END_CONSTRAINTS: [&str; 3] = ["toe_lift_off", "heel_descent", "knee_lock_rate"];
 
+/// The toe-off configuration's reach (m, [`gait_model::walker::Walker::toe_reach_margin`]): the
+/// design must put the toe where the rear leg can reach it. Beyond, no gait can be evaluated, so
+/// the optimiser needs the edge as a constraint, not only as a failed evaluation.
+pub const TOE_REACH: &str = "toe_reach";
+
 /// The `transfer` heel strike's constraint: the released foot's vertical velocity (m/s) after the
 /// impact, >= 0.
 pub const RELEASED_FOOT: &str = "released_foot";

@@ -2,7 +2,7 @@
 
 use super::gradients::Gradients;
 use super::names::{
-    DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT,
+    DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT, TOE_REACH,
 };
 use super::timing::Timing;
 use super::warm_start::PeriodicWarmStart;
@@ -63,8 +63,8 @@ pub struct Evaluation {
     pub margins: Vec<Margin>,
     /// Lowest foot height in mid-swing, m, and when (s).
     pub min_foot_height: (f64, f64),
-    /// The constraints the SQP sees: each path constraint at every sample, `double_support`, then
-    /// the end rates ([`END_CONSTRAINTS`]).
+    /// The constraints the SQP sees: each path constraint at every sample, `double_support`,
+    /// `toe_reach`, then the end rates ([`END_CONSTRAINTS`]).
     pub path: DVector<f64>,
 }
 
@@ -320,8 +320,8 @@ impl ConstrainedProblem for GaitProblem {
         }
     }
 
-    /// `name@k` for sample k of each path constraint, `double_support`, then the end-rate
-    /// constraints.
+    /// `name@k` for sample k of each path constraint, `double_support`, `toe_reach`, then the
+    /// end-rate constraints.
     fn constraint_names(&self) -> Vec<String> {
         let n = self.samples.get().max(8);
         let mut names: Vec<String> = PATH_CONSTRAINTS
@@ -329,6 +329,7 @@ impl ConstrainedProblem for GaitProblem {
             .flat_map(|c| (0..n).map(move |k| format!("{c}@{k}")))
             .collect();
         names.push("double_support".into());
+        names.push(TOE_REACH.into());
         names.extend(END_CONSTRAINTS.iter().map(|c| c.to_string()));
         if self.heel_strike == HeelStrike::Transfer && self.timing != Timing::Periodic {
             names.push(RELEASED_FOOT.into());

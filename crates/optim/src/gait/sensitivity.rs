@@ -41,6 +41,7 @@ use gait_model::energy::anti_gravity_positive_work_tangent;
 use gait_model::impact::HeelStrike;
 use gait_model::shooting::{replay_with_tangents, TangentSwing};
 use gait_model::step::{impacts_and_ledger, periodic_end, PushOffSolve};
+use gait_model::walker::STANCE;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 /// The quantities of one evaluation from which its cost and constraints follow by closed-form
@@ -371,6 +372,7 @@ impl GaitProblem {
         );
         out.extend(l.samples.iter().map(|(q, v)| reaction_at(w, q, v)));
         out.push(l.travel);
+        out.push(w.toe_reach_margin(l.start[STANCE], l.design[0]));
         out.extend(end_constraints(w, (&l.start, &l.rates), (&q1, &v1)));
         let step_length = l.design[0];
         if let Some(base) = ds {

@@ -368,7 +368,7 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
 
 impl Sqp {
     /// The QP subproblem at `point` within the step bounds `lower`, `upper`. While slacks are in
-    /// use and the step is not held by the trust region, the penalty may be too small to make the
+    /// use, the penalty may be too small to make the
     /// linearised constraints worth meeting: it is raised, as long as that actually reduces the
     /// linearised violation (it cannot when the linearisations contradict each other). The error
     /// is the status to stop with.
@@ -403,12 +403,7 @@ impl Sqp {
                     break;
                 }
             }
-            let held = s
-                .step
-                .iter()
-                .zip(lower.iter().zip(upper.iter()))
-                .any(|(d, (l, u))| (d - l).abs() < 1e-9 || (u - d).abs() < 1e-9);
-            let raise = s.slack.amax() > 1e-9 && !held && self.penalty < MAX_PENALTY;
+            let raise = s.slack.amax() > 1e-9 && self.penalty < MAX_PENALTY;
             sol = Some(s);
             if !raise {
                 break;

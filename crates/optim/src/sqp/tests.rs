@@ -111,3 +111,37 @@ fn optimum_on_a_bound_names_it() {
     );
     assert!(s.kkt_residual < 1e-5);
 }
+
+/// min -100 x + y^2 s.t. x <= 0.5 on the box [0, 1] x [-1, 1]: optimum (0.5, 0), multiplier 100,
+/// ten times the initial penalty.
+struct SteepToTheEdge;
+impl ConstrainedProblem for SteepToTheEdge {
+    fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
+        (DVector::from_vec(vec![0.0, -1.0]), DVector::from_vec(vec![1.0, 1.0]))
+    }
+    fn constraint_names(&self) -> Vec<String> {
+        vec!["edge".into()]
+    }
+    fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
+        Ok(Point {
+            objective: -100.0 * x[0] + x[1] * x[1],
+            constraints: DVector::from_vec(vec![0.5 - x[0]]),
+        })
+    }
+}
+
+#[test]
+fn a_penalty_below_the_multiplier_is_raised_even_when_the_step_is_held_by_a_bound() {
+    // With the initial penalty (10) violating the edge pays, and once the trust region has
+    // grown the step is held by the box: the penalty must still be raised past the multiplier,
+    // or the SQP ends infeasible at the bound x = 1.
+    let s = run(
+        &SteepToTheEdge,
+        DVector::from_vec(vec![0.3, 0.5]),
+        &SqpSettings::default(),
+    )
+    .unwrap();
+    assert_eq!(s.status, Status::Optimal, "{s:?}");
+    assert!((s.x[0] - 0.5).abs() < 1e-6 && s.x[1].abs() < 1e-5, "{}", s.x);
+    assert!((s.multipliers[0] - 100.0).abs() < 1e-3, "{}", s.multipliers);
+}
