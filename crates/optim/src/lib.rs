@@ -11,7 +11,8 @@
 //! - [`cost`]: the cost-model library, each term with its citation.
 //! - [`sqp`]: a trust-region Sl1QP method behind the [`sqp::ConstrainedProblem`] trait, run by
 //!   argmin's executor, and a screening multistart; [`qp`]: its QP subproblem on clarabel.
-//! - [`optimum`]: the whole optimisation and its report.
+//! - [`optimum`]: the whole optimisation and its report; [`evidence`]: the design-space grid
+//!   behind a speed without a feasible gait, and the restoration from its feasible design.
 //! - [`fit`]: identification of k, b and c from a measured swing (bounded Levenberg-Marquardt).
 //!
 //! The solver knows nothing of gaits: it is tested on textbook problems.
@@ -34,6 +35,7 @@
 
 pub mod cost;
 pub mod error;
+pub mod evidence;
 pub mod fit;
 pub mod gait;
 pub mod optimum;

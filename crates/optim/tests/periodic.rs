@@ -187,7 +187,7 @@ proptest! {
         let o = optimize(&p, &OptimizeSettings::default(), &[]);
         // `max-iterations` is a feasible periodic step whose search ran out of budget: it must
         // repeat and balance its energy as an optimum does.
-        if o.status == "optimal" || o.status == "max-iterations" {
+        if o.status == "optimal" || o.status.starts_with("max-iterations") {
             prop_assert!(check_periodic(&o, speed).is_ok(), "{}: {:?}", o.status, check_periodic(&o, speed));
         } else {
             let reason = ["infeasible: ", "no walking gait: ", "failed: "]

@@ -54,7 +54,7 @@ proptest! {
         } else {
             // A status a user can act on: its kind, then a reason of some substance; an
             // infeasible point has no gait to report.
-            let reason = ["infeasible: ", "no walking gait: ", "failed: "]
+            let reason = ["infeasible: ", "no walking gait: ", "failed: ", "max-iterations: "]
                 .iter()
                 .find_map(|k| o.status.strip_prefix(k));
             prop_assert!(o.status == "max-iterations" || reason.is_some_and(|r| r.len() >= 10), "a reason: {}", o.status);
