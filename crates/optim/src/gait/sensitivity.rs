@@ -196,11 +196,11 @@ impl GaitProblem {
                     what: format!("d(T + T_ds)/dT = {slope:e}: the period does not depend on the swing time"),
                 });
             }
+            // The periodic closure's design is always `(S, theta_i)`.
             let mut gradient_t = [0.0; 2];
-            for (j, column) in columns.iter_mut().enumerate() {
-                let dt_dx = -column[1 + m] / slope;
-                *column += &along_t * dt_dx;
-                gradient_t[j.min(1)] = dt_dx;
+            for (column, dt_dx) in columns.iter_mut().zip(gradient_t.iter_mut()) {
+                *dt_dx = -column[1 + m] / slope;
+                *column += &along_t * *dt_dx;
             }
             self.learn_periodic(x, e.gait.swing_time, gradient_t, slope);
         }
