@@ -25,17 +25,18 @@ struct Reduced {
 }
 
 impl Reduced {
-    fn at(swing: &Swing<3>, p: &PathPoint) -> Reduced {
+    /// At the path point `(q, G, H)`.
+    fn at(swing: &Swing<3>, (q, g, h): (&Vector3<f64>, &Vector3<f64>, &Vector3<f64>)) -> Reduced {
         // One sin_cos per angle gives every sin and cos of the differences.
-        let sc: [(f64, f64); 3] = std::array::from_fn(|i| p.q[i].sin_cos());
+        let sc: [(f64, f64); 3] = std::array::from_fn(|i| q[i].sin_cos());
         let m = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (sc[i].1 * sc[j].1 + sc[i].0 * sc[j].0));
         let c = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (sc[i].0 * sc[j].1 - sc[i].1 * sc[j].0));
-        let gravity: f64 = (0..3).map(|i| p.g[i] * (1.0 - swing.k[i]) * swing.w[i] * sc[i].0).sum();
+        let gravity: f64 = (0..3).map(|i| g[i] * (1.0 - swing.k[i]) * swing.w[i] * sc[i].0).sum();
         Reduced {
-            mass: p.g.dot(&(m * p.g)),
+            mass: g.dot(&(m * g)),
             gravity,
-            quadratic: -p.g.dot(&(m * p.h + c * p.g.component_mul(&p.g))),
-            damping: p.g.dot(&swing.friction_forces(&p.g)),
+            quadratic: -g.dot(&(m * h + c * g.component_mul(g))),
+            damping: g.dot(&swing.friction_forces(g)),
         }
     }
 
@@ -103,13 +104,14 @@ impl OdeSystem for Flow<'_> {
         if x.e.is_nan() || x.e <= 0.0 {
             return nan;
         }
-        let Ok(p) = self.path.at(self.path.landing_angle - u) else {
+        // Only the configuration and its derivatives: the rear foot's landmarks are not needed.
+        let Ok((q, g, h)) = self.path.motion_at(self.path.landing_angle - u) else {
             return nan;
         };
-        let r = Reduced::at(self.swing, &p);
+        let r = Reduced::at(self.swing, (&q, &g, &h));
         let rate = x.rate();
         let speed = -rate;
-        let v = p.g * rate;
+        let v = g * rate;
         // d/du = -d/ds = -(1/s') d/dt.
         let drate_dtau = x.de_dtau / rate;
         let dacc_dtau = ((2.0 * r.quadratic * rate + r.damping) * drate_dtau + 1.0) / r.mass;
@@ -117,7 +119,7 @@ impl OdeSystem for Flow<'_> {
             e: -r.acceleration(rate, self.tau),
             t: 1.0 / speed,
             friction: self.swing.dissipated_power(&v) / speed,
-            anti_gravity_work: self.swing.anti_gravity_powers(&p.q, &v).sum() / speed,
+            anti_gravity_work: self.swing.anti_gravity_powers(&q, &v).sum() / speed,
             de_dtau: -dacc_dtau,
         }
     }
@@ -362,7 +364,7 @@ impl DoubleSupportPhase {
         })?;
         let angle = self.path.landing_angle - u;
         let p = self.path.at(angle)?;
-        let r = Reduced::at(&walker.swing, &p);
+        let r = Reduced::at(&walker.swing, (&p.q, &p.g, &p.h));
         let acc = r.acceleration(rate, self.push_off_force);
         let (front, rear) = reactions(walker, &p, rate, acc, &self.path);
         Ok(Sample {

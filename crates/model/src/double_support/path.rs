@@ -217,6 +217,27 @@ impl RearLegPath {
 
     /// The path at stance angle `s` (rad), or an error where the rear leg cannot reach its toe.
     pub fn at(&self, s: f64) -> Result<PathPoint, ModelError> {
+        let c = self.closure(s)?;
+        let ankle = c.hip + c.reach * link_direction(c.gamma);
+        let foot = c.toe - ankle;
+        Ok(PathPoint {
+            q: c.q,
+            g: c.g,
+            h: c.h,
+            foot_angle: foot.y.atan2(foot.x),
+            rear_heel_height: ankle.y,
+            closure_margin: c.margin,
+        })
+    }
+
+    /// `(q, G, H)` at stance angle `s` (rad), as [`RearLegPath::at`] gives them: what the motion
+    /// needs at every right-hand side, without the rear foot's landmarks.
+    pub fn motion_at(&self, s: f64) -> Result<PathMotion, ModelError> {
+        self.closure(s).map(|c| (c.q, c.g, c.h))
+    }
+
+    /// The loop closure at stance angle `s` on second-order jets.
+    fn closure(&self, s: f64) -> Result<Closure, ModelError> {
         let (lt, ls, d) = (self.thigh_length, self.shank_length, self.foot_length);
         let l = self.leg_length();
         let s = Jet { v: s, d: 1.0, dd: 0.0 };
@@ -253,17 +274,33 @@ impl RearLegPath {
         let gamma = psi - cos_angle.acos();
         let phi = gamma - beta;
         let sigma = phi - kappa;
-        let ankle = Vector2::new(hip.0.v, hip.1.v) + reach.v * link_direction(gamma.v);
-        let foot = toe - ankle;
-        Ok(PathPoint {
+        Ok(Closure {
             q: Vector3::new(s.v, phi.v, sigma.v),
             g: Vector3::new(1.0, phi.d, sigma.d),
             h: Vector3::new(0.0, phi.dd, sigma.dd),
-            foot_angle: foot.y.atan2(foot.x),
-            rear_heel_height: ankle.y,
-            closure_margin: margin,
+            hip: Vector2::new(hip.0.v, hip.1.v),
+            toe,
+            reach: reach.v,
+            gamma: gamma.v,
+            margin,
         })
     }
+}
+
+/// `(q, G, H)` of the path at one stance angle (rad, 1, 1/rad).
+pub type PathMotion = (Vector3<f64>, Vector3<f64>, Vector3<f64>);
+
+/// The loop closure at one stance angle: the path's `q`, `G`, `H`, and what places the rear foot
+/// (hip and toe, m; the hip-to-ankle distance, m, and its direction, rad; the closure margin).
+struct Closure {
+    q: Vector3<f64>,
+    g: Vector3<f64>,
+    h: Vector3<f64>,
+    hip: Vector2<f64>,
+    toe: Vector2<f64>,
+    reach: f64,
+    gamma: f64,
+    margin: f64,
 }
 
 #[cfg(test)]
