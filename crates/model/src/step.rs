@@ -69,10 +69,7 @@ pub fn complete_step(
     creep: Vec<CreepStep<3>>,
     model: HeelStrike,
 ) -> Result<Step, ModelError> {
-    let integrals = (
-        shot.end.friction,
-        anti_gravity_positive_work(&walker.swing, &shot.trajectory),
-    );
+    let integrals = swing_integrals(walker, &shot);
     let (knee_lock, heel_strike, ledger) = impacts_and_ledger(
         walker,
         model,
@@ -87,6 +84,15 @@ pub fn complete_step(
         landing: Landing::Impact(heel_strike),
         ledger,
     })
+}
+
+/// The swing's friction and its anti-gravity muscles' positive work, J: the two integrals the
+/// ledger takes from the shot.
+fn swing_integrals(walker: &Walker, shot: &Shot<3>) -> (f64, f64) {
+    (
+        shot.end.friction,
+        anti_gravity_positive_work(&walker.swing, &shot.trajectory),
+    )
 }
 
 /// The knee lock, the heel strike of `model` and the ledger of a swing from `start` to `end`
@@ -130,10 +136,7 @@ pub fn complete_periodic_step(
             ),
         });
     }
-    let integrals = (
-        shot.end.friction,
-        anti_gravity_positive_work(&walker.swing, &shot.trajectory),
-    );
+    let integrals = swing_integrals(walker, &shot);
     let solve = PushOffSolve {
         friction_guess,
         integrator,

@@ -101,6 +101,15 @@ impl GaitProblem {
         (self.samples.get() / 2).max(8)
     }
 
+    /// Where double support's constraints are sampled over a phase spanning `span` rad of
+    /// `u = s+ - s`: the reaction's nodes, both ends included, and the heel's cell centres.
+    fn double_support_points(&self, span: f64) -> (Vec<f64>, Vec<f64>) {
+        let m = self.double_support_samples();
+        let nodes = (0..m).map(|k| k as f64 * span / (m - 1) as f64).collect();
+        let centres = (0..m).map(|k| (k as f64 + 0.5) * span / m as f64).collect();
+        (nodes, centres)
+    }
+
     /// Double support's constraints (the periodic step, MODEL.md section 9) as the SQP sees them:
     /// B's vertical ground reaction (body weights) at `m` nodes spanning `u = s+ - s` ends
     /// included, A's heel height (m, scaled near heel strike) at the `m` cell centres, then the
@@ -108,16 +117,15 @@ impl GaitProblem {
     /// both ends.
     pub(super) fn double_support_values(&self, phase: &DoubleSupportPhase) -> Result<Vec<f64>, OptimError> {
         let w = &self.walker;
-        let (span, m) = (phase_span(phase), self.double_support_samples());
-        let mut values = Vec::with_capacity(2 * m + 2);
-        for k in 0..m {
-            values.push(reaction_of(w, &phase.sample(w, k as f64 * span / (m - 1) as f64)?));
+        let span = phase_span(phase);
+        let (nodes, centres) = self.double_support_points(span);
+        let mut values = Vec::with_capacity(nodes.len() + centres.len() + 2);
+        for &u in &nodes {
+            values.push(reaction_of(w, &phase.sample(w, u)?));
         }
-        let centres = (0..m)
-            .map(|k| {
-                let u = (k as f64 + 0.5) * span / m as f64;
-                Ok((u, phase.sample(w, u)?))
-            })
+        let centres = centres
+            .into_iter()
+            .map(|u| Ok((u, phase.sample(w, u)?)))
             .collect::<Result<Vec<_>, OptimError>>()?;
         values.extend(centres.iter().map(|(u, s)| heel_of(s, *u, span)));
         let mut slowest = (-phase.landing.rate).min(-phase.end_rate);
@@ -145,8 +153,7 @@ impl GaitProblem {
         let w = &self.walker;
         let (span, m) = (phase_span(phase), self.double_support_samples());
         let values = self.double_support_values(phase)?;
-        let nodes: Vec<f64> = (0..m).map(|k| k as f64 * span / (m - 1) as f64).collect();
-        let centres: Vec<f64> = (0..m).map(|k| (k as f64 + 0.5) * span / m as f64).collect();
+        let (nodes, centres) = self.double_support_points(span);
         let reaction = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| reaction_of(w, &s));
         let heel = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| heel_of(&s, u, span));
         let h = span / m as f64;

@@ -375,34 +375,37 @@ impl GaitProblem {
         out.push(w.toe_reach_margin(l.start[STANCE], l.design[0]));
         out.extend(end_constraints(w, (&l.start, &l.rates), (&q1, &v1)));
         let step_length = l.design[0];
-        if let Some(base) = ds {
-            let solve = PushOffSolve {
-                friction_guess: base.friction,
-                integrator: &self.shooting.integrator,
-                mesh: Some(&base.mesh),
-            };
-            let integrals = (l.friction, l.positive_work);
-            let (_, end, ledger) = periodic_end(w, step_length, (&l.start, &l.rates), (&q1, &v1), integrals, &solve)?;
-            out.extend(self.double_support_values(&end.phase)?);
-            let terms = self
-                .cost
-                .per_step(w, self.speed, step_length, &ledger, Some(&end.ledger));
-            out[0] = terms.iter().map(|t| t.1).sum::<f64>() / step_length;
-            out.push(l.duration + end.phase.duration - step_length / self.speed);
-            return Ok(DVector::from_vec(out));
-        }
-        let (_, heel_strike, ledger) = impacts_and_ledger(
+        let (start, end, integrals) = ((&l.start, &l.rates), (&q1, &v1), (l.friction, l.positive_work));
+        let (ledger, periodic) = match ds {
+            Some(base) => {
+                let solve = PushOffSolve {
+                    friction_guess: base.friction,
+                    integrator: &self.shooting.integrator,
+                    mesh: Some(&base.mesh),
+                };
+                let (_, periodic, ledger) = periodic_end(w, step_length, start, end, integrals, &solve)?;
+                out.extend(self.double_support_values(&periodic.phase)?);
+                (ledger, Some(periodic))
+            }
+            None => {
+                let (_, heel_strike, ledger) = impacts_and_ledger(w, self.heel_strike, start, end, integrals)?;
+                if self.heel_strike == HeelStrike::Transfer {
+                    out.push(heel_strike.released_foot_vertical_velocity);
+                }
+                (ledger, None)
+            }
+        };
+        let terms = self.cost.per_step(
             w,
-            self.heel_strike,
-            (&l.start, &l.rates),
-            (&q1, &v1),
-            (l.friction, l.positive_work),
-        )?;
-        if self.heel_strike == HeelStrike::Transfer {
-            out.push(heel_strike.released_foot_vertical_velocity);
-        }
-        let terms = self.cost.per_step(w, self.speed, step_length, &ledger, None);
+            self.speed,
+            step_length,
+            &ledger,
+            periodic.as_ref().map(|p| &p.ledger),
+        );
         out[0] = terms.iter().map(|t| t.1).sum::<f64>() / step_length;
+        if let Some(p) = &periodic {
+            out.push(l.duration + p.phase.duration - step_length / self.speed);
+        }
         Ok(DVector::from_vec(out))
     }
 }

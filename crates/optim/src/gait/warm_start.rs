@@ -6,8 +6,8 @@ use nalgebra::DVector;
 /// design as `T(x) = T0 + g . (x - x0)`, with the gradient learnt by Broyden's rank-one update
 /// from one solve to the next (the optimiser's finite differences step one coordinate at a time,
 /// so the update learns each partial derivative in turn and the opposite step of a central
-/// difference starts next to its root) or set exactly by the design sensitivities, the slope `d(T + T_ds)/dT` and the
-/// double-support friction (J, the push-off solve's guess).
+/// difference starts next to its root) or set exactly by the design sensitivities; the slope
+/// `d(T + T_ds)/dT`; and the double-support friction (J, the push-off solve's guess).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct PeriodicWarmStart {
     /// Design `(S m, theta_i rad)` of the last solve.

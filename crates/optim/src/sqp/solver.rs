@@ -317,16 +317,8 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         let point = self.point.clone();
         let lower = DVector::from_fn(n, |i, _| (self.lower[i] - self.x[i]).max(-self.radius));
         let upper = DVector::from_fn(n, |i, _| (self.upper[i] - self.x[i]).min(self.radius));
-        let s = match self.subproblem(&point, &lower, &upper) {
+        let s = match self.subproblem_or_restart(&point, &lower, &upper) {
             Ok(s) => s,
-            // The quasi-Newton model may be what the QP cannot handle: once more from the start's.
-            Err(_) if self.hessian != DMatrix::identity(n, n) * self.hessian_scale => {
-                self.hessian = DMatrix::identity(n, n) * self.hessian_scale;
-                match self.subproblem(&point, &lower, &upper) {
-                    Ok(s) => s,
-                    Err(status) => return self.stop(state, status),
-                }
-            }
             Err(status) => return self.stop(state, status),
         };
         self.multipliers = s.multipliers.clone();
@@ -367,11 +359,29 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
 }
 
 impl Sqp {
+    /// [`Sqp::subproblem`], solved once more from the starting Hessian model if it fails: the
+    /// quasi-Newton model may be what the QP cannot handle.
+    fn subproblem_or_restart(
+        &mut self,
+        point: &Point,
+        lower: &DVector<f64>,
+        upper: &DVector<f64>,
+    ) -> Result<qp::QpSolution, Status> {
+        self.subproblem(point, lower, upper).or_else(|status| {
+            let n = self.x.len();
+            let start = DMatrix::identity(n, n) * self.hessian_scale;
+            if self.hessian == start {
+                return Err(status);
+            }
+            self.hessian = start;
+            self.subproblem(point, lower, upper)
+        })
+    }
+
     /// The QP subproblem at `point` within the step bounds `lower`, `upper`. While slacks are in
-    /// use, the penalty may be too small to make the
-    /// linearised constraints worth meeting: it is raised, as long as that actually reduces the
-    /// linearised violation (it cannot when the linearisations contradict each other). The error
-    /// is the status to stop with.
+    /// use, the penalty may be too small to make the linearised constraints worth meeting: it is
+    /// raised, as long as that actually reduces the linearised violation (it cannot when the
+    /// linearisations contradict each other). The error is the status to stop with.
     fn subproblem(
         &mut self,
         point: &Point,
