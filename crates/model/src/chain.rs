@@ -8,6 +8,7 @@
 //! `-g m a_j` to `w_j` (`V = sum_j w_j cos q_j`). A new chain (say the thesis's planned 4-link
 //! model with a separate foot) is a new list of links, not new code.
 
+use crate::scalar::Scalar;
 use nalgebra::{SMatrix, SVector, Vector2};
 
 /// One rigid link of the chain. Its proximal joint is the ground pivot (origin) when `parent`
@@ -49,13 +50,13 @@ pub struct Chain<const N: usize> {
     masses: Vec<Mass<N>>,
 }
 
-/// The unit vector of a link at angle `q`: `(sin q, -cos q)`.
-pub fn link_direction(q: f64) -> Vector2<f64> {
+/// The unit vector of a link at angle `q` (rad): `(sin q, -cos q)`.
+pub fn link_direction<T: Scalar>(q: T) -> Vector2<T> {
     Vector2::new(q.sin(), -q.cos())
 }
 
 /// The derivative of [`link_direction`] with respect to `q`: `(cos q, sin q)`.
-pub fn link_direction_rate(q: f64) -> Vector2<f64> {
+pub fn link_direction_rate<T: Scalar>(q: T) -> Vector2<T> {
     Vector2::new(q.cos(), q.sin())
 }
 
@@ -186,59 +187,61 @@ impl<const N: usize> Chain<N> {
     }
 
     /// The floating-base mass matrix (`M = N + 2` coordinates: base x, base y, then the angles)
-    /// with the base at the point of coefficients `base`, kg and kg m^2 blocks.
-    pub fn floating_mass_matrix<const M: usize>(
+    /// with the base at the point of coefficients `base`, kg and kg m^2 blocks, at angles `q`
+    /// (rad; any [`Scalar`], a dual number for its derivative).
+    pub fn floating_mass_matrix<T: Scalar, const M: usize>(
         &self,
         base: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> SMatrix<f64, M, M> {
+        q: &SVector<T, N>,
+    ) -> SMatrix<T, M, M> {
         const { assert!(M == N + 2, "floating base adds two coordinates") };
         let cb = self.mass_coefficients_about(base);
         let moments = self.mass_moments(base);
-        let mut w = SMatrix::<f64, M, M>::zeros();
-        w[(0, 0)] = self.total_mass();
-        w[(1, 1)] = self.total_mass();
+        let mut w = SMatrix::<T, M, M>::zeros();
+        w[(0, 0)] = T::of(self.total_mass());
+        w[(1, 1)] = T::of(self.total_mass());
         for j in 0..N {
-            let r = moments[j] * link_direction_rate(q[j]);
+            let r = link_direction_rate(q[j]) * T::of(moments[j]);
             w[(0, 2 + j)] = r.x;
             w[(2 + j, 0)] = r.x;
             w[(1, 2 + j)] = r.y;
             w[(2 + j, 1)] = r.y;
             for i in 0..N {
-                w[(2 + i, 2 + j)] = cb[(i, j)] * (q[i] - q[j]).cos();
+                w[(2 + i, 2 + j)] = T::of(cb[(i, j)]) * (q[i] - q[j]).cos();
             }
         }
         w
     }
 
     /// The 2 x M Jacobian of the point of coefficients `a` in floating-base coordinates
-    /// with the base at `base`.
-    pub fn floating_point_jacobian<const M: usize>(
+    /// with the base at `base`, at angles `q` (rad).
+    pub fn floating_point_jacobian<T: Scalar, const M: usize>(
         a: &SVector<f64, N>,
         base: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-    ) -> SMatrix<f64, 2, M> {
+        q: &SVector<T, N>,
+    ) -> SMatrix<T, 2, M> {
         const { assert!(M == N + 2, "floating base adds two coordinates") };
-        let mut j = SMatrix::<f64, 2, M>::zeros();
-        j[(0, 0)] = 1.0;
-        j[(1, 1)] = 1.0;
+        let mut j = SMatrix::<T, 2, M>::zeros();
+        j[(0, 0)] = T::one();
+        j[(1, 1)] = T::one();
         for k in 0..N {
-            let r = (a[k] - base[k]) * link_direction_rate(q[k]);
+            let r = link_direction_rate(q[k]) * T::of(a[k] - base[k]);
             j[(0, 2 + k)] = r.x;
             j[(1, 2 + k)] = r.y;
         }
         j
     }
 
-    /// Floating-base velocity `(base velocity, v)` of a motion with the chain's own origin fixed.
-    pub fn floating_velocity<const M: usize>(
+    /// Floating-base velocity `(base velocity, v)` (m/s, rad/s) of a motion with the chain's own
+    /// origin fixed, at angles `q` (rad) and rates `v` (rad/s).
+    pub fn floating_velocity<T: Scalar, const M: usize>(
         base: &SVector<f64, N>,
-        q: &SVector<f64, N>,
-        v: &SVector<f64, N>,
-    ) -> SVector<f64, M> {
+        q: &SVector<T, N>,
+        v: &SVector<T, N>,
+    ) -> SVector<T, M> {
         const { assert!(M == N + 2, "floating base adds two coordinates") };
         let vb = velocity(base, q, v);
-        let mut out = SVector::<f64, M>::zeros();
+        let mut out = SVector::<T, M>::zeros();
         out[0] = vb.x;
         out[1] = vb.y;
         for k in 0..N {
@@ -253,7 +256,9 @@ pub fn position<const N: usize>(a: &SVector<f64, N>, q: &SVector<f64, N>) -> Vec
     (0..N).fold(Vector2::zeros(), |p, j| p + a[j] * link_direction(q[j]))
 }
 
-/// Velocity (m/s) of the point of coefficients `a` at angles `q` and rates `v`.
-pub fn velocity<const N: usize>(a: &SVector<f64, N>, q: &SVector<f64, N>, v: &SVector<f64, N>) -> Vector2<f64> {
-    (0..N).fold(Vector2::zeros(), |p, j| p + a[j] * v[j] * link_direction_rate(q[j]))
+/// Velocity (m/s) of the point of coefficients `a` at angles `q` (rad) and rates `v` (rad/s).
+pub fn velocity<T: Scalar, const N: usize>(a: &SVector<f64, N>, q: &SVector<T, N>, v: &SVector<T, N>) -> Vector2<T> {
+    (0..N).fold(Vector2::zeros(), |p, j| {
+        p + link_direction_rate(q[j]) * (T::of(a[j]) * v[j])
+    })
 }

@@ -18,6 +18,8 @@
 //! - [`energy`]: the energy ledger of a step, with the anti-gravity muscles' positive work;
 //!   [`step`]: a whole step, swing and impacts.
 //! - [`walker`]: the three-link walker's geometry and parameters.
+//! - [`scalar`]: the number type of the closed-form mechanics, `f64` or a dual number for exact
+//!   derivatives.
 //!
 //! Angles are radians from the downward vertical, positive forward; SI units throughout.
 //!
@@ -49,6 +51,7 @@ pub mod energy;
 pub mod error;
 pub mod impact;
 pub mod integrate;
+pub mod scalar;
 pub mod shooting;
 pub mod step;
 pub mod walker;

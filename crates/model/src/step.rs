@@ -70,13 +70,11 @@ pub fn complete_step(
     model: HeelStrike,
 ) -> Result<Step, ModelError> {
     let integrals = swing_integrals(walker, &shot);
-    let (knee_lock, heel_strike, ledger) = impacts_and_ledger(
-        walker,
-        model,
-        (&shot.boundary.start, &shot.initial_rates),
-        (&shot.end.q, &shot.end.v),
-        integrals,
-    )?;
+    let (q1, v1) = (&shot.end.q, &shot.end.v);
+    let knee_lock = walker.knee_lock(q1, v1)?;
+    let heel_strike = walker.heel_strike(model, q1, &knee_lock.after)?;
+    let start = (&shot.boundary.start, &shot.initial_rates);
+    let ledger = Ledger::of_step(walker, start, (q1, v1), integrals, &knee_lock, heel_strike.loss);
     Ok(Step {
         shot,
         creep,
@@ -93,24 +91,6 @@ fn swing_integrals(walker: &Walker, shot: &Shot<3>) -> (f64, f64) {
         shot.end.friction,
         anti_gravity_positive_work(&walker.swing, &shot.trajectory),
     )
-}
-
-/// The knee lock, the heel strike of `model` and the ledger of a swing from `start` to `end`
-/// (each `(q, v)`, rad and rad/s) whose friction and anti-gravity positive work are `integrals`
-/// (J): the closed-form end of [`complete_step`], also evaluated on its own along the design
-/// sensitivities' tangents.
-pub fn impacts_and_ledger(
-    walker: &Walker,
-    model: HeelStrike,
-    start: (&Vector3<f64>, &Vector3<f64>),
-    end: (&Vector3<f64>, &Vector3<f64>),
-    integrals: (f64, f64),
-) -> Result<(ImpactEvent, ImpactEvent, Ledger), ModelError> {
-    let (q1, v1) = end;
-    let knee_lock = walker.knee_lock(q1, v1)?;
-    let heel_strike = walker.heel_strike(model, q1, &knee_lock.after)?;
-    let ledger = Ledger::of_step(walker, start, end, integrals, &knee_lock, heel_strike.loss);
-    Ok((knee_lock, heel_strike, ledger))
 }
 
 /// Completes a converged swing of a step of length `step_m` (m) into a periodic step: the knee
@@ -142,11 +122,13 @@ pub fn complete_periodic_step(
         integrator,
         mesh: None,
     };
-    let (knee_lock, end, ledger) = periodic_end(
+    let knee_lock = walker.knee_lock(&shot.end.q, &shot.end.v)?;
+    let (end, ledger) = periodic_end(
         walker,
         step_m,
         (&shot.boundary.start, &shot.initial_rates),
         (&shot.end.q, &shot.end.v),
+        &knee_lock,
         integrals,
         &solve,
     )?;
@@ -171,23 +153,23 @@ pub struct PushOffSolve<'a> {
     pub mesh: Option<&'a [f64]>,
 }
 
-/// The knee lock, the heel strike onto double support, double support and the ledgers of a
-/// periodic step of length `step_m` (m) whose swing runs from `start` to `end` (each `(q, v)`,
-/// rad and rad/s) with friction and anti-gravity positive work `integrals` (J): the end of
-/// [`complete_periodic_step`] after the swing, also evaluated on its own along the design
-/// sensitivities' tangents. Returns the knee lock, the periodic end and the swing's ledger.
+/// The heel strike onto double support, double support and the ledgers of a periodic step of
+/// length `step_m` (m) whose swing runs from `start` to `end` (each `(q, v)`, rad and rad/s),
+/// ends in the knee lock `knee_lock`, and has friction and anti-gravity positive work
+/// `integrals` (J): the end of [`complete_periodic_step`] after the knee lock, also evaluated
+/// on its own along the design sensitivities' tangents. Returns the periodic end and the
+/// swing's ledger.
 pub fn periodic_end(
     walker: &Walker,
     step_m: f64,
     start: (&Vector3<f64>, &Vector3<f64>),
     end: (&Vector3<f64>, &Vector3<f64>),
+    knee_lock: &ImpactEvent,
     integrals: (f64, f64),
     solve: &PushOffSolve,
-) -> Result<(ImpactEvent, PeriodicEnd, Ledger), ModelError> {
+) -> Result<(PeriodicEnd, Ledger), ModelError> {
     let (q0, v0) = start;
-    let (q1, v1) = end;
     let path = RearLegPath::new(&walker.body, step_m, q0)?;
-    let knee_lock = walker.knee_lock(q1, v1)?;
     let landing = double_support::land(walker, &path, &knee_lock.after)?;
     let phase = double_support::solve(
         walker,
@@ -198,11 +180,10 @@ pub fn periodic_end(
         solve.integrator,
         solve.mesh,
     )?;
-    let ledger = Ledger::of_step(walker, start, end, integrals, &knee_lock, landing.loss);
+    let ledger = Ledger::of_step(walker, start, end, integrals, knee_lock, landing.loss);
     let launch = phase.launch_work(walker, q0, v0)?;
     let periodic = PeriodicLedger::of_step(&ledger, &phase, launch);
     Ok((
-        knee_lock,
         PeriodicEnd {
             phase,
             ledger: periodic,

@@ -6,6 +6,7 @@ use crate::body::Body;
 use crate::chain::{link_direction, link_direction_rate, position, Chain, Link};
 use crate::dynamics::{Damper, Swing};
 use crate::error::{check_range, ModelError};
+use crate::scalar::Scalar;
 use nalgebra::{Vector2, Vector3};
 
 /// Index of the stance leg's angle `theta` in `q`.
@@ -164,29 +165,32 @@ impl Walker {
     }
 
     /// Heel-strike angles for step length `step_m`: `theta = -asin(S / 2L)`, `phi = sigma = -theta`
-    /// (straight swing leg, sole on the ground one step ahead).
-    pub fn heel_strike_angles(&self, step_m: f64) -> Result<Vector3<f64>, ModelError> {
+    /// (straight swing leg, sole on the ground one step ahead). Any [`Scalar`]: a dual number
+    /// gives their derivatives too.
+    pub fn heel_strike_angles<T: Scalar>(&self, step_m: T) -> Result<Vector3<T>, ModelError> {
         let l = self.body.leg_length();
-        check_range("step_length_m", step_m, 1e-6, 1.98 * l)?;
-        let theta = -(step_m / (2.0 * l)).asin();
+        check_range("step_length_m", step_m.value(), 1e-6, 1.98 * l)?;
+        let theta = -(step_m / T::of(2.0 * l)).asin();
         Ok(Vector3::new(theta, -theta, -theta))
     }
 
     /// Toe-off angles for stance angle `theta_rad` and step length `step_m`: the thigh and shank
     /// angles that put the trailing toe on the ground at `x = d - S` with the knee flexed
     /// (`phi >= sigma`). Fails, naming `toe_off`, if the toe cannot reach that point.
-    pub fn toe_off_angles(&self, theta_rad: f64, step_m: f64) -> Result<Vector3<f64>, ModelError> {
+    pub fn toe_off_angles<T: Scalar>(&self, theta_rad: T, step_m: T) -> Result<Vector3<T>, ModelError> {
         let b = &self.body;
         let (hip, toe, d, r) = self.toe_off_reach(theta_rad, step_m);
         let rho = b.shank_length.hypot(b.foot_length);
         let alpha = b.foot_length.atan2(b.shank_length);
-        let cos_beta = (b.thigh_length.powi(2) + r * r - rho * rho) / (2.0 * b.thigh_length * r);
-        if !(-1.0..=1.0).contains(&cos_beta) {
+        let cos_beta = (T::of(b.thigh_length.powi(2)) + r * r - T::of(rho * rho)) / (T::of(2.0 * b.thigh_length) * r);
+        if !(-1.0..=1.0).contains(&cos_beta.value()) {
             return Err(ModelError::InvalidInput {
                 field: "toe_off",
-                value: r,
+                value: r.value(),
                 reason: format!(
-                    "the toe cannot reach the ground {step_m:.3} m behind the stance foot: hip-to-toe distance {r:.3} m outside [{:.3}, {:.3}] m",
+                    "the toe cannot reach the ground {:.3} m behind the stance foot: hip-to-toe distance {:.3} m outside [{:.3}, {:.3}] m",
+                    step_m.value(),
+                    r.value(),
                     (b.thigh_length - rho).abs(),
                     b.thigh_length + rho
                 ),
@@ -194,9 +198,9 @@ impl Walker {
         }
         let psi = d.x.atan2(-d.y);
         let phi = psi + cos_beta.acos();
-        let knee = hip + b.thigh_length * link_direction(phi);
+        let knee = hip + link_direction(phi) * T::of(b.thigh_length);
         let kt = toe - knee;
-        let sigma = kt.x.atan2(-kt.y) - alpha;
+        let sigma = kt.x.atan2(-kt.y) - T::of(alpha);
         Ok(Vector3::new(theta_rad, phi, sigma))
     }
 
@@ -205,20 +209,20 @@ impl Walker {
     /// line, straight) and to its shortest, the smaller of the two. Negative where no
     /// configuration puts the toe on the ground `step_m` behind the stance foot with the stance
     /// leg at `theta_rad`; zero on the edge.
-    pub fn toe_reach_margin(&self, theta_rad: f64, step_m: f64) -> f64 {
+    pub fn toe_reach_margin<T: Scalar>(&self, theta_rad: T, step_m: T) -> T {
         let b = &self.body;
         let r = self.toe_off_reach(theta_rad, step_m).3;
         let rho = b.shank_length.hypot(b.foot_length);
-        (b.thigh_length + rho - r).min(r - (b.thigh_length - rho).abs())
+        (T::of(b.thigh_length + rho) - r).min(r - T::of((b.thigh_length - rho).abs()))
     }
 
     /// The toe-off geometry: the hip and the toe (m, stance foot at the origin), the hip-to-toe
     /// vector and its length.
-    fn toe_off_reach(&self, theta_rad: f64, step_m: f64) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>, f64) {
+    fn toe_off_reach<T: Scalar>(&self, theta_rad: T, step_m: T) -> (Vector2<T>, Vector2<T>, Vector2<T>, T) {
         let b = &self.body;
         let l = b.leg_length();
-        let hip = Vector2::new(-l * theta_rad.sin(), l * theta_rad.cos());
-        let toe = Vector2::new(b.foot_length - step_m, 0.0);
+        let hip = Vector2::new(T::of(-l) * theta_rad.sin(), T::of(l) * theta_rad.cos());
+        let toe = Vector2::new(T::of(b.foot_length) - step_m, T::zero());
         let d = toe - hip;
         (hip, toe, d, d.norm())
     }

@@ -287,8 +287,8 @@ fn rigid_rod_impact_matches_the_hand_worked_loss() {
     );
     let base = SVector::<f64, 1>::zeros();
     let qv = Vector1::new(q);
-    let w = chain.floating_mass_matrix::<3>(&base, &qv);
-    let j = Chain::<1>::floating_point_jacobian::<3>(&base, &base, &qv);
+    let w = chain.floating_mass_matrix::<_, 3>(&base, &qv);
+    let j = Chain::<1>::floating_point_jacobian::<_, 3>(&base, &base, &qv);
     let before = SVector::<f64, 3>::new(0.0, -u, 0.0);
     let p = plastic_impact(&w, &w, &j, &before, "test").unwrap();
     let expected = 0.5 * m * u * u * (1.0 - m * a * a * q.sin().powi(2) / (inertia + m * a * a));
@@ -364,7 +364,7 @@ fn physical_impacts_lose_energy_and_the_euclidean_one_can_create_it() {
             angular_momentum(&w, &q, &hs.after, sole),
         );
         assert!((h0 - h1).abs() < 1e-10 * (1.0 + h0.abs()), "{h0} vs {h1}");
-        let sole_velocity = Chain::<3>::floating_point_jacobian::<5>(&w.sole_point(), &w.hip_point(), &q) * hs.after;
+        let sole_velocity = Chain::<3>::floating_point_jacobian::<_, 5>(&w.sole_point(), &w.hip_point(), &q) * hs.after;
         assert!(sole_velocity.amax() < 1e-12 && (hs.after[4] - hs.after[3]).abs() < 1e-12);
         {}
     }
@@ -375,9 +375,9 @@ fn physical_impacts_lose_energy_and_the_euclidean_one_can_create_it() {
     let ankle = w.chain.point(0, 0.0);
     let mut j = SMatrix::<f64, 4, 5>::zeros();
     j.fixed_view_mut::<2, 5>(0, 0)
-        .copy_from(&Chain::<3>::floating_point_jacobian::<5>(&ankle, &w.hip_point(), &q));
+        .copy_from(&Chain::<3>::floating_point_jacobian::<_, 5>(&ankle, &w.hip_point(), &q));
     j.fixed_view_mut::<2, 5>(2, 0)
-        .copy_from(&Chain::<3>::floating_point_jacobian::<5>(
+        .copy_from(&Chain::<3>::floating_point_jacobian::<_, 5>(
             &w.sole_point(),
             &w.hip_point(),
             &q,

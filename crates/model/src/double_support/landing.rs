@@ -72,7 +72,7 @@ pub fn land(walker: &Walker, path: &RearLegPath, before: &Vector5<f64>) -> Resul
     let start = path.at(path.landing_angle)?;
     let s = path.landing_angle;
     let q = Vector4::new(s, s, start.q[THIGH], start.q[SHANK]);
-    let w = chain.floating_mass_matrix::<6>(&hip, &q);
+    let w = chain.floating_mass_matrix::<_, 6>(&hip, &q);
     // Before: A (the old stance leg) straight, B (the old swing leg) locked straight.
     let pre = Vector6::new(
         before[0],
@@ -82,7 +82,8 @@ pub fn land(walker: &Walker, path: &RearLegPath, before: &Vector5<f64>) -> Resul
         before[2 + STANCE],
         before[2 + STANCE],
     );
-    let tangent = Chain::<4>::floating_velocity::<6>(&hip, &q, &Vector4::new(1.0, 1.0, start.g[THIGH], start.g[SHANK]));
+    let tangent =
+        Chain::<4>::floating_velocity::<_, 6>(&hip, &q, &Vector4::new(1.0, 1.0, start.g[THIGH], start.g[SHANK]));
     let wt = w * tangent;
     let norm = tangent.dot(&wt);
     if norm.is_nan() || norm <= 0.0 {

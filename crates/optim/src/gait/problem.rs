@@ -10,6 +10,7 @@ use crate::cost::{CostModel, CostTerm};
 use crate::error::OptimError;
 use crate::sqp::{ConstrainedProblem, Derivatives, Point};
 use gait_model::impact::HeelStrike;
+use gait_model::scalar::Scalar;
 use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
 use gait_model::step::{complete_step, Step};
 use gait_model::walker::Walker;
@@ -193,6 +194,43 @@ impl GaitProblem {
         *self.warm.borrow_mut() = Some(rates);
     }
 
+    /// The stance angle at toe-off (rad) and the hip's travel in double support (m) at design
+    /// `x`: closed form (MODEL.md section 6), in any [`Scalar`] (a dual number for their
+    /// derivatives).
+    pub(crate) fn stance_and_travel<T: Scalar>(&self, x: &[T]) -> Result<(T, T), OptimError> {
+        let l = self.walker.body.leg_length();
+        let step = x[0];
+        match self.timing {
+            Timing::MochonMcmahon => {
+                let travel = T::of(0.9 * self.walker.body.foot_length);
+                let s = (step / T::of(2.0) - travel) / T::of(l);
+                if !(-1.0..=1.0).contains(&s.value()) {
+                    return Err(OptimError::InvalidInput {
+                        field: "step_length_m",
+                        value: step.value(),
+                        reason: "no stance angle gives the Mochon-McMahon double support".into(),
+                    });
+                }
+                Ok((s.asin(), travel))
+            }
+            _ => Ok((x[1], step / T::of(2.0) - T::of(l) * x[1].sin())),
+        }
+    }
+
+    /// The swing time (s) of a step of `step` m with stance angle `theta` rad and double-support
+    /// travel `travel` m, where the timing closure gives it in closed form (`None` for
+    /// `periodic`, whose swing time is the root of the period's residual).
+    pub(crate) fn closed_form_swing_time<T: Scalar>(&self, step: T, theta: T, travel: T) -> Option<T> {
+        let v = T::of(self.speed);
+        let l = T::of(self.walker.body.leg_length());
+        match self.timing {
+            Timing::MochonMcmahon => Some(step / v - travel / v),
+            Timing::HipTravel => Some((step / T::of(2.0) + l * theta.sin()) / v),
+            Timing::FixedFraction { swing_fraction } => Some(T::of(swing_fraction) * step / v),
+            Timing::Periodic => None,
+        }
+    }
+
     /// The gait of design point `x`.
     pub fn gait(&self, x: &DVector<f64>) -> Result<Gait, OptimError> {
         if x.len() != self.dimension() {
@@ -206,36 +244,20 @@ impl GaitProblem {
                 ),
             });
         }
-        let l = self.walker.body.leg_length();
-        let d = self.walker.body.foot_length;
         let v = self.speed;
         let step = x[0];
-        let (theta, travel) = match self.timing {
-            Timing::MochonMcmahon => {
-                let travel = 0.9 * d;
-                let s = (step / 2.0 - travel) / l;
-                if !(-1.0..=1.0).contains(&s) {
-                    return Err(OptimError::InvalidInput {
-                        field: "step_length_m",
-                        value: step,
-                        reason: "no stance angle gives the Mochon-McMahon double support".into(),
-                    });
-                }
-                (s.asin(), travel)
+        let (theta, travel) = self.stance_and_travel(x.as_slice())?;
+        let swing_time = match self.closed_form_swing_time(step, theta, travel) {
+            Some(t) => t,
+            // The periodic closure: a first guess only, `evaluate_gait` solves for it.
+            None => {
+                let l = self.walker.body.leg_length();
+                self.warm_periodic
+                    .get()
+                    .map(|m| m.predict(x))
+                    .filter(|t| *t > 0.0 && *t < step / v)
+                    .unwrap_or((step / 2.0 + l * theta.sin()) / v)
             }
-            _ => (x[1], step / 2.0 - l * x[1].sin()),
-        };
-        let swing_time = match self.timing {
-            Timing::MochonMcmahon => step / v - travel / v,
-            Timing::HipTravel => (step / 2.0 + l * theta.sin()) / v,
-            Timing::FixedFraction { swing_fraction } => swing_fraction * step / v,
-            // A first guess only: `evaluate_gait` solves for it.
-            Timing::Periodic => self
-                .warm_periodic
-                .get()
-                .map(|m| m.predict(x))
-                .filter(|t| *t > 0.0 && *t < step / v)
-                .unwrap_or((step / 2.0 + l * theta.sin()) / v),
         };
         let double_support_time = match self.timing {
             Timing::FixedFraction { .. } | Timing::Periodic => step / v - swing_time,

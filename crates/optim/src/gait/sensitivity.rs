@@ -13,11 +13,14 @@
 //! sensitivities plus `D(T) dT`, and the muscles' positive work by the quadrature of its
 //! integrand's sensitivity over the same positive pieces plus `sum max(0, P_i(T)) dT`.
 //!
-//! What remains are closed-form maps of those quantities: the section 6 geometry, the impacts,
-//! the ledger and cost, and the constraint formulas. Their directional derivatives along the
-//! exact tangent are taken by central differences (step `1e-5` relative; fourth order with step
-//! `1e-4` for the geometry), whose error (no integration inside) is near rounding level, far
-//! below the integrator's tolerance.
+//! The boundary problem's section 6 geometry and timing, and the impacts (the knee lock and the
+//! heel strike), run on dual numbers ([`gait_model::scalar::Dual64`]): their derivatives are
+//! exact, with no step to choose (near the toe-off reach edge the geometry's derivative grows
+//! without bound, where any difference step fails). What remains are sums and products of
+//! those quantities: the ledger and cost, and the constraint formulas at each sample. Their
+//! directional derivatives along the exact tangent are central differences (step `1e-5`
+//! relative) of maps with no integration and no solve inside, so their error is near rounding
+//! level, far below the integrator's tolerance.
 //!
 //! The periodic closure's swing time is not closed form: it is the root of
 //! `h = T + T_ds - S/v = 0`, where double support (itself solved for its push-off force) follows
@@ -38,9 +41,11 @@ use crate::error::OptimError;
 use crate::sqp::Derivatives;
 use gait_model::dynamics::Tangent;
 use gait_model::energy::anti_gravity_positive_work_tangent;
-use gait_model::impact::HeelStrike;
+use gait_model::energy::Ledger;
+use gait_model::impact::{HeelStrike, ImpactEvent};
+use gait_model::scalar::{Dual64, Scalar};
 use gait_model::shooting::{replay_with_tangents, TangentSwing};
-use gait_model::step::{impacts_and_ledger, periodic_end, PushOffSolve};
+use gait_model::step::{periodic_end, PushOffSolve};
 use gait_model::walker::STANCE;
 use nalgebra::{DMatrix, DVector, Vector3};
 
@@ -66,6 +71,21 @@ struct Local {
     friction: f64,
     /// Positive work of the anti-gravity muscles over the swing, J.
     positive_work: f64,
+    /// The knee lock at heel strike.
+    knee_lock: ImpactEvent,
+    /// The heel strike after it (`None` under the periodic closure, whose heel strike onto
+    /// double support is part of double support's map).
+    heel_strike: Option<ImpactEvent>,
+}
+
+/// `a + s d`, field by field.
+fn stepped(a: &ImpactEvent, s: f64, d: &ImpactEvent) -> ImpactEvent {
+    ImpactEvent {
+        before: a.before + s * d.before,
+        after: a.after + s * d.after,
+        loss: a.loss + s * d.loss,
+        released_foot_vertical_velocity: a.released_foot_vertical_velocity + s * d.released_foot_vertical_velocity,
+    }
 }
 
 impl Local {
@@ -86,6 +106,8 @@ impl Local {
             end: (self.end.0 + s * d.end.0, self.end.1 + s * d.end.1),
             friction: self.friction + s * d.friction,
             positive_work: self.positive_work + s * d.positive_work,
+            knee_lock: stepped(&self.knee_lock, s, &d.knee_lock),
+            heel_strike: self.heel_strike.zip(d.heel_strike).map(|(a, b)| stepped(&a, s, &b)),
         }
     }
 }
@@ -136,13 +158,6 @@ fn central(f: impl Fn(f64) -> Result<DVector<f64>, OptimError>, h: f64) -> Resul
     Ok((f(h)? - f(-h)?) / (2.0 * h))
 }
 
-/// `d f / d s` at `s = 0` by the fourth-order central difference with step `h`: for the toe-off
-/// geometry, whose curvature is large.
-fn central4(f: impl Fn(f64) -> Result<DVector<f64>, OptimError>, h: f64) -> Result<DVector<f64>, OptimError> {
-    let (p1, m1, p2, m2) = (f(h)?, f(-h)?, f(2.0 * h)?, f(-2.0 * h)?);
-    Ok(((p1 - m1) * 8.0 - (p2 - m2)) / (12.0 * h))
-}
-
 /// What the periodic closure's local map keeps of the evaluation's double support: its steps (as
 /// fractions of its span, replayed) and its friction (J, the push-off solve's first guess).
 struct DoubleSupportBase {
@@ -182,13 +197,13 @@ impl GaitProblem {
         let mut columns = Vec::with_capacity(x.len());
         for j in 0..x.len() {
             let h = 1e-5 * x[j].abs().max(1.0);
-            let tangent = self.tangent(x, &shared, j, h)?;
+            let tangent = self.tangent(x, &shared, &base, j)?;
             columns.push(central(|s| values(&base.step(s, &tangent)), h)?);
         }
         if !self.timing.closed_form_swing_time() {
             // The periodic closure: the columns so far hold `T` fixed; the last row is `h`.
             let dt = e.gait.swing_time * 1e-5;
-            let tangent = self.propagate(&shared, Geometry::swing_time(x.len()))?;
+            let tangent = self.propagate(&shared, &base, Geometry::swing_time(x.len()))?;
             let along_t = central(|s| values(&base.step(s, &tangent)), dt)?;
             let slope = along_t[1 + m];
             if !(slope.is_finite() && slope.abs() > 1e-9) {
@@ -267,50 +282,41 @@ impl GaitProblem {
             end: (shared.end.0, shared.end.1),
             friction: e.step.ledger.friction,
             positive_work: e.step.ledger.anti_gravity_positive_work,
+            knee_lock: e.step.knee_lock,
+            heel_strike: e.step.heel_strike().copied(),
         }
     }
 
     /// The rates of change of the local quantities along design direction `j` (per unit of
-    /// `x_j`; under the periodic closure at fixed swing time); `h` is the step of the geometry's
-    /// central difference.
-    fn tangent(&self, x: &DVector<f64>, shared: &Shared, j: usize, h: f64) -> Result<Local, OptimError> {
-        let mut dx = DVector::zeros(x.len());
-        dx[j] = 1.0;
-        // The boundary problem's geometry and timing: closed form.
-        let geometry = |s: f64| -> Result<DVector<f64>, OptimError> {
-            let g = self.gait(&(x + s * &dx))?;
-            let b = g.boundary;
-            Ok(DVector::from_iterator(
-                8,
-                b.start
-                    .iter()
-                    .chain(b.target.iter())
-                    .copied()
-                    .chain([b.duration, g.double_support_travel]),
-            ))
-        };
-        let dg = central4(geometry, 10.0 * h)?;
-        // The periodic closure's `gait` only guesses the swing time: its direction is apart.
-        let duration = if self.timing.closed_form_swing_time() {
-            dg[6]
-        } else {
-            0.0
-        };
+    /// `x_j`; under the periodic closure at fixed swing time), the boundary problem's closed-form
+    /// geometry and timing differentiated by dual numbers.
+    fn tangent(&self, x: &DVector<f64>, shared: &Shared, base: &Local, j: usize) -> Result<Local, OptimError> {
+        let xd: Vec<Dual64> = (0..x.len())
+            .map(|i| Dual64::new(x[i], if i == j { 1.0 } else { 0.0 }))
+            .collect();
+        let (theta, travel) = self.stance_and_travel(&xd)?;
+        // The periodic closure's swing time is not closed form: its direction is apart.
+        let duration = self
+            .closed_form_swing_time(xd[0], theta, travel)
+            .map_or(0.0, Dual64::slope);
+        let start = self.walker.toe_off_angles(theta, xd[0])?;
+        let target = self.walker.heel_strike_angles(xd[0])?;
         self.propagate(
             shared,
+            base,
             Geometry {
-                design: dx,
-                start: Vector3::new(dg[0], dg[1], dg[2]),
-                target: Vector3::new(dg[3], dg[4], dg[5]),
+                design: DVector::from_iterator(x.len(), xd.iter().map(|d| d.slope())),
+                start: start.map(Dual64::slope),
+                target: target.map(Dual64::slope),
                 duration,
-                travel: dg[7],
+                travel: travel.slope(),
             },
         )
     }
 
     /// The rates of change of the local quantities when the boundary problem changes at the
     /// rates `g`: the implicit function theorem on the shooting residual, then the tangents.
-    fn propagate(&self, shared: &Shared, g: Geometry) -> Result<Local, OptimError> {
+    fn propagate(&self, shared: &Shared, base: &Local, g: Geometry) -> Result<Local, OptimError> {
         let (dq0, dtarget, dt) = (g.start, g.target, g.duration);
         // The implicit function theorem on the shooting residual.
         let (_, v1, a1, phi) = &shared.end;
@@ -334,6 +340,8 @@ impl GaitProblem {
         // An integral over the swing: its sensitivity to the initial state, plus its integrand
         // at the end times the change of the swing time.
         let integral = |(gq, gv, end): (Vector3<f64>, Vector3<f64>, f64)| gq.dot(&dq0) + gv.dot(&dv0) + end * dt;
+        let end = (dq1 + v1 * dt, dv1 + a1 * dt);
+        let (knee_lock, heel_strike) = self.impact_tangents(base, &end)?;
         Ok(Local {
             design: g.design,
             start: dq0,
@@ -341,10 +349,36 @@ impl GaitProblem {
             travel: g.travel,
             rates: dv0,
             samples,
-            end: (dq1 + v1 * dt, dv1 + a1 * dt),
+            end,
             friction: integral(shared.friction),
             positive_work: integral(shared.positive_work),
+            knee_lock,
+            heel_strike,
         })
+    }
+
+    /// The impacts' rates of change when the heel-strike state `base.end` moves at the rates
+    /// `(dq, dv)` (rad/s and rad/s^2 per unit of the direction): the knee lock and the heel
+    /// strike (where `base` has one) run on dual numbers.
+    fn impact_tangents(
+        &self,
+        base: &Local,
+        (dq, dv): &(Vector3<f64>, Vector3<f64>),
+    ) -> Result<(ImpactEvent, Option<ImpactEvent>), OptimError> {
+        let (q1, v1) = &base.end;
+        let q = Vector3::from_fn(|i, _| Dual64::new(q1[i], dq[i]));
+        let v = Vector3::from_fn(|i, _| Dual64::new(v1[i], dv[i]));
+        let knee_lock = self.walker.knee_lock(&q, &v)?;
+        let heel_strike = match base.heel_strike {
+            Some(_) => Some(
+                self.walker
+                    .heel_strike(self.heel_strike, &q, &knee_lock.after)?
+                    .split()
+                    .1,
+            ),
+            None => None,
+        };
+        Ok((knee_lock.split().1, heel_strike))
     }
 
     /// The cost per metre followed by the constraints the SQP sees, from the local quantities:
@@ -376,23 +410,28 @@ impl GaitProblem {
         out.extend(end_constraints(w, (&l.start, &l.rates), (&q1, &v1)));
         let step_length = l.design[0];
         let (start, end, integrals) = ((&l.start, &l.rates), (&q1, &v1), (l.friction, l.positive_work));
-        let (ledger, periodic) = match ds {
-            Some(base) => {
+        let (ledger, periodic) = match (ds, &l.heel_strike) {
+            (Some(base), _) => {
                 let solve = PushOffSolve {
                     friction_guess: base.friction,
                     integrator: &self.shooting.integrator,
                     mesh: Some(&base.mesh),
                 };
-                let (_, periodic, ledger) = periodic_end(w, step_length, start, end, integrals, &solve)?;
+                let (periodic, ledger) = periodic_end(w, step_length, start, end, &l.knee_lock, integrals, &solve)?;
                 out.extend(self.double_support_values(&periodic.phase)?);
                 (ledger, Some(periodic))
             }
-            None => {
-                let (_, heel_strike, ledger) = impacts_and_ledger(w, self.heel_strike, start, end, integrals)?;
+            (None, Some(heel_strike)) => {
                 if self.heel_strike == HeelStrike::Transfer {
                     out.push(heel_strike.released_foot_vertical_velocity);
                 }
+                let ledger = Ledger::of_step(w, start, end, integrals, &l.knee_lock, heel_strike.loss);
                 (ledger, None)
+            }
+            (None, None) => {
+                return Err(OptimError::NonFinite {
+                    what: "the local map of a step with neither a heel strike nor double support".into(),
+                })
             }
         };
         let terms = self.cost.per_step(

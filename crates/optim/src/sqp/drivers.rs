@@ -2,7 +2,8 @@
 //! best of several.
 
 use super::problem::ConstrainedProblem;
-use super::solver::{Solution, Sqp, SqpSettings};
+use super::settings::SqpSettings;
+use super::solver::{Solution, Sqp};
 use crate::error::OptimError;
 use argmin::core::{Executor, State};
 use nalgebra::DVector;

@@ -10,11 +10,13 @@
 
 mod drivers;
 mod problem;
+mod settings;
 mod solver;
 
 pub use drivers::{multistart, run};
 pub use problem::{ConstrainedProblem, Derivatives, Point};
-pub use solver::{Solution, Sqp, SqpSettings, Status};
+pub use settings::SqpSettings;
+pub use solver::{Solution, Sqp, Status};
 
 #[cfg(test)]
 mod tests;

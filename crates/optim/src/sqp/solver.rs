@@ -1,55 +1,11 @@
 //! The Sl1QP iteration itself, as an argmin `Solver`.
 
 use super::problem::{ConstrainedProblem, Point};
+use super::settings::SqpSettings;
 use crate::error::OptimError;
 use crate::qp;
 use argmin::core::{Error as ArgminError, IterState, Problem, Solver, State, TerminationReason, KV};
 use nalgebra::{DMatrix, DVector};
-
-/// SQP settings with their defaults.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SqpSettings {
-    /// Iteration budget (default 60).
-    pub max_iterations: u64,
-    /// Initial trust-region half-width, in design units (default 0.05).
-    pub initial_radius: f64,
-    /// The trust region may not shrink below this (default 1e-9).
-    pub min_radius: f64,
-    /// Converged when the KKT residual, relative to `1 + |grad f|_inf`, falls below this
-    /// (default 1e-6).
-    pub kkt_tolerance: f64,
-    /// When the steps stall (trust region collapse), a feasible point still counts as optimal if
-    /// its relative KKT residual is below this: the noise floor of the finite differences
-    /// (default 1e-4).
-    pub acceptable_kkt: f64,
-    /// Converged when the step falls below this in every coordinate (default 1e-9).
-    pub step_tolerance: f64,
-    /// A point is feasible when its total violation is below this (default 1e-7).
-    pub feasibility_tolerance: f64,
-    /// Central-difference step, relative to `max(1, |x_i|)` (default 1e-5).
-    pub difference_step: f64,
-    /// Initial l1 penalty (default 10; raised as the multipliers demand).
-    pub initial_penalty: f64,
-    /// A constraint within this of zero, or with a positive multiplier, is active (default 1e-5).
-    pub active_tolerance: f64,
-}
-
-impl Default for SqpSettings {
-    fn default() -> Self {
-        SqpSettings {
-            max_iterations: 60,
-            initial_radius: 0.05,
-            min_radius: 1e-9,
-            kkt_tolerance: 1e-6,
-            acceptable_kkt: 1e-4,
-            step_tolerance: 1e-9,
-            feasibility_tolerance: 1e-7,
-            difference_step: 1e-5,
-            initial_penalty: 10.0,
-            active_tolerance: 1e-5,
-        }
-    }
-}
 
 /// How an optimisation ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -58,7 +14,9 @@ pub enum Status {
     Optimal,
     /// No feasible point was found; the reason says what was tried.
     Infeasible(String),
-    /// The iteration budget ran out at a feasible point.
+    /// The search ended at a feasible point that is not a KKT point: the iteration budget ran
+    /// out there, or the search later left feasibility for good and its best feasible iterate is
+    /// returned.
     MaxIterations,
     /// The method could not continue (trust region collapse, QP failure).
     Failed(String),
@@ -119,6 +77,18 @@ pub struct Sqp {
     kkt: f64,
     evaluations: usize,
     exit: Option<Status>,
+    /// The feasible iterate of lowest objective so far, with its QP multipliers and KKT
+    /// residual: what the run returns if it ends infeasible after it.
+    best_feasible: Option<Iterate>,
+}
+
+/// An iterate of the SQP as [`Sqp::solution`] reports it.
+#[derive(Clone, Debug)]
+struct Iterate {
+    x: DVector<f64>,
+    point: Point,
+    multipliers: DVector<f64>,
+    kkt: f64,
 }
 
 type SqpState = IterState<DVector<f64>, (), (), (), (), f64>;
@@ -153,6 +123,7 @@ impl Sqp {
             kkt: f64::INFINITY,
             evaluations: 0,
             exit: None,
+            best_feasible: None,
         }
     }
 
@@ -231,41 +202,52 @@ impl Sqp {
         gradient - jacobian.transpose() * &self.multipliers
     }
 
-    /// The solution reached (call after the executor has run).
+    /// The solution reached (call after the executor has run). A run that ends infeasible
+    /// after a feasible iterate returns that iterate's gait (the feasible one of lowest
+    /// objective) as `max-iterations`: a feasible gait, not proven optimal.
     pub fn solution(&self) -> Option<Solution> {
-        let point = Some(self.point.clone()).filter(|p| p.objective.is_finite())?;
-        let tol = self.settings.active_tolerance;
-        let mut active: Vec<String> = (0..point.constraints.len())
-            .filter(|&i| point.constraints[i].abs() <= tol || self.multipliers[i] > tol)
-            .map(|i| self.names[i].clone())
-            .collect();
-        for j in 0..self.x.len() {
-            let span = (self.upper[j] - self.lower[j]).max(1.0);
-            if self.x[j] - self.lower[j] <= 1e-9 * span {
-                active.push(format!("lower:{j}"));
-            }
-            if self.upper[j] - self.x[j] <= 1e-9 * span {
-                active.push(format!("upper:{j}"));
-            }
-        }
-        let feasible = point.violation() <= self.settings.feasibility_tolerance;
+        let last = Iterate {
+            x: self.x.clone(),
+            point: Some(self.point.clone()).filter(|p| p.objective.is_finite())?,
+            multipliers: self.multipliers.clone(),
+            kkt: self.kkt,
+        };
+        let feasible = last.point.violation() <= self.settings.feasibility_tolerance;
         let status = match &self.exit {
             Some(Status::Optimal) if !feasible => Status::Infeasible(format!(
                 "the search converged to a stationary point of the violation ({:.3e})",
-                point.violation()
+                last.point.violation()
             )),
             Some(s) => s.clone(),
             None if feasible => Status::MaxIterations,
             None => Status::Infeasible(format!(
                 "iteration budget ended with violation {:.3e}",
-                point.violation()
+                last.point.violation()
             )),
         };
+        let (it, status) = match (&status, &self.best_feasible) {
+            (Status::Infeasible(_), Some(best)) => (best.clone(), Status::MaxIterations),
+            _ => (last, status),
+        };
+        let tol = self.settings.active_tolerance;
+        let mut active: Vec<String> = (0..it.point.constraints.len())
+            .filter(|&i| it.point.constraints[i].abs() <= tol || it.multipliers[i] > tol)
+            .map(|i| self.names[i].clone())
+            .collect();
+        for j in 0..it.x.len() {
+            let span = (self.upper[j] - self.lower[j]).max(1.0);
+            if it.x[j] - self.lower[j] <= 1e-9 * span {
+                active.push(format!("lower:{j}"));
+            }
+            if self.upper[j] - it.x[j] <= 1e-9 * span {
+                active.push(format!("upper:{j}"));
+            }
+        }
         Some(Solution {
-            x: self.x.clone(),
-            point,
-            multipliers: self.multipliers.clone(),
-            kkt_residual: self.kkt,
+            x: it.x,
+            point: it.point,
+            multipliers: it.multipliers,
+            kkt_residual: it.kkt,
             active,
             status,
             evaluations: self.evaluations,
@@ -331,6 +313,19 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
         self.penalty = self.penalty.max(1.5 * price).min(MAX_PENALTY);
         self.kkt = self.kkt_residual(&s, &point);
         let feasible = point.violation() <= self.settings.feasibility_tolerance;
+        if feasible
+            && self
+                .best_feasible
+                .as_ref()
+                .is_none_or(|b| point.objective < b.point.objective)
+        {
+            self.best_feasible = Some(Iterate {
+                x: self.x.clone(),
+                point: point.clone(),
+                multipliers: self.multipliers.clone(),
+                kkt: self.kkt,
+            });
+        }
         if feasible && self.kkt <= self.settings.kkt_tolerance {
             return self.stop(state, Status::Optimal);
         }

@@ -145,3 +145,38 @@ fn a_penalty_below_the_multiplier_is_raised_even_when_the_step_is_held_by_a_boun
     assert!((s.x[0] - 0.5).abs() < 1e-6 && s.x[1].abs() < 1e-5, "{}", s.x);
     assert!((s.multipliers[0] - 100.0).abs() < 1e-3, "{}", s.multipliers);
 }
+
+/// min -100 x s.t. 1 - x >= 0 on [0, 10], whose derivatives claim the constraint is flat: the
+/// linearisation never sees the edge, so the search walks past it and ends infeasible at the
+/// bound x = 10, after feasible iterates.
+struct BlindToTheEdge;
+impl ConstrainedProblem for BlindToTheEdge {
+    fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
+        (DVector::from_vec(vec![0.0]), DVector::from_vec(vec![10.0]))
+    }
+    fn constraint_names(&self) -> Vec<String> {
+        vec!["edge".into()]
+    }
+    fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
+        Ok(Point {
+            objective: -100.0 * x[0],
+            constraints: DVector::from_vec(vec![1.0 - x[0]]),
+        })
+    }
+    fn derivatives(&self, _x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
+        Some(Ok(Derivatives {
+            gradient: DVector::from_vec(vec![-100.0]),
+            jacobian: nalgebra::DMatrix::zeros(1, 1),
+        }))
+    }
+}
+
+#[test]
+fn a_search_that_ends_infeasible_returns_its_best_feasible_iterate() {
+    let s = run(&BlindToTheEdge, DVector::from_vec(vec![0.0]), &SqpSettings::default()).unwrap();
+    // Without the best feasible iterate the status is `infeasible` at x = 10.
+    assert_eq!(s.status, Status::MaxIterations, "{s:?}");
+    assert!(s.x[0] > 0.0 && s.x[0] <= 1.0, "{}", s.x);
+    assert_eq!(s.point.objective, -100.0 * s.x[0]);
+    assert!(s.point.constraints[0] >= 0.0);
+}
