@@ -228,3 +228,42 @@ fn a_design_of_the_wrong_length_is_an_error_not_a_panic() {
     let o = optimize(&p, &OptimizeSettings::default(), &[DVector::from_element(1, 0.6)]);
     assert_eq!(o.status, "optimal", "a bad extra start is skipped: {}", o.status);
 }
+
+/// Screening evaluations run at the looser `SCREENING_TOLERANCE` (1e-6 rad): they agree with
+/// the full evaluation to that order, cost and every constraint, for each closure, and they
+/// leave nothing the exact derivatives could mistake for a full evaluation.
+#[test]
+fn a_screening_evaluation_agrees_with_the_full_one_to_its_tolerance() {
+    let closures = [
+        Timing::MochonMcmahon,
+        Timing::HipTravel,
+        Timing::FixedFraction { swing_fraction: 0.8 },
+    ];
+    for timing in closures {
+        let p = problem(1.3, timing);
+        let x = match timing {
+            Timing::MochonMcmahon => DVector::from_vec(vec![0.75]),
+            _ => DVector::from_vec(vec![0.72, 0.18]),
+        };
+        let screened = p.screen(&x).unwrap();
+        let full = p.evaluate(&x).unwrap();
+        let scale = full.constraints.amax().max(1.0);
+        let worst = (&screened.constraints - &full.constraints).amax() / scale;
+        let cost = (screened.objective - full.objective).abs() / full.objective;
+        assert!(
+            worst < 1e-4 && cost < 1e-5,
+            "{timing:?}: constraints {worst:e}, cost {cost:e}"
+        );
+        // The derivatives after a screening come from a full evaluation, equal to one made
+        // without the screening.
+        p.screen(&x).unwrap();
+        let after_screening = p.derivatives(&x).unwrap().unwrap();
+        let fresh = problem(1.3, timing);
+        fresh.evaluate(&x).unwrap();
+        let reference = fresh.derivatives(&x).unwrap().unwrap();
+        assert!(
+            (&after_screening.gradient - &reference.gradient).amax() <= 1e-6 * reference.gradient.amax(),
+            "{timing:?}"
+        );
+    }
+}

@@ -18,7 +18,8 @@ impl GaitProblem {
         let period = gait.step_length / self.speed;
         // The period to the relative accuracy the swing's own residual has (2e-10 S/v by
         // default): a tighter shooting tolerance tightens both.
-        let tolerance = 2.0 * self.shooting.tolerance * period;
+        let shooting = self.evaluation_shooting();
+        let tolerance = 2.0 * shooting.tolerance * period;
         let warm = self.warm_periodic.get();
         // Each push-off solve starts from the friction of the one before.
         let friction = Cell::new(warm.map_or(0.0, |w| w.friction));
@@ -34,7 +35,7 @@ impl GaitProblem {
                 creep,
                 gait.step_length,
                 friction.get(),
-                &self.shooting.integrator,
+                &shooting.integrator,
             )?;
             let t_ds = step.periodic().map_or(f64::NAN, |p| {
                 friction.set(p.phase.friction);

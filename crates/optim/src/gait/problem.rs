@@ -10,6 +10,7 @@ use crate::cost::{CostModel, CostTerm};
 use crate::error::OptimError;
 use crate::sqp::{ConstrainedProblem, Derivatives, Point};
 use gait_model::impact::HeelStrike;
+use gait_model::integrate::Method;
 use gait_model::scalar::Scalar;
 use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
 use gait_model::step::{complete_step, Step};
@@ -94,6 +95,8 @@ pub struct GaitProblem {
     warm: RefCell<Option<Vector3<f64>>>,
     /// What the last periodic root solve leaves for the next.
     pub(super) warm_periodic: Cell<Option<PeriodicWarmStart>>,
+    /// Whether evaluations are screening ones, at [`SCREENING_TOLERANCE`].
+    screening: Cell<bool>,
     gradients: Gradients,
     /// The last evaluation the SQP asked for, with its samples per path constraint, kept for
     /// its derivatives.
@@ -139,6 +142,7 @@ impl GaitProblem {
             deadline: Cell::new(None),
             warm: RefCell::new(None),
             warm_periodic: Cell::new(None),
+            screening: Cell::new(false),
             gradients: Gradients::Exact,
             last: RefCell::new(None),
         })
@@ -231,6 +235,19 @@ impl GaitProblem {
         }
     }
 
+    /// The shooting settings of the evaluations now: the problem's own, or while screening the
+    /// same with the shooting and integrator tolerances loosened to [`SCREENING_TOLERANCE`].
+    pub(super) fn evaluation_shooting(&self) -> ShootingSettings {
+        let mut s = self.shooting;
+        if self.screening.get() {
+            s.tolerance = s.tolerance.max(SCREENING_TOLERANCE);
+            if let Method::Adaptive { tolerance } | Method::Dopri5 { tolerance } = &mut s.integrator.method {
+                *tolerance = tolerance.max(0.1 * SCREENING_TOLERANCE);
+            }
+        }
+        s
+    }
+
     /// The gait of design point `x`.
     pub fn gait(&self, x: &DVector<f64>) -> Result<Gait, OptimError> {
         if x.len() != self.dimension() {
@@ -321,14 +338,19 @@ impl GaitProblem {
     /// straight guess with creeping. The solution becomes the next warm start.
     pub(super) fn swing(&self, b: &Boundary<3>) -> Result<(Shot<3>, Vec<CreepStep<3>>), OptimError> {
         let warm = *self.warm.borrow();
-        let (shot, creep) = match warm.map(|w| shoot(&self.walker.swing, b, &w, &self.shooting)) {
+        let shooting = self.evaluation_shooting();
+        let (shot, creep) = match warm.map(|w| shoot(&self.walker.swing, b, &w, &shooting)) {
             Some(Ok(shot)) => (shot, Vec::new()),
-            _ => solve(&self.walker.swing, b, &b.straight_guess(), &self.shooting, &self.creep)?,
+            _ => solve(&self.walker.swing, b, &b.straight_guess(), &shooting, &self.creep)?,
         };
         *self.warm.borrow_mut() = Some(shot.initial_rates);
         Ok((shot, creep))
     }
 }
+
+/// The shooting and integration tolerance of screening evaluations, rad (the integrator's a
+/// tenth of it): ranking the screening grid by merit needs no more.
+pub const SCREENING_TOLERANCE: f64 = 1e-6;
 
 impl ConstrainedProblem for GaitProblem {
     fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
@@ -366,6 +388,19 @@ impl ConstrainedProblem for GaitProblem {
             names.extend(DOUBLE_SUPPORT_SCALARS.iter().map(|c| c.to_string()));
         }
         names
+    }
+
+    /// The evaluation at the screening tolerance: ranking starts needs no more, and the SQP
+    /// evaluates every start again at the problem's own.
+    fn screen(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
+        self.screening.set(true);
+        let e = self.evaluate_gait(x);
+        self.screening.set(false);
+        let e = e?;
+        Ok(Point {
+            objective: e.cost_per_m,
+            constraints: e.path,
+        })
     }
 
     fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {

@@ -36,7 +36,7 @@ pub fn run<O: ConstrainedProblem>(
     Ok(sol)
 }
 
-/// Multistart: evaluates every candidate, keeps the `keep` best by l1 merit (penalty `penalty`)
+/// Multistart: screens every candidate ([`ConstrainedProblem::screen`]), keeps the `keep` best by l1 merit (penalty `penalty`)
 /// and runs the SQP from each in order; returns the best feasible solution (lowest objective),
 /// else the least infeasible one. Candidates that fail to evaluate are skipped. The evaluation
 /// count covers the screening too.
@@ -50,7 +50,7 @@ pub fn multistart<O: ConstrainedProblem>(
     let mut screened: Vec<(f64, usize)> = Vec::new();
     let mut last_error = None;
     for (i, c) in candidates.iter().enumerate() {
-        match problem.evaluate(c) {
+        match problem.screen(c) {
             Ok(p) if p.objective.is_finite() => screened.push((p.objective + penalty * p.violation(), i)),
             Ok(_) => {}
             Err(e) => last_error = Some(e),

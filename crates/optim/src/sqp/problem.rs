@@ -11,6 +11,11 @@ pub trait ConstrainedProblem {
     fn constraint_names(&self) -> Vec<String>;
     /// The objective and constraints at `x`; an error marks `x` as an infeasible point.
     fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError>;
+    /// The objective and constraints at `x` as accurately as ranking starting points needs
+    /// (the multistart's screening); the default is [`ConstrainedProblem::evaluate`].
+    fn screen(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
+        self.evaluate(x)
+    }
     /// Exact first derivatives at `x`, a point just evaluated. `None` (the default) when the
     /// problem has none: the SQP then takes central differences.
     fn derivatives(&self, _x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
@@ -36,6 +41,9 @@ impl<T: ConstrainedProblem + ?Sized> ConstrainedProblem for &T {
     }
     fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
         (**self).evaluate(x)
+    }
+    fn screen(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
+        (**self).screen(x)
     }
     fn derivatives(&self, x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
         (**self).derivatives(x)
