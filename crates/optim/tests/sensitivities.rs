@@ -8,6 +8,7 @@ use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
 use gait_optim::gait::{GaitProblem, Gradients, Timing, PATH_CONSTRAINTS};
+use gait_optim::sqp::ConstrainedProblem;
 use nalgebra::{DMatrix, DVector};
 
 /// SplitMix64: a fixed, portable sequence of cases.
@@ -371,4 +372,115 @@ fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
         worst[0], worst[1], worst[2], worst[3]
     );
     assert!(checked >= 10, "only {checked} of 16 cases evaluated");
+}
+
+/// On a fixed mesh (RK4, `n = ceil(T / 1 ms)` steps shortened evenly) an evaluation is a smooth
+/// map of the design, with no adaptive step selection to add noise to the differences: there the
+/// exact gradients are held to 1e-6 everywhere, path samples at the swing's ends included (the
+/// adaptive test's floor there is its mesh, not the derivatives). The swing time's direction
+/// stretches the mesh, whose effect differs from the continuous `q'(t) c dT` by the derivative of
+/// RK4's own error, hence the fine step.
+#[test]
+fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map() {
+    let mut cases = Cases(20261217);
+    let closures = [
+        Timing::MochonMcmahon,
+        Timing::HipTravel,
+        Timing::FixedFraction { swing_fraction: 0.8 },
+    ];
+    let impacts = [
+        HeelStrike::Transfer,
+        HeelStrike::DoubleSupport,
+        HeelStrike::ThesisEuclidean,
+    ];
+    let step_s = 0.001;
+    let settings = ShootingSettings {
+        tolerance: 1e-13,
+        integrator: IntegratorSettings {
+            method: Method::Rk4 { step_s },
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let (mut checked, mut entries, mut worst) = (0, 0usize, 0.0f64);
+    for case in 0..24 {
+        let body = Body::from_height_mass(cases.within(1.55, 1.95), cases.within(50.0, 100.0)).unwrap();
+        let walker = Walker::new(body, cases.parameters()).unwrap();
+        let l = walker.body.leg_length();
+        let timing = cases.pick(&closures);
+        let speed = cases.within(0.8, 1.6);
+        let impact = cases.pick(&impacts);
+        let cost = CostModel::thesis();
+        let reference = GaitProblem::new(walker.clone(), speed, timing, impact, cost.clone(), settings).unwrap();
+        let p = GaitProblem::new(walker, speed, timing, impact, cost, settings)
+            .unwrap()
+            .with_gradients(Gradients::Exact);
+        let s = cases.within(0.6, 0.9) * l;
+        let x = match timing {
+            Timing::MochonMcmahon => DVector::from_vec(vec![s]),
+            _ => DVector::from_vec(vec![s, cases.within(0.4, 0.9) * (s / (2.0 * l)).asin()]),
+        };
+        let Ok(e) = p.evaluate_gait(&x) else { continue };
+        let rates = e.step.shot.initial_rates;
+        let exact = p.design_derivatives(&x, &e).unwrap();
+        let steps = |x: &DVector<f64>| p.gait(x).map(|g| (g.swing_time / step_s).ceil()).ok();
+        for j in 0..x.len() {
+            let h = 1e-4 * x[j].abs().max(0.1);
+            // The same number of steps at every difference point: the same discrete map.
+            let same_mesh = [-h, -0.5 * h, 0.5 * h, h].iter().all(|&d| {
+                let mut xd = x.clone();
+                xd[j] += d;
+                steps(&xd) == steps(&x)
+            });
+            if !same_mesh {
+                continue;
+            }
+            let Some(fd) = richardson(&reference, &x, j, h, rates) else {
+                continue;
+            };
+            let mut ex = vec![exact.gradient[j]];
+            ex.extend(exact.jacobian.column(j).iter());
+            let ex = DVector::from_vec(ex);
+            // Each row's scale, as in the adaptive test: the largest derivative of its family
+            // (cost; each path constraint's samples; each scalar constraint).
+            let samples = p.samples();
+            let family = |i: usize| -> std::ops::Range<usize> {
+                if i >= 1 && i <= PATH_CONSTRAINTS.len() * samples {
+                    let c = (i - 1) / samples;
+                    1 + c * samples..1 + (c + 1) * samples
+                } else {
+                    i..i + 1
+                }
+            };
+            for i in 0..fd.len() {
+                let scale = family(i).map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
+                // The clearance is the lower of sole and toe heights: not smooth where they cross.
+                if i >= 1 && i <= samples {
+                    let t = (i as f64 - 0.5) * e.gait.swing_time / samples as f64;
+                    let (q, _, _) = e.step.shot.trajectory.at(t).unwrap();
+                    let lm = p.walker.landmarks(&q);
+                    if (lm.sole.y - lm.toe.y).abs() < 5e-3 {
+                        continue;
+                    }
+                }
+                let err = (ex[i] - fd[i]).abs() / scale;
+                worst = worst.max(err);
+                entries += 1;
+                assert!(
+                    err <= 1e-6,
+                    "case {case} ({}, {impact:?}, x {x}), row {i} ({}), d/dx{j}: exact {} vs differences {} (relative {err:.2e})",
+                    timing.name(),
+                    if i == 0 { "cost".to_string() } else { p.constraint_names()[i - 1].clone() },
+                    ex[i],
+                    fd[i]
+                );
+            }
+        }
+        checked += 1;
+    }
+    println!("{checked} fixed-mesh cases, {entries} derivatives; worst relative error {worst:.2e}");
+    assert!(
+        checked >= 15 && entries >= 1000,
+        "only {checked} of 24 cases, {entries} derivatives"
+    );
 }
