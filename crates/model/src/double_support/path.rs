@@ -5,126 +5,12 @@ use crate::chain::link_direction;
 use crate::error::ModelError;
 use crate::walker::{SHANK, STANCE, THIGH};
 use nalgebra::{Vector2, Vector3};
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use num_dual::{Dual2_64, DualNum};
 
-/// A value with its first and second derivatives along the path (forward-mode, second order):
-/// the loop closure evaluated on jets gives `q(s)`, `dq/ds` and `d2q/ds2` exactly.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Jet {
-    v: f64,
-    d: f64,
-    dd: f64,
-}
-
-impl Jet {
-    fn constant(v: f64) -> Jet {
-        Jet { v, d: 0.0, dd: 0.0 }
-    }
-    /// The chain rule for `f(self)` with `f`, `f'`, `f''` at `self.v`.
-    fn chain(self, f: f64, f1: f64, f2: f64) -> Jet {
-        Jet {
-            v: f,
-            d: f1 * self.d,
-            dd: f1 * self.dd + f2 * self.d * self.d,
-        }
-    }
-    /// `(sin, cos)` from one `sin_cos`.
-    fn sin_cos(self) -> (Jet, Jet) {
-        let (s, c) = self.v.sin_cos();
-        (self.chain(s, c, -s), self.chain(c, -s, -c))
-    }
-    #[cfg(test)]
-    fn sin(self) -> Jet {
-        self.sin_cos().0
-    }
-    #[cfg(test)]
-    fn cos(self) -> Jet {
-        self.sin_cos().1
-    }
-    fn sqrt(self) -> Jet {
-        let r = self.v.sqrt();
-        self.chain(r, 0.5 / r, -0.25 / (r * r * r))
-    }
-    fn acos(self) -> Jet {
-        let w = 1.0 - self.v * self.v;
-        self.chain(self.v.acos(), -1.0 / w.sqrt(), -self.v / (w * w.sqrt()))
-    }
-    /// `atan2(y, x)` on jets.
-    fn atan2(y: Jet, x: Jet) -> Jet {
-        let r2 = x.v * x.v + y.v * y.v;
-        let n = x.v * y.d - y.v * x.d;
-        let n1 = x.v * y.dd - y.v * x.dd;
-        let r21 = 2.0 * (x.v * x.d + y.v * y.d);
-        Jet {
-            v: y.v.atan2(x.v),
-            d: n / r2,
-            dd: (n1 * r2 - n * r21) / (r2 * r2),
-        }
-    }
-}
-
-impl Add for Jet {
-    type Output = Jet;
-    fn add(self, o: Jet) -> Jet {
-        Jet {
-            v: self.v + o.v,
-            d: self.d + o.d,
-            dd: self.dd + o.dd,
-        }
-    }
-}
-impl Sub for Jet {
-    type Output = Jet;
-    fn sub(self, o: Jet) -> Jet {
-        Jet {
-            v: self.v - o.v,
-            d: self.d - o.d,
-            dd: self.dd - o.dd,
-        }
-    }
-}
-impl Neg for Jet {
-    type Output = Jet;
-    fn neg(self) -> Jet {
-        Jet {
-            v: -self.v,
-            d: -self.d,
-            dd: -self.dd,
-        }
-    }
-}
-impl Mul for Jet {
-    type Output = Jet;
-    fn mul(self, o: Jet) -> Jet {
-        Jet {
-            v: self.v * o.v,
-            d: self.d * o.v + self.v * o.d,
-            dd: self.dd * o.v + 2.0 * self.d * o.d + self.v * o.dd,
-        }
-    }
-}
-impl Mul<Jet> for f64 {
-    type Output = Jet;
-    fn mul(self, o: Jet) -> Jet {
-        Jet {
-            v: self * o.v,
-            d: self * o.d,
-            dd: self * o.dd,
-        }
-    }
-}
-impl Div for Jet {
-    type Output = Jet;
-    fn div(self, o: Jet) -> Jet {
-        let q = self.v / o.v;
-        let q1 = (self.d - q * o.d) / o.v;
-        Jet {
-            v: q,
-            d: q1,
-            dd: (self.dd - 2.0 * q1 * o.d - q * o.dd) / o.v,
-        }
-    }
-}
+/// A value with its first and second derivatives along the path (num-dual's second-order dual
+/// number: `re`, `v1 = d/ds`, `v2 = d2/ds2`): the loop closure evaluated on it gives `q(s)`,
+/// `dq/ds` and `d2q/ds2` exactly.
+type Jet = Dual2_64;
 
 /// The rear leg's toe-pinned path of one step (MODEL.md section 9): B's sole at the origin, A's
 /// toe pinned at `x = d - S` on the ground, A's knee flexion linear in the stance angle `s`, from
@@ -240,34 +126,30 @@ impl RearLegPath {
     fn closure(&self, s: f64) -> Result<Closure, ModelError> {
         let (lt, ls, d) = (self.thigh_length, self.shank_length, self.foot_length);
         let l = self.leg_length();
-        let s = Jet { v: s, d: 1.0, dd: 0.0 };
+        let s = Jet::new(s, 1.0, 0.0);
         let (sin_s, cos_s) = s.sin_cos();
-        let hip = (-l * sin_s, l * cos_s);
+        let hip = (sin_s * -l, cos_s * l);
         let toe = Vector2::new(d - self.step_length, 0.0);
         // Hip to toe: distance r, direction psi (angle from the downward vertical).
-        let dx = Jet::constant(toe.x) - hip.0;
-        let dy = Jet::constant(toe.y) - hip.1;
+        let dx = -hip.0 + toe.x;
+        let dy = -hip.1 + toe.y;
         let r = (dx * dx + dy * dy).sqrt();
-        let psi = Jet::atan2(dx, -dy);
+        let psi = dx.atan2(-dy);
         // Knee flexion, and the hip-to-ankle distance and its angle from the thigh it implies.
         let rate = -self.toe_off_flexion / (self.landing_angle - self.toe_off_angle);
-        let kappa = Jet {
-            v: rate * (s.v - self.landing_angle),
-            d: rate,
-            dd: 0.0,
-        };
+        let kappa = Jet::new(rate * (s.re - self.landing_angle), rate, 0.0);
         let (sin_k, cos_k) = kappa.sin_cos();
-        let reach = (Jet::constant(lt * lt + ls * ls) + (2.0 * lt * ls) * cos_k).sqrt();
-        let beta = Jet::atan2(-ls * sin_k, Jet::constant(lt) + ls * cos_k);
+        let reach = (cos_k * (2.0 * lt * ls) + (lt * lt + ls * ls)).sqrt();
+        let beta = (sin_k * -ls).atan2(cos_k * ls + lt);
         // The ankle lies at distance `reach` from the hip and `d` from the toe: the branch behind
         // the hip-toe line, where the flat foot of heel strike lies.
-        let cos_angle = (reach * reach + r * r - Jet::constant(d * d)) / (Jet::constant(2.0) * reach * r);
-        let margin = 1.0 - cos_angle.v.abs();
+        let cos_angle = (reach * reach + r * r - d * d) / (reach * r * 2.0);
+        let margin = 1.0 - cos_angle.re.abs();
         if margin.is_nan() || margin <= 0.0 {
             return Err(ModelError::DoubleSupport {
                 reason: format!(
                     "the rear leg cannot reach its toe at s = {:.4} rad (hip-to-toe {:.4} m)",
-                    s.v, r.v
+                    s.re, r.re
                 ),
             });
         }
@@ -275,13 +157,13 @@ impl RearLegPath {
         let phi = gamma - beta;
         let sigma = phi - kappa;
         Ok(Closure {
-            q: Vector3::new(s.v, phi.v, sigma.v),
-            g: Vector3::new(1.0, phi.d, sigma.d),
-            h: Vector3::new(0.0, phi.dd, sigma.dd),
-            hip: Vector2::new(hip.0.v, hip.1.v),
+            q: Vector3::new(s.re, phi.re, sigma.re),
+            g: Vector3::new(1.0, phi.v1, sigma.v1),
+            h: Vector3::new(0.0, phi.v2, sigma.v2),
+            hip: Vector2::new(hip.0.re, hip.1.re),
             toe,
-            reach: reach.v,
-            gamma: gamma.v,
+            reach: reach.re,
+            gamma: gamma.re,
             margin,
         })
     }
@@ -301,27 +183,4 @@ struct Closure {
     reach: f64,
     gamma: f64,
     margin: f64,
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn jets_differentiate_a_composition_exactly() {
-        // f(s) = atan2(sin s, 2 + cos s) * sqrt(1 + s^2) / acos(s / 3), against finite differences.
-        let f = |s: Jet| {
-            Jet::atan2(s.sin(), Jet::constant(2.0) + s.cos()) * (Jet::constant(1.0) + s * s).sqrt()
-                / (Jet::constant(1.0 / 3.0) * s).acos()
-                - s.cos()
-        };
-        let x = 0.37;
-        let j = f(Jet { v: x, d: 1.0, dd: 0.0 });
-        let v = |s: f64| f(Jet::constant(s)).v;
-        let h = 1e-4;
-        let d1 = (v(x + h) - v(x - h)) / (2.0 * h);
-        let d2 = (v(x + h) - 2.0 * v(x) + v(x - h)) / (h * h);
-        assert!((j.d - d1).abs() < 1e-8, "{} vs {d1}", j.d);
-        assert!((j.dd - d2).abs() < 1e-6, "{} vs {d2}", j.dd);
-    }
 }
