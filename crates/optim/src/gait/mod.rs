@@ -18,5 +18,5 @@ pub use gradients::Gradients;
 pub use names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT, TOE_REACH,
 };
-pub use problem::{Evaluation, Gait, GaitProblem, Margin};
+pub use problem::{Evaluation, Gait, GaitProblem, Margin, SCREENING_TOLERANCE};
 pub use timing::Timing;
