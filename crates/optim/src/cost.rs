@@ -65,6 +65,12 @@ impl CostTerm {
     /// The thesis's cost: heel strike, knee lock and friction.
     pub const THESIS: [CostTerm; 3] = [CostTerm::HeelStrike, CostTerm::KneeLock, CostTerm::Friction];
 
+    /// Whether the term is the smoothed positive part ([`positive_part`]) of a work that can
+    /// change sign: the push-off and the toe-off launch.
+    pub fn is_positive_part(self) -> bool {
+        matches!(self, CostTerm::PushOff | CostTerm::ToeOffLaunch)
+    }
+
     /// The run-file name.
     pub fn name(self) -> &'static str {
         match self {
@@ -117,6 +123,19 @@ pub fn positive_part(w: f64) -> f64 {
         0.0
     } else {
         e * x.exp().ln_1p()
+    }
+}
+
+/// The derivative of [`positive_part`] with respect to the work `w` (J): the logistic function
+/// `1 / (1 + exp(-w / e))`, with the same cut-offs.
+pub fn positive_part_slope(w: f64) -> f64 {
+    let x = w / POSITIVE_PART_SMOOTHING_J;
+    if x > 40.0 {
+        1.0
+    } else if x < -40.0 {
+        0.0
+    } else {
+        1.0 / (1.0 + (-x).exp())
     }
 }
 
@@ -190,12 +209,29 @@ impl CostModel {
         ledger: &Ledger,
         periodic: Option<&PeriodicLedger>,
     ) -> Option<f64> {
+        let w = self.term_work(t, walker, speed_m_s, step_m, ledger, periodic)?;
+        Some(if t.is_positive_part() { positive_part(w) } else { w })
+    }
+
+    /// The work behind term `t` (J per step, arguments as [`Self::term`]): the term itself, or
+    /// for a [`CostTerm::is_positive_part`] term the work whose positive part it is (so that
+    /// its derivative can be taken before the strongly curved smoothing, which is then
+    /// differentiated exactly by [`positive_part_slope`]).
+    pub fn term_work(
+        &self,
+        t: CostTerm,
+        walker: &Walker,
+        speed_m_s: f64,
+        step_m: f64,
+        ledger: &Ledger,
+        periodic: Option<&PeriodicLedger>,
+    ) -> Option<f64> {
         Some(match t {
             CostTerm::HeelStrike => ledger.heel_strike,
             CostTerm::KneeLock => ledger.knee_lock,
             CostTerm::Friction => periodic.map_or(ledger.friction, |p| p.friction_step),
-            CostTerm::PushOff => positive_part(periodic?.push_off),
-            CostTerm::ToeOffLaunch => positive_part(periodic?.toe_off_launch),
+            CostTerm::PushOff => periodic?.push_off,
+            CostTerm::ToeOffLaunch => periodic?.toe_off_launch,
             CostTerm::SwingLaunch => ledger.swing_launch,
             CostTerm::AntiGravityWork => ledger.anti_gravity_positive_work,
             CostTerm::KuoSwing => {
@@ -230,6 +266,18 @@ impl CostModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_positive_parts_slope_is_its_derivative() {
+        // Central differences with a step far below the smoothing energy (0.05 J).
+        for w in [-3.0, -0.2, -0.03, 0.0, 0.01, 0.07, 0.4, 2.5, 5.0] {
+            let h = 1e-6;
+            let fd = (positive_part(w + h) - positive_part(w - h)) / (2.0 * h);
+            let slope = positive_part_slope(w);
+            assert!((slope - fd).abs() < 1e-8, "w {w}: {slope} vs {fd}");
+        }
+        assert_eq!((positive_part_slope(-10.0), positive_part_slope(10.0)), (0.0, 1.0));
+    }
 
     #[test]
     fn kuo_rate_scales_with_the_fourth_power_of_frequency() {

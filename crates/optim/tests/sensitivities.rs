@@ -484,3 +484,130 @@ fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map()
         "only {checked} of 24 cases, {entries} derivatives"
     );
 }
+
+/// The periodic closure on a fixed mesh (RK4, 1 ms, swing and double support): its swing time a
+/// root, double support solved for its push-off force, and every derivative held to 1e-6 of its
+/// family's largest, double support's samples included (the adaptive periodic test's floor,
+/// 2.6e-6 there, is its meshes').
+#[test]
+fn periodic_on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map() {
+    let mut cases = Cases(20261218);
+    let costs = [
+        CostModel::new(vec![CostTerm::PushOff, CostTerm::ToeOffLaunch], None).unwrap(),
+        CostModel::new(
+            vec![CostTerm::HeelStrike, CostTerm::Friction, CostTerm::AntiGravityWork],
+            None,
+        )
+        .unwrap(),
+    ];
+    let step_s = 0.001;
+    let settings = ShootingSettings {
+        tolerance: 1e-13,
+        integrator: IntegratorSettings {
+            method: Method::Rk4 { step_s },
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let ds = gait_optim::gait::DOUBLE_SUPPORT_CONSTRAINTS.len();
+    let (mut checked, mut entries, mut worst) = (0, 0usize, 0.0f64);
+    for case in 0..12 {
+        let body = Body::from_height_mass(cases.within(1.6, 1.9), cases.within(55.0, 95.0))
+            .unwrap()
+            .with_stance_leg_from_thigh_and_shank();
+        let walker = Walker::new(body, cases.parameters()).unwrap();
+        let l = walker.body.leg_length();
+        let speed = cases.within(0.9, 1.6);
+        let cost = costs[cases.pick(&[0, 1])].clone();
+        let new = || {
+            GaitProblem::new(
+                walker.clone(),
+                speed,
+                Timing::Periodic,
+                HeelStrike::Transfer,
+                cost.clone(),
+                settings,
+            )
+            .unwrap()
+        };
+        let (reference, p) = (new(), new().with_gradients(Gradients::Exact));
+        let s = cases.within(0.6, 0.9) * l;
+        let x = DVector::from_vec(vec![s, cases.within(0.3, 0.9) * (s / (2.0 * l)).asin()]);
+        let Ok(e) = p.evaluate_gait(&x) else { continue };
+        let rates = e.step.shot.initial_rates;
+        let exact = p.design_derivatives(&x, &e).unwrap();
+        // The meshes' step counts: the swing's and double support's.
+        let meshes = |x: &DVector<f64>| {
+            reference.warm_start(rates);
+            reference.evaluate_gait(x).ok().map(|e| {
+                let ds_steps = e.step.periodic().map_or(0, |p| p.phase.mesh().len());
+                (e.step.shot.trajectory.knots().len(), ds_steps)
+            })
+        };
+        let base_meshes = meshes(&x);
+        let n = e.path.len();
+        let samples = p.samples();
+        let m = (n - PATH_CONSTRAINTS.len() * samples - 5 - 2) / ds;
+        let swing_end = 1 + PATH_CONSTRAINTS.len() * samples;
+        let ds_start = swing_end + 5;
+        let family = |i: usize| -> std::ops::Range<usize> {
+            if i >= 1 && i < swing_end {
+                let c = (i - 1) / samples;
+                1 + c * samples..1 + (c + 1) * samples
+            } else if i >= ds_start && i < ds_start + ds * m {
+                let c = (i - ds_start) / m;
+                ds_start + c * m..ds_start + (c + 1) * m
+            } else {
+                i..i + 1
+            }
+        };
+        for j in 0..2 {
+            let h = 1e-4 * x[j].abs().max(0.1);
+            let same_mesh = [-h, -0.5 * h, 0.5 * h, h].iter().all(|&d| {
+                let mut xd = x.clone();
+                xd[j] += d;
+                meshes(&xd) == base_meshes
+            });
+            if !same_mesh {
+                continue;
+            }
+            let Some(fd) = richardson(&reference, &x, j, h, rates) else {
+                continue;
+            };
+            let mut ex = vec![exact.gradient[j]];
+            ex.extend(exact.jacobian.column(j).iter());
+            for i in 0..fd.len() {
+                // The clearance is the lower of sole and toe heights: not smooth where they cross.
+                if i >= 1 && i <= samples {
+                    let t = (i as f64 - 0.5) * e.gait.swing_time / samples as f64;
+                    let (q, _, _) = e.step.shot.trajectory.at(t).unwrap();
+                    let lm = p.walker.landmarks(&q);
+                    if (lm.sole.y - lm.toe.y).abs() < 5e-3 {
+                        continue;
+                    }
+                }
+                let scale = family(i).map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
+                let err = (ex[i] - fd[i]).abs() / scale;
+                worst = worst.max(err);
+                entries += 1;
+                assert!(
+                    err <= 1e-6,
+                    "case {case} (x {x}), row {i} ({}), d/dx{j}: exact {} vs differences {} (relative {err:.2e})",
+                    if i == 0 {
+                        "cost".to_string()
+                    } else {
+                        p.constraint_names()[i - 1].clone()
+                    },
+                    ex[i],
+                    fd[i]
+                );
+            }
+        }
+        checked += 1;
+    }
+    println!("{checked} periodic fixed-mesh cases, {entries} derivatives; worst relative error {worst:.2e}");
+    assert!(
+        checked >= 8 && entries >= 500,
+        "only {checked} of 12 cases, {entries} derivatives"
+    );
+}

@@ -36,12 +36,12 @@ use super::constraints::{clearance_at, end_constraints, knee_at, reaction_at, sa
 use super::gradients::Gradients;
 use super::names::PATH_CONSTRAINTS;
 use super::problem::{Evaluation, GaitProblem};
-use crate::cost::CostTerm;
+use crate::cost::{positive_part_slope, CostTerm};
 use crate::error::OptimError;
 use crate::sqp::Derivatives;
 use gait_model::dynamics::Tangent;
 use gait_model::energy::anti_gravity_positive_work_tangent;
-use gait_model::energy::Ledger;
+use gait_model::energy::{Ledger, PeriodicLedger};
 use gait_model::impact::{HeelStrike, ImpactEvent};
 use gait_model::scalar::{Dual64, Scalar};
 use gait_model::shooting::{replay_with_tangents, TangentSwing};
@@ -194,17 +194,22 @@ impl GaitProblem {
         });
         let values = |l: &Local| self.local_values(l, ds.as_ref());
         let m = e.path.len();
+        let periodic = e.step.periodic().map(|p| &p.ledger);
+        let works = self.term_works(x[0], &e.step.ledger, periodic);
         let mut columns = Vec::with_capacity(x.len());
         for j in 0..x.len() {
             let h = 1e-5 * x[j].abs().max(1.0);
             let tangent = self.tangent(x, &shared, &base, j)?;
-            columns.push(central(|s| values(&base.step(s, &tangent)), h)?);
+            let mut column = central(|s| values(&base.step(s, &tangent)), h)?;
+            column[0] = self.cost_slope(x[0], e.cost_per_m, &works, &column, tangent.design[0]);
+            columns.push(column);
         }
         if !self.timing.closed_form_swing_time() {
-            // The periodic closure: the columns so far hold `T` fixed; the last row is `h`.
+            // The periodic closure: the columns so far hold `T` fixed; row `1 + m` is `h`.
             let dt = e.gait.swing_time * 1e-5;
             let tangent = self.propagate(&shared, &base, Geometry::swing_time(x.len()))?;
-            let along_t = central(|s| values(&base.step(s, &tangent)), dt)?;
+            let mut along_t = central(|s| values(&base.step(s, &tangent)), dt)?;
+            along_t[0] = self.cost_slope(x[0], e.cost_per_m, &works, &along_t, 0.0);
             let slope = along_t[1 + m];
             if !(slope.is_finite() && slope.abs() > 1e-9) {
                 return Err(OptimError::NonFinite {
@@ -222,6 +227,43 @@ impl GaitProblem {
         let gradient = DVector::from_iterator(x.len(), columns.iter().map(|c| c[0]));
         let jacobian = DMatrix::from_fn(m, x.len(), |i, j| columns[j][1 + i]);
         Ok(Derivatives { gradient, jacobian })
+    }
+
+    /// The works behind the cost's terms (J per step, in the terms' order) of a step of
+    /// `step_m` m with swing ledger `ledger` and, for a periodic step, whole-step ledger
+    /// `periodic`.
+    fn term_works(&self, step_m: f64, ledger: &Ledger, periodic: Option<&PeriodicLedger>) -> Vec<(CostTerm, f64)> {
+        self.cost
+            .terms
+            .iter()
+            .filter_map(|&t| {
+                Some((
+                    t,
+                    self.cost
+                        .term_work(t, &self.walker, self.speed, step_m, ledger, periodic)?,
+                ))
+            })
+            .collect()
+    }
+
+    /// The cost's rate of change (J/m per unit of the direction) along a direction in which the
+    /// works behind its terms (the values `works`, J) change at the rates ending `column`, and
+    /// the step length `step_m` at `d_step` m: each term's exact slope (the positive part's
+    /// included) times its work's rate, over `S`, less the cost `cost` (J/m) times `dS / S`.
+    fn cost_slope(&self, step_m: f64, cost: f64, works: &[(CostTerm, f64)], column: &DVector<f64>, d_step: f64) -> f64 {
+        let rates = column.rows(column.len() - works.len(), works.len());
+        let per_step: f64 = works
+            .iter()
+            .zip(rates.iter())
+            .map(|(&(t, w), dw)| {
+                if t.is_positive_part() {
+                    positive_part_slope(w) * dw
+                } else {
+                    *dw
+                }
+            })
+            .sum();
+        (per_step - cost * d_step) / step_m
     }
 
     /// Hands the exact `dT/dx` and `d(T + T_ds)/dT` of the periodic solve at `x` (swing time
@@ -445,6 +487,12 @@ impl GaitProblem {
         if let Some(p) = &periodic {
             out.push(l.duration + p.phase.duration - step_length / self.speed);
         }
+        // The works behind the terms, last: the cost's derivative is composed from theirs.
+        out.extend(
+            self.term_works(step_length, &ledger, periodic.as_ref().map(|p| &p.ledger))
+                .into_iter()
+                .map(|(_, w)| w),
+        );
         Ok(DVector::from_vec(out))
     }
 }
