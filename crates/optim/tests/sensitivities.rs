@@ -272,14 +272,9 @@ fn exact_gradients_find_the_same_optimum_as_central_differences() {
     }
 }
 
-#[test]
-fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
-    // The periodic closure: the swing time is the root of the period's residual and double
-    // support is solved for its push-off force, so the exact derivatives go through both
-    // implicit functions. The differences are of whole evaluations (both root solves included),
-    // central with steps h and h/2 Richardson-extrapolated, h = 1e-3 (design units, at least
-    // 1e-4): large enough that the root solves' residuals do not show.
-    let mut cases = Cases(20261217);
+/// A random periodic case with `settings`: the problem for the differences, the same problem
+/// with exact gradients, and a design `(S, theta_i)`.
+fn periodic_case(cases: &mut Cases, settings: ShootingSettings) -> (GaitProblem, GaitProblem, DVector<f64>) {
     let costs = [
         CostModel::new(vec![CostTerm::PushOff, CostTerm::ToeOffLaunch], None).unwrap(),
         CostModel::new(
@@ -288,34 +283,44 @@ fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
         )
         .unwrap(),
     ];
+    let body = Body::from_height_mass(cases.within(1.6, 1.9), cases.within(55.0, 95.0))
+        .unwrap()
+        .with_stance_leg_from_thigh_and_shank();
+    let walker = Walker::new(body, cases.parameters()).unwrap();
+    let l = walker.body.leg_length();
+    let speed = cases.within(0.9, 1.6);
+    let cost = costs[cases.pick(&[0, 1])].clone();
+    let new = || {
+        GaitProblem::new(
+            walker.clone(),
+            speed,
+            Timing::Periodic,
+            HeelStrike::Transfer,
+            cost.clone(),
+            settings,
+        )
+        .unwrap()
+    };
+    let s = cases.within(0.6, 0.9) * l;
+    let x = DVector::from_vec(vec![s, cases.within(0.3, 0.9) * (s / (2.0 * l)).asin()]);
+    (new(), new().with_gradients(Gradients::Exact), x)
+}
+
+#[test]
+fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
+    // The periodic closure: the swing time is the root of the period's residual and double
+    // support is solved for its push-off force, so the exact derivatives go through both
+    // implicit functions. The differences are of whole evaluations (both root solves included),
+    // central with steps h and h/2 Richardson-extrapolated, h = 1e-3 (design units, at least
+    // 1e-4): large enough that the root solves' residuals do not show.
+    let mut cases = Cases(20261217);
     let ds = gait_optim::gait::DOUBLE_SUPPORT_CONSTRAINTS.len();
     let (mut checked, mut entries, mut worst) = (0, 0usize, [0.0f64; 4]);
     for case in 0..16 {
-        let body = Body::from_height_mass(cases.within(1.6, 1.9), cases.within(55.0, 95.0))
-            .unwrap()
-            .with_stance_leg_from_thigh_and_shank();
-        let walker = Walker::new(body, cases.parameters()).unwrap();
-        let l = walker.body.leg_length();
-        let speed = cases.within(0.9, 1.6);
-        let cost = costs[cases.pick(&[0, 1])].clone();
         // The differences go through two root solves and double support's dense output: at
         // tolerance 1e-12 their errors reach 4e-5 of a derivative, and as the tolerance is
         // tightened the exact side moves least (the differences are the noisy side).
-        let settings = tight_to(1e-14);
-        let new = || {
-            GaitProblem::new(
-                walker.clone(),
-                speed,
-                Timing::Periodic,
-                HeelStrike::Transfer,
-                cost.clone(),
-                settings,
-            )
-            .unwrap()
-        };
-        let (reference, p) = (new(), new().with_gradients(Gradients::Exact));
-        let s = cases.within(0.6, 0.9) * l;
-        let x = DVector::from_vec(vec![s, cases.within(0.3, 0.9) * (s / (2.0 * l)).asin()]);
+        let (reference, p, x) = periodic_case(&mut cases, tight_to(1e-14));
         let Ok(e) = p.evaluate_gait(&x) else { continue };
         let rates = e.step.shot.initial_rates;
         let exact = p.design_derivatives(&x, &e).unwrap();
@@ -492,14 +497,6 @@ fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map()
 #[test]
 fn periodic_on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map() {
     let mut cases = Cases(20261218);
-    let costs = [
-        CostModel::new(vec![CostTerm::PushOff, CostTerm::ToeOffLaunch], None).unwrap(),
-        CostModel::new(
-            vec![CostTerm::HeelStrike, CostTerm::Friction, CostTerm::AntiGravityWork],
-            None,
-        )
-        .unwrap(),
-    ];
     let step_s = 0.001;
     let settings = ShootingSettings {
         tolerance: 1e-13,
@@ -512,27 +509,7 @@ fn periodic_on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discr
     let ds = gait_optim::gait::DOUBLE_SUPPORT_CONSTRAINTS.len();
     let (mut checked, mut entries, mut worst) = (0, 0usize, 0.0f64);
     for case in 0..12 {
-        let body = Body::from_height_mass(cases.within(1.6, 1.9), cases.within(55.0, 95.0))
-            .unwrap()
-            .with_stance_leg_from_thigh_and_shank();
-        let walker = Walker::new(body, cases.parameters()).unwrap();
-        let l = walker.body.leg_length();
-        let speed = cases.within(0.9, 1.6);
-        let cost = costs[cases.pick(&[0, 1])].clone();
-        let new = || {
-            GaitProblem::new(
-                walker.clone(),
-                speed,
-                Timing::Periodic,
-                HeelStrike::Transfer,
-                cost.clone(),
-                settings,
-            )
-            .unwrap()
-        };
-        let (reference, p) = (new(), new().with_gradients(Gradients::Exact));
-        let s = cases.within(0.6, 0.9) * l;
-        let x = DVector::from_vec(vec![s, cases.within(0.3, 0.9) * (s / (2.0 * l)).asin()]);
+        let (reference, p, x) = periodic_case(&mut cases, settings);
         let Ok(e) = p.evaluate_gait(&x) else { continue };
         let rates = e.step.shot.initial_rates;
         let exact = p.design_derivatives(&x, &e).unwrap();
