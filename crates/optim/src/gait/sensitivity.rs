@@ -17,10 +17,12 @@
 //! heel strike), run on dual numbers ([`gait_model::scalar::Dual64`]): their derivatives are
 //! exact, with no step to choose (near the toe-off reach edge the geometry's derivative grows
 //! without bound, where any difference step fails). What remains are sums and products of
-//! those quantities: the ledger and cost, and the constraint formulas at each sample. Their
-//! directional derivatives along the exact tangent are central differences (step `1e-5`
-//! relative) of maps with no integration and no solve inside, so their error is near rounding
-//! level, far below the integrator's tolerance.
+//! those quantities: the ledger, the works behind the cost's terms, and the constraint formulas
+//! at each sample. Their directional derivatives along the exact tangent are central
+//! differences (step `1e-5` relative) of maps with no integration and no solve inside, so their
+//! error is near rounding level, far below the integrator's tolerance. The cost's own slope is
+//! composed from its works' ([`GaitProblem::cost_slope`]): the smoothed positive part of a
+//! push-off or launch work is too curved near zero to difference.
 //!
 //! The periodic closure's swing time is not closed form: it is the root of
 //! `h = T + T_ds - S/v = 0`, where double support (itself solved for its push-off force) follows
