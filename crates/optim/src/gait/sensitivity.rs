@@ -21,8 +21,8 @@
 //! at each sample. Their directional derivatives along the exact tangent are central
 //! differences (step `1e-5` relative) of maps with no integration and no solve inside, so their
 //! error is near rounding level, far below the integrator's tolerance. The cost's own slope is
-//! composed from its works' (`cost_slope`, with [`crate::cost::positive_part_slope`]): the smoothed positive part of a
-//! push-off or launch work is too curved near zero to difference.
+//! composed from its works' (`cost_slope`, with [`crate::cost::positive_part_slope`]): the
+//! smoothed positive part of a push-off or launch work is too curved near zero to difference.
 //!
 //! The periodic closure's swing time is not closed form: it is the root of
 //! `h = T + T_ds - S/v = 0`, where double support (itself solved for its push-off force) follows
