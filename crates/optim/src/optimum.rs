@@ -4,10 +4,10 @@
 //! What is tried, in order, and why:
 //! 1. The 5 x 4 screening grid and any extra starts are evaluated at the screening tolerance
 //!    ([`crate::gait::SCREENING_TOLERANCE`]: ranking needs no more), and the `keep` best by l1
-//!    merit (plus every extra start) are polished by the SQP at the problem's own. A sweep's first pass uses the grid
-//!    alone; its second pass only the neighbouring speeds' optima, with their swings' rates as
-//!    the shooting's warm start, since a neighbour is usually on the right branch of the swing's
-//!    boundary problem already (the sweep keeps the better pass).
+//!    merit (plus every extra start) are polished by the SQP at the problem's own. A sweep's
+//!    first pass uses the grid alone; its second pass only the neighbouring speeds' optima, with
+//!    their swings' rates as the shooting's warm start, since a neighbour is usually on the right
+//!    branch of the swing's boundary problem already (the sweep keeps the better pass).
 //! 2. If the polished optimum dips between samples, the SQP is rerun with 4x, then 16x, the
 //!    samples.
 //! 3. If no feasible point was reached, a 7 x 5 evidence grid of the design space is evaluated.

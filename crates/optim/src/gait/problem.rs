@@ -226,13 +226,20 @@ impl GaitProblem {
     /// `periodic`, whose swing time is the root of the period's residual).
     pub(crate) fn closed_form_swing_time<T: Scalar>(&self, step: T, theta: T, travel: T) -> Option<T> {
         let v = T::of(self.speed);
-        let l = T::of(self.walker.body.leg_length());
         match self.timing {
             Timing::MochonMcmahon => Some(step / v - travel / v),
-            Timing::HipTravel => Some((step / T::of(2.0) + l * theta.sin()) / v),
+            Timing::HipTravel => Some(self.hip_travel_swing_time(step, theta)),
             Timing::FixedFraction { swing_fraction } => Some(T::of(swing_fraction) * step / v),
             Timing::Periodic => None,
         }
+    }
+
+    /// The `hip-travel` closure's swing time (s) for a step of `step` m with stance angle
+    /// `theta` rad at toe-off: the hip's travel `S/2 + L sin(theta)` at the walking speed (also
+    /// the periodic closure's first guess).
+    fn hip_travel_swing_time<T: Scalar>(&self, step: T, theta: T) -> T {
+        let l = T::of(self.walker.body.leg_length());
+        (step / T::of(2.0) + l * theta.sin()) / T::of(self.speed)
     }
 
     /// The shooting settings of the evaluations now: the problem's own, or while screening the
@@ -267,14 +274,12 @@ impl GaitProblem {
         let swing_time = match self.closed_form_swing_time(step, theta, travel) {
             Some(t) => t,
             // The periodic closure: a first guess only, `evaluate_gait` solves for it.
-            None => {
-                let l = self.walker.body.leg_length();
-                self.warm_periodic
-                    .get()
-                    .map(|m| m.predict(x))
-                    .filter(|t| *t > 0.0 && *t < step / v)
-                    .unwrap_or((step / 2.0 + l * theta.sin()) / v)
-            }
+            None => self
+                .warm_periodic
+                .get()
+                .map(|m| m.predict(x))
+                .filter(|t| *t > 0.0 && *t < step / v)
+                .unwrap_or_else(|| self.hip_travel_swing_time(step, theta)),
         };
         let double_support_time = match self.timing {
             Timing::FixedFraction { .. } | Timing::Periodic => step / v - swing_time,

@@ -36,9 +36,9 @@ pub fn run<O: ConstrainedProblem>(
     Ok(sol)
 }
 
-/// Multistart: screens every candidate ([`ConstrainedProblem::screen`]), keeps the `keep` best by l1 merit (penalty `penalty`)
-/// and runs the SQP from each in order; returns the best feasible solution (lowest objective),
-/// else the least infeasible one. Candidates that fail to evaluate are skipped. The evaluation
+/// Multistart: screens every candidate ([`ConstrainedProblem::screen`]), keeps the `keep` best
+/// by l1 merit (penalty `penalty`) and runs the SQP from each in order; returns the best feasible
+/// solution (lowest objective), else the least infeasible one. Candidates that fail to evaluate are skipped. The evaluation
 /// count covers the screening too.
 pub fn multistart<O: ConstrainedProblem>(
     problem: &O,
