@@ -7,8 +7,8 @@ use gait_model::integrate::{IntegratorSettings, Method};
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
-use gait_optim::gait::{GaitProblem, Gradients, Timing, PATH_CONSTRAINTS};
-use gait_optim::sqp::ConstrainedProblem;
+use gait_optim::gait::{Evaluation, GaitProblem, Gradients, Timing, PATH_CONSTRAINTS};
+use gait_optim::sqp::{ConstrainedProblem, Derivatives};
 use nalgebra::{DMatrix, DVector};
 
 /// SplitMix64: a fixed, portable sequence of cases.
@@ -81,6 +81,92 @@ fn richardson(
     Some((4.0 * fine - coarse) / 3.0)
 }
 
+/// The family of row `i` of `(cost, constraints)` of `p` with `constraints` constraints, and
+/// its class: 0 the cost, 1 a sample of a swing path constraint, 2 a sample of a double-support
+/// constraint (periodic only), 3 a scalar constraint. A row's error is measured against the
+/// largest derivative of its family: the cost; each sampled constraint's samples; each scalar.
+fn row_family(p: &GaitProblem, constraints: usize) -> impl Fn(usize) -> (usize, std::ops::Range<usize>) {
+    let samples = p.samples();
+    let swing_end = 1 + PATH_CONSTRAINTS.len() * samples;
+    // Periodic rows: double_support, toe_reach and the three end rates, then double support's
+    // sampled constraints, then its two scalars.
+    let ds = gait_optim::gait::DOUBLE_SUPPORT_CONSTRAINTS.len();
+    let ds_start = swing_end + 5;
+    let m = match p.timing {
+        Timing::Periodic => (constraints - PATH_CONSTRAINTS.len() * samples - 5 - 2) / ds,
+        _ => 0,
+    };
+    move |i| {
+        if i == 0 {
+            (0, 0..1)
+        } else if i < swing_end {
+            let c = (i - 1) / samples;
+            (1, 1 + c * samples..1 + (c + 1) * samples)
+        } else if i >= ds_start && i < ds_start + ds * m {
+            let c = (i - ds_start) / m;
+            (2, ds_start + c * m..ds_start + (c + 1) * m)
+        } else {
+            (3, i..i + 1)
+        }
+    }
+}
+
+/// For each of the swing's samples, whether its clearance is at a kink: the clearance is the
+/// lower of sole and toe heights, not smooth where they cross (within 5 mm here).
+fn clearance_kinks(p: &GaitProblem, e: &Evaluation) -> Vec<bool> {
+    let samples = p.samples();
+    (0..samples)
+        .map(|k| {
+            let t = (k as f64 + 0.5) * e.gait.swing_time / samples as f64;
+            let (q, _, _) = e.step.shot.trajectory.at(t).unwrap();
+            let lm = p.walker.landmarks(&q);
+            (lm.sole.y - lm.toe.y).abs() < 5e-3
+        })
+        .collect()
+}
+
+/// The fixed mesh's largest step, s: RK4 steps shortened evenly to end on the swing.
+const FIXED_STEP_S: f64 = 0.001;
+
+/// RK4 on the fixed mesh of [`FIXED_STEP_S`], shooting to 1e-13 rad.
+fn fixed_mesh() -> ShootingSettings {
+    ShootingSettings {
+        tolerance: 1e-13,
+        integrator: IntegratorSettings {
+            method: Method::Rk4 { step_s: FIXED_STEP_S },
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+/// Whether `mesh` (a design's step counts) is the same at `x` moved by `+-h` and `+-h/2` along
+/// `x_j` as at `x`: the differences are then those of one discrete map.
+fn same_mesh_around<T: PartialEq>(x: &DVector<f64>, j: usize, h: f64, mesh: impl Fn(&DVector<f64>) -> T) -> bool {
+    let base = mesh(x);
+    [-h, -0.5 * h, 0.5 * h, h].iter().all(|&d| {
+        let mut xd = x.clone();
+        xd[j] += d;
+        mesh(&xd) == base
+    })
+}
+
+/// Column `j` of the exact derivatives as `(cost, constraints)`.
+fn exact_column(d: &Derivatives, j: usize) -> DVector<f64> {
+    let mut c = vec![d.gradient[j]];
+    c.extend(d.jacobian.column(j).iter());
+    DVector::from_vec(c)
+}
+
+/// Row `i` of `(cost, constraints)` of `p` by name.
+fn row_name(p: &GaitProblem, i: usize) -> String {
+    if i == 0 {
+        "cost".to_string()
+    } else {
+        p.constraint_names()[i - 1].clone()
+    }
+}
+
 #[test]
 fn exact_gradients_match_richardson_differences_at_random_designs() {
     let mut cases = Cases(20261216);
@@ -108,7 +194,7 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
         )
         .unwrap(),
     ];
-    let (mut checked, mut entries, mut worst) = (0, 0usize, [0.0f64; 3]);
+    let (mut checked, mut entries, mut worst) = (0, 0usize, [0.0f64; 4]);
     for case in 0..40 {
         let body = Body::from_height_mass(cases.within(1.55, 1.95), cases.within(50.0, 100.0)).unwrap();
         let parameters = if cases.next() < 0.3 {
@@ -145,53 +231,27 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
         }
         let n = e.path.len();
         let samples = p.samples();
-        // The clearance is the lower of sole and toe heights: not smooth where they cross.
-        let kink: Vec<bool> = (0..samples)
-            .map(|k| {
-                let t = (k as f64 + 0.5) * e.gait.swing_time / samples as f64;
-                let (q, _, _) = e.step.shot.trajectory.at(t).unwrap();
-                let lm = p.walker.landmarks(&q);
-                (lm.sole.y - lm.toe.y).abs() < 5e-3
-            })
-            .collect();
+        let kink = clearance_kinks(&p, &e);
+        let family = row_family(&p, n);
         for j in 0..x.len() {
             let h = 1e-4 * x[j].abs().max(0.1);
             let Some(fd) = richardson(&reference, &x, j, h, rates) else {
                 continue;
             };
-            // Each row's scale: the largest derivative of its family (cost; each path
-            // constraint's samples; each scalar constraint).
-            let family = |i: usize| -> std::ops::Range<usize> {
-                if i == 0 {
-                    0..1
-                } else if i <= PATH_CONSTRAINTS.len() * samples {
-                    let c = (i - 1) / samples;
-                    1 + c * samples..1 + (c + 1) * samples
-                } else {
-                    i..i + 1
-                }
-            };
             for i in 0..=n {
                 if i >= 1 && i <= samples && kink[i - 1] {
                     continue;
                 }
-                let scale = family(i).map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
+                let (class, rows) = family(i);
+                let scale = rows.map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
                 let err = (ex[(i, j)] - fd[i]).abs() / scale;
                 // The path samples come from the dense output between integrator steps, and the
                 // margins' end scaling multiplies its error by up to 1 / (1 / 2n + END), about
                 // 60: at tolerance 1e-12 they reach 6.5e-6, at 1e-14 1.05e-6. They are held to
                 // 2e-6, the rest to 1e-6.
-                let path = i >= 1 && i <= PATH_CONSTRAINTS.len() * samples;
-                let class = if i == 0 {
-                    0
-                } else if path {
-                    1
-                } else {
-                    2
-                };
                 worst[class] = worst[class].max(err);
                 entries += 1;
-                let bound = if path { 2e-6 } else { 1e-6 };
+                let bound = if class == 1 { 2e-6 } else { 1e-6 };
                 assert!(
                     err <= bound,
                     "case {case} ({}, {:?}, x {x}), row {i} of {n}, d/dx{j}: exact {} vs differences {} (relative {err:.2e}; dq(T)/dv0 condition {condition:.1e})",
@@ -206,7 +266,7 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
     }
     println!(
         "{checked} cases, {entries} derivatives; worst relative error: cost {:.2e}, path samples {:.2e}, scalar constraints {:.2e}",
-        worst[0], worst[1], worst[2]
+        worst[0], worst[1], worst[3]
     );
     assert!(checked >= 25, "only {checked} of 40 cases evaluated");
 }
@@ -314,7 +374,6 @@ fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
     // central with steps h and h/2 Richardson-extrapolated, h = 1e-3 (design units, at least
     // 1e-4): large enough that the root solves' residuals do not show.
     let mut cases = Cases(20261217);
-    let ds = gait_optim::gait::DOUBLE_SUPPORT_CONSTRAINTS.len();
     let (mut checked, mut entries, mut worst) = (0, 0usize, [0.0f64; 4]);
     for case in 0..16 {
         // The differences go through two root solves and double support's dense output: at
@@ -325,25 +384,7 @@ fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
         let rates = e.step.shot.initial_rates;
         let exact = p.design_derivatives(&x, &e).unwrap();
         let n = e.path.len();
-        let samples = p.samples();
-        let m = (n - PATH_CONSTRAINTS.len() * samples - 5 - 2) / ds;
-        // Rows: cost; the swing's path samples; double_support, toe_reach and the end rates;
-        // double support's sampled constraints; its two scalars.
-        let swing_end = 1 + PATH_CONSTRAINTS.len() * samples;
-        let ds_start = swing_end + 5;
-        let family = |i: usize| -> (usize, std::ops::Range<usize>) {
-            if i == 0 {
-                (0, 0..1)
-            } else if i < swing_end {
-                let c = (i - 1) / samples;
-                (1, 1 + c * samples..1 + (c + 1) * samples)
-            } else if i >= ds_start && i < ds_start + ds * m {
-                let c = (i - ds_start) / m;
-                (2, ds_start + c * m..ds_start + (c + 1) * m)
-            } else {
-                (3, i..i + 1)
-            }
-        };
+        let family = row_family(&p, n);
         for j in 0..2 {
             let h = 1e-3 * x[j].abs().max(0.1);
             let Some(fd) = richardson(&reference, &x, j, h, rates) else {
@@ -398,15 +439,7 @@ fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map()
         HeelStrike::DoubleSupport,
         HeelStrike::ThesisEuclidean,
     ];
-    let step_s = 0.001;
-    let settings = ShootingSettings {
-        tolerance: 1e-13,
-        integrator: IntegratorSettings {
-            method: Method::Rk4 { step_s },
-            ..Default::default()
-        },
-        ..Default::default()
-    };
+    let settings = fixed_mesh();
     let (mut checked, mut entries, mut worst) = (0, 0usize, 0.0f64);
     for case in 0..24 {
         let body = Body::from_height_mass(cases.within(1.55, 1.95), cases.within(50.0, 100.0)).unwrap();
@@ -428,46 +461,25 @@ fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map()
         let Ok(e) = p.evaluate_gait(&x) else { continue };
         let rates = e.step.shot.initial_rates;
         let exact = p.design_derivatives(&x, &e).unwrap();
-        let steps = |x: &DVector<f64>| p.gait(x).map(|g| (g.swing_time / step_s).ceil()).ok();
+        let steps = |x: &DVector<f64>| p.gait(x).map(|g| (g.swing_time / FIXED_STEP_S).ceil()).ok();
+        let kink = clearance_kinks(&p, &e);
+        let family = row_family(&p, e.path.len());
+        let samples = p.samples();
         for j in 0..x.len() {
             let h = 1e-4 * x[j].abs().max(0.1);
             // The same number of steps at every difference point: the same discrete map.
-            let same_mesh = [-h, -0.5 * h, 0.5 * h, h].iter().all(|&d| {
-                let mut xd = x.clone();
-                xd[j] += d;
-                steps(&xd) == steps(&x)
-            });
-            if !same_mesh {
+            if !same_mesh_around(&x, j, h, steps) {
                 continue;
             }
             let Some(fd) = richardson(&reference, &x, j, h, rates) else {
                 continue;
             };
-            let mut ex = vec![exact.gradient[j]];
-            ex.extend(exact.jacobian.column(j).iter());
-            let ex = DVector::from_vec(ex);
-            // Each row's scale, as in the adaptive test: the largest derivative of its family
-            // (cost; each path constraint's samples; each scalar constraint).
-            let samples = p.samples();
-            let family = |i: usize| -> std::ops::Range<usize> {
-                if i >= 1 && i <= PATH_CONSTRAINTS.len() * samples {
-                    let c = (i - 1) / samples;
-                    1 + c * samples..1 + (c + 1) * samples
-                } else {
-                    i..i + 1
-                }
-            };
+            let ex = exact_column(&exact, j);
             for i in 0..fd.len() {
-                let scale = family(i).map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
-                // The clearance is the lower of sole and toe heights: not smooth where they cross.
-                if i >= 1 && i <= samples {
-                    let t = (i as f64 - 0.5) * e.gait.swing_time / samples as f64;
-                    let (q, _, _) = e.step.shot.trajectory.at(t).unwrap();
-                    let lm = p.walker.landmarks(&q);
-                    if (lm.sole.y - lm.toe.y).abs() < 5e-3 {
-                        continue;
-                    }
+                if i >= 1 && i <= samples && kink[i - 1] {
+                    continue;
                 }
+                let scale = family(i).1.map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
                 let err = (ex[i] - fd[i]).abs() / scale;
                 worst = worst.max(err);
                 entries += 1;
@@ -475,7 +487,7 @@ fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map()
                     err <= 1e-6,
                     "case {case} ({}, {impact:?}, x {x}), row {i} ({}), d/dx{j}: exact {} vs differences {} (relative {err:.2e})",
                     timing.name(),
-                    if i == 0 { "cost".to_string() } else { p.constraint_names()[i - 1].clone() },
+                    row_name(&p, i),
                     ex[i],
                     fd[i]
                 );
@@ -497,16 +509,7 @@ fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map()
 #[test]
 fn periodic_on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map() {
     let mut cases = Cases(20261218);
-    let step_s = 0.001;
-    let settings = ShootingSettings {
-        tolerance: 1e-13,
-        integrator: IntegratorSettings {
-            method: Method::Rk4 { step_s },
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    let ds = gait_optim::gait::DOUBLE_SUPPORT_CONSTRAINTS.len();
+    let settings = fixed_mesh();
     let (mut checked, mut entries, mut worst) = (0, 0usize, 0.0f64);
     for case in 0..12 {
         let (reference, p, x) = periodic_case(&mut cases, settings);
@@ -521,60 +524,30 @@ fn periodic_on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discr
                 (e.step.shot.trajectory.knots().len(), ds_steps)
             })
         };
-        let base_meshes = meshes(&x);
-        let n = e.path.len();
+        let kink = clearance_kinks(&p, &e);
+        let family = row_family(&p, e.path.len());
         let samples = p.samples();
-        let m = (n - PATH_CONSTRAINTS.len() * samples - 5 - 2) / ds;
-        let swing_end = 1 + PATH_CONSTRAINTS.len() * samples;
-        let ds_start = swing_end + 5;
-        let family = |i: usize| -> std::ops::Range<usize> {
-            if i >= 1 && i < swing_end {
-                let c = (i - 1) / samples;
-                1 + c * samples..1 + (c + 1) * samples
-            } else if i >= ds_start && i < ds_start + ds * m {
-                let c = (i - ds_start) / m;
-                ds_start + c * m..ds_start + (c + 1) * m
-            } else {
-                i..i + 1
-            }
-        };
         for j in 0..2 {
             let h = 1e-4 * x[j].abs().max(0.1);
-            let same_mesh = [-h, -0.5 * h, 0.5 * h, h].iter().all(|&d| {
-                let mut xd = x.clone();
-                xd[j] += d;
-                meshes(&xd) == base_meshes
-            });
-            if !same_mesh {
+            if !same_mesh_around(&x, j, h, meshes) {
                 continue;
             }
             let Some(fd) = richardson(&reference, &x, j, h, rates) else {
                 continue;
             };
-            let mut ex = vec![exact.gradient[j]];
-            ex.extend(exact.jacobian.column(j).iter());
+            let ex = exact_column(&exact, j);
             for i in 0..fd.len() {
-                // The clearance is the lower of sole and toe heights: not smooth where they cross.
-                if i >= 1 && i <= samples {
-                    let t = (i as f64 - 0.5) * e.gait.swing_time / samples as f64;
-                    let (q, _, _) = e.step.shot.trajectory.at(t).unwrap();
-                    let lm = p.walker.landmarks(&q);
-                    if (lm.sole.y - lm.toe.y).abs() < 5e-3 {
-                        continue;
-                    }
+                if i >= 1 && i <= samples && kink[i - 1] {
+                    continue;
                 }
-                let scale = family(i).map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
+                let scale = family(i).1.map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
                 let err = (ex[i] - fd[i]).abs() / scale;
                 worst = worst.max(err);
                 entries += 1;
                 assert!(
                     err <= 1e-6,
                     "case {case} (x {x}), row {i} ({}), d/dx{j}: exact {} vs differences {} (relative {err:.2e})",
-                    if i == 0 {
-                        "cost".to_string()
-                    } else {
-                        p.constraint_names()[i - 1].clone()
-                    },
+                    row_name(&p, i),
                     ex[i],
                     fd[i]
                 );
