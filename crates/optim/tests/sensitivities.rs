@@ -420,6 +420,54 @@ fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
     assert!(checked >= 10, "only {checked} of 16 cases evaluated");
 }
 
+/// Compares the exact gradients of `p` at `x` (its evaluation `e`) with Richardson differences
+/// of `reference`, along every design direction whose difference points keep the step counts
+/// `mesh` gives (one discrete map), each row held to 1e-6 of its family's largest derivative
+/// (clearance kinks aside); `label` names the case in a failure. Returns the derivatives
+/// compared and the worst relative error.
+fn compare_on_fixed_mesh<T: PartialEq>(
+    reference: &GaitProblem,
+    p: &GaitProblem,
+    x: &DVector<f64>,
+    e: &Evaluation,
+    mesh: &dyn Fn(&DVector<f64>) -> T,
+    label: &str,
+) -> (usize, f64) {
+    let rates = e.step.shot.initial_rates;
+    let exact = p.design_derivatives(x, e).unwrap();
+    let kink = clearance_kinks(p, e);
+    let family = row_family(p, e.path.len());
+    let samples = p.samples();
+    let (mut entries, mut worst) = (0, 0.0f64);
+    for j in 0..x.len() {
+        let h = 1e-4 * x[j].abs().max(0.1);
+        if !same_mesh_around(x, j, h, mesh) {
+            continue;
+        }
+        let Some(fd) = richardson(reference, x, j, h, rates) else {
+            continue;
+        };
+        let ex = exact_column(&exact, j);
+        for i in 0..fd.len() {
+            if i >= 1 && i <= samples && kink[i - 1] {
+                continue;
+            }
+            let scale = family(i).1.map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
+            let err = (ex[i] - fd[i]).abs() / scale;
+            worst = worst.max(err);
+            entries += 1;
+            assert!(
+                err <= 1e-6,
+                "{label}, row {i} ({}), d/dx{j}: exact {} vs differences {} (relative {err:.2e})",
+                row_name(p, i),
+                ex[i],
+                fd[i]
+            );
+        }
+    }
+    (entries, worst)
+}
+
 /// On a fixed mesh (RK4, `n = ceil(T / 1 ms)` steps shortened evenly) an evaluation is a smooth
 /// map of the design, with no adaptive step selection to add noise to the differences: there the
 /// exact gradients are held to 1e-6 everywhere, path samples at the swing's ends included (the
@@ -459,40 +507,11 @@ fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map()
             _ => DVector::from_vec(vec![s, cases.within(0.4, 0.9) * (s / (2.0 * l)).asin()]),
         };
         let Ok(e) = p.evaluate_gait(&x) else { continue };
-        let rates = e.step.shot.initial_rates;
-        let exact = p.design_derivatives(&x, &e).unwrap();
         let steps = |x: &DVector<f64>| p.gait(x).map(|g| (g.swing_time / FIXED_STEP_S).ceil()).ok();
-        let kink = clearance_kinks(&p, &e);
-        let family = row_family(&p, e.path.len());
-        let samples = p.samples();
-        for j in 0..x.len() {
-            let h = 1e-4 * x[j].abs().max(0.1);
-            // The same number of steps at every difference point: the same discrete map.
-            if !same_mesh_around(&x, j, h, steps) {
-                continue;
-            }
-            let Some(fd) = richardson(&reference, &x, j, h, rates) else {
-                continue;
-            };
-            let ex = exact_column(&exact, j);
-            for i in 0..fd.len() {
-                if i >= 1 && i <= samples && kink[i - 1] {
-                    continue;
-                }
-                let scale = family(i).1.map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
-                let err = (ex[i] - fd[i]).abs() / scale;
-                worst = worst.max(err);
-                entries += 1;
-                assert!(
-                    err <= 1e-6,
-                    "case {case} ({}, {impact:?}, x {x}), row {i} ({}), d/dx{j}: exact {} vs differences {} (relative {err:.2e})",
-                    timing.name(),
-                    row_name(&p, i),
-                    ex[i],
-                    fd[i]
-                );
-            }
-        }
+        let label = format!("case {case} ({}, {impact:?}, x {x})", timing.name());
+        let (compared, case_worst) = compare_on_fixed_mesh(&reference, &p, &x, &e, &steps, &label);
+        entries += compared;
+        worst = worst.max(case_worst);
         checked += 1;
     }
     println!("{checked} fixed-mesh cases, {entries} derivatives; worst relative error {worst:.2e}");
@@ -515,7 +534,6 @@ fn periodic_on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discr
         let (reference, p, x) = periodic_case(&mut cases, settings);
         let Ok(e) = p.evaluate_gait(&x) else { continue };
         let rates = e.step.shot.initial_rates;
-        let exact = p.design_derivatives(&x, &e).unwrap();
         // The meshes' step counts: the swing's and double support's.
         let meshes = |x: &DVector<f64>| {
             reference.warm_start(rates);
@@ -524,35 +542,10 @@ fn periodic_on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discr
                 (e.step.shot.trajectory.knots().len(), ds_steps)
             })
         };
-        let kink = clearance_kinks(&p, &e);
-        let family = row_family(&p, e.path.len());
-        let samples = p.samples();
-        for j in 0..2 {
-            let h = 1e-4 * x[j].abs().max(0.1);
-            if !same_mesh_around(&x, j, h, meshes) {
-                continue;
-            }
-            let Some(fd) = richardson(&reference, &x, j, h, rates) else {
-                continue;
-            };
-            let ex = exact_column(&exact, j);
-            for i in 0..fd.len() {
-                if i >= 1 && i <= samples && kink[i - 1] {
-                    continue;
-                }
-                let scale = family(i).1.map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
-                let err = (ex[i] - fd[i]).abs() / scale;
-                worst = worst.max(err);
-                entries += 1;
-                assert!(
-                    err <= 1e-6,
-                    "case {case} (x {x}), row {i} ({}), d/dx{j}: exact {} vs differences {} (relative {err:.2e})",
-                    row_name(&p, i),
-                    ex[i],
-                    fd[i]
-                );
-            }
-        }
+        let label = format!("case {case} (x {x})");
+        let (compared, case_worst) = compare_on_fixed_mesh(&reference, &p, &x, &e, &meshes, &label);
+        entries += compared;
+        worst = worst.max(case_worst);
         checked += 1;
     }
     println!("{checked} periodic fixed-mesh cases, {entries} derivatives; worst relative error {worst:.2e}");
