@@ -77,9 +77,9 @@ impl ModelRecord {
             hip_friction: run.hip_friction,
             knee_friction: run.knee_friction,
             gravity_m_s2: run.gravity_m_s2,
-            heel_strike: match run.timing {
-                gait_optim::gait::Timing::Periodic => "onto-double-support",
-                _ => run.heel_strike.name(),
+            heel_strike: match run.timing.closure().double_support() {
+                gait_optim::gait::DoubleSupport::Dynamic => "onto-double-support",
+                gait_optim::gait::DoubleSupport::Imposed => run.heel_strike.name(),
             }
             .into(),
             timing: run.timing,

@@ -9,6 +9,7 @@ use crate::observed::{compare, data_sets, Comparison, CurvePoint};
 use crate::provenance::{ModelRecord, Provenance};
 use crate::runfile::{Loaded, RunFile};
 use gait_optim::optimum::Optimum;
+use gait_optim::status::OptimumStatus;
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -67,7 +68,7 @@ pub struct OtherPoint {
     /// m/s.
     pub speed_m_s: f64,
     /// Why there is no optimal gait (the point's `status`).
-    pub status: String,
+    pub status: OptimumStatus,
 }
 
 /// The summary of one variant.
@@ -248,7 +249,7 @@ impl Summary {
             let cells = [
                 format!("\"{}\"", p.variant.replace('"', "'")),
                 number(Some(o.speed_m_s)),
-                format!("\"{}\"", o.status.replace('"', "'")),
+                format!("\"{}\"", o.status.to_string().replace('"', "'")),
                 number(o.step_length_m),
                 number(o.cadence_steps_min),
                 number(o.swing_time_s),

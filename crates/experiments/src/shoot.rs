@@ -10,7 +10,7 @@ use gait_model::energy::{Ledger, PeriodicLedger};
 use gait_model::shooting::{solve, Boundary, CreepSettings, ShootingSettings, Shot};
 use gait_model::step::{complete_periodic_step, complete_step, Step};
 use gait_model::walker::{Walker, STANCE};
-use gait_optim::gait::Timing;
+use gait_optim::gait::DoubleSupport;
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -260,7 +260,7 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
             sole.y
         ));
     }
-    let step = if r.timing == Timing::Periodic {
+    let step = if r.timing.closure().double_support() == DoubleSupport::Dynamic {
         periodic_step(&walker, &settings, &boundary, &guess)?
     } else {
         let (shot, creep) = solve(&walker.swing, &boundary, &guess, &settings, &CreepSettings::default())?;

@@ -361,3 +361,54 @@ fn no_function_is_over_120_lines_outside_tests() {
         vec![("f".to_string(), 1, 6), ("g".to_string(), 7, 1)]
     );
 }
+
+/// The folder of the timing closures: each closure's module and the registry that maps the run
+/// file's `timing` to it.
+const CLOSURES: &str = "optim/src/gait/closure";
+
+/// The lines of `code` that name a timing closure's variant (`Timing::Periodic(..)`, a pattern
+/// or a constructor) or compare a `timing` with `==`/`!=`: asking a closure by its name instead
+/// of its behaviour.
+fn closure_matches(code: &str) -> Vec<String> {
+    code.lines()
+        .filter(|l| {
+            let variant = l.match_indices("Timing::").any(|(i, _)| {
+                l[i + "Timing::".len()..]
+                    .chars()
+                    .next()
+                    .is_some_and(|c| c.is_ascii_uppercase())
+            });
+            variant || l.contains("timing ==") || l.contains("timing !=")
+        })
+        .map(|l| l.trim().to_string())
+        .collect()
+}
+
+#[test]
+fn closures_are_matched_on_only_in_their_own_modules_and_the_registry() {
+    let mut found = Vec::new();
+    for f in library_files() {
+        let rel = f.strip_prefix(crates()).unwrap().to_string_lossy().replace('\\', "/");
+        let in_closures = rel.starts_with(CLOSURES);
+        if in_closures && rel.ends_with("registry.rs") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&f).unwrap();
+        for line in closure_matches(&code_only(without_tests(&text))) {
+            found.push(format!("{rel}: {line}"));
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "closures named outside {CLOSURES}/registry.rs (ask the closure instead):\n{}",
+        found.join("\n")
+    );
+    // The check itself, on the forms it must catch and the ones it must let pass.
+    let caught = closure_matches(
+        "if r.timing == x {}\nmatch t { Timing::Periodic(_) => 1 }\nlet t = Timing::HipTravel(HipTravel);\nlet c = t.closure();\nuse gait::Timing::{self};",
+    );
+    assert_eq!(caught.len(), 3, "{caught:?}");
+    // The registry does map each closure.
+    let registry = std::fs::read_to_string(crates().join(CLOSURES).join("registry.rs")).unwrap();
+    assert!(closure_matches(&registry).len() >= 4);
+}

@@ -7,7 +7,7 @@ use gait_model::impact::HeelStrike;
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::CostModel;
-use gait_optim::gait::{GaitProblem, Gradients, Timing};
+use gait_optim::gait::{FixedFraction, GaitProblem, Gradients, Timing};
 use gait_optim::optimum::{optimize, OptimizeSettings};
 
 fn optimisation(c: &mut Criterion) {
@@ -17,7 +17,7 @@ fn optimisation(c: &mut Criterion) {
             SwingParameters::thesis_improved(),
         )
         .unwrap();
-        let timing = Timing::FixedFraction { swing_fraction: 0.8 };
+        let timing = Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 });
         GaitProblem::new(
             walker,
             1.3,

@@ -20,14 +20,14 @@
 //! ```
 //! use gait_model::{body::Body, impact::HeelStrike, shooting::ShootingSettings};
 //! use gait_model::walker::{SwingParameters, Walker};
-//! use gait_optim::{cost::CostModel, gait::{GaitProblem, Timing}};
+//! use gait_optim::{cost::CostModel, gait::{FixedFraction, GaitProblem, Timing}};
 //! use gait_optim::optimum::{optimize, OptimizeSettings};
 //!
 //! let walker = Walker::new(Body::from_height_mass(1.72, 70.2)?, SwingParameters::thesis_improved())?;
-//! let problem = GaitProblem::new(walker, 1.3, Timing::FixedFraction { swing_fraction: 0.8 },
+//! let problem = GaitProblem::new(walker, 1.3, Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
 //!     HeelStrike::Transfer, CostModel::thesis(), ShootingSettings::default())?;
 //! let best = optimize(&problem, &OptimizeSettings::default(), &[]);
-//! assert_eq!(best.status, "optimal");
+//! assert_eq!(best.status.to_string(), "optimal");
 //! let cadence = best.cadence_steps_min.unwrap();
 //! assert!(cadence > 60.0 && cadence < 200.0);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -41,3 +41,4 @@ pub mod gait;
 pub mod optimum;
 pub mod qp;
 pub mod sqp;
+pub mod status;

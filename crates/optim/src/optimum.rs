@@ -22,6 +22,7 @@
 use crate::cost::CostTerm;
 use crate::gait::{Evaluation, GaitProblem, Margin, TOE_REACH};
 use crate::sqp::{multistart, run, ConstrainedProblem, Solution, SqpSettings, Status};
+use crate::status::OptimumStatus;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -64,11 +65,8 @@ impl Default for OptimizeSettings {
 pub struct Optimum {
     /// m/s.
     pub speed_m_s: f64,
-    /// `optimal`; `max-iterations` (a feasible point when the budget ran out); `infeasible: ...`
-    /// (no feasible design found, with the most violated constraint and the evidence in
-    /// `infeasibility`); `no walking gait: ...` (infeasible because a foot would have to pull on
-    /// the ground: the walk-to-run transition); `failed: ...` (a numerical failure).
-    pub status: String,
+    /// How the optimisation ended (the evidence of an infeasible one in `infeasibility`).
+    pub status: OptimumStatus,
     /// m.
     pub step_length_m: Option<f64>,
     /// `60 v / S`, steps/min.
@@ -136,7 +134,7 @@ impl Optimum {
     pub fn failed(speed_m_s: f64, reason: &str) -> Optimum {
         Optimum {
             speed_m_s,
-            status: format!("failed: {reason}"),
+            status: OptimumStatus::failed(reason),
             step_length_m: None,
             cadence_steps_min: None,
             swing_time_s: None,
@@ -166,7 +164,7 @@ impl Optimum {
 
     /// Whether the status is `optimal`.
     pub fn is_optimal(&self) -> bool {
-        self.status == "optimal"
+        self.status == OptimumStatus::Optimal
     }
 }
 
@@ -260,7 +258,7 @@ pub fn optimize(problem: &GaitProblem, settings: &OptimizeSettings, extra_starts
             let mut failed = report(
                 problem,
                 None,
-                format!("failed: time limit of {limit} s exceeded"),
+                OptimumStatus::TimeLimit { seconds: limit },
                 o.evaluations,
             );
             failed.margins = o.margins;
@@ -286,7 +284,9 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
                     let mut o = report(
                         problem,
                         None,
-                        format!("infeasible: no gait could be evaluated ({e})"),
+                        OptimumStatus::Infeasible {
+                            reason: format!("no gait could be evaluated ({e})"),
+                        },
                         starts.len() + grid.designs_tried,
                     );
                     o.infeasibility = Some(grid);
@@ -338,14 +338,14 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
     match evaluated {
         Ok(e) if feasible(&sol) => {
             let status = match worst_dip(&e) {
-                Some(m) => format!(
-                    "failed: {} dips to {:.3e} {} between samples at t = {:.4} s even with denser sampling",
+                Some(m) => OptimumStatus::failed(format!(
+                    "{} dips to {:.3e} {} between samples at t = {:.4} s even with denser sampling",
                     m.name,
                     m.value,
                     m.units,
                     m.time_s.unwrap_or(f64::NAN)
-                ),
-                None => at_reach_edge(&sol.status, &e).unwrap_or_else(|| sol.status.label()),
+                )),
+                None => at_reach_edge(&sol.status, &e).unwrap_or_else(|| of_solution(&sol.status)),
             };
             let mut o = report(problem, Some(&e), status, evaluations);
             o.active_constraints = active_names(&sol.active);
@@ -358,12 +358,12 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
             let grid_feasible = evidence.as_ref().and_then(|g| g.least_violation) == Some(0.0);
             let status = match (&sol.status, no_walking_gait(problem, &e)) {
                 // A feasible design exists: not infeasible, a failure of the search.
-                (Status::Infeasible(_), _) if grid_feasible => format!(
-                    "failed: no feasible optimum reached although the evidence grid has a feasible design ({:?}); the swing's boundary problem has several solutions and the search crossed between them",
+                (Status::Infeasible(_), _) if grid_feasible => OptimumStatus::failed(format!(
+                    "no feasible optimum reached although the evidence grid has a feasible design ({:?}); the swing's boundary problem has several solutions and the search crossed between them",
                     evidence.as_ref().and_then(|g| g.at_design.clone()).unwrap_or_default()
-                ),
-                (Status::Infeasible(_), Some(why)) => format!("no walking gait: {why}"),
-                _ => sol.status.label(),
+                )),
+                (Status::Infeasible(_), Some(reason)) => OptimumStatus::NoWalkingGait { reason },
+                _ => of_solution(&sol.status),
             };
             let mut o = report(problem, None, status, evaluations);
             o.margins = finite(&e.margins);
@@ -373,7 +373,7 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
         Err(err) => report(
             problem,
             None,
-            format!("failed: the optimum could not be re-evaluated: {err}"),
+            OptimumStatus::failed(format!("the optimum could not be re-evaluated: {err}")),
             evaluations,
         ),
     }
@@ -383,14 +383,21 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
 /// reach (`toe_reach` within [`REACH_EDGE`]): there the toe-off angles are an `acos` of the
 /// reach, so their derivative in the design, and the cost's, grows without bound, and no KKT
 /// point exists in `(S, theta_i)`. The gait reported is feasible and the best the search found.
-fn at_reach_edge(status: &Status, e: &Evaluation) -> Option<String> {
+fn at_reach_edge(status: &Status, e: &Evaluation) -> Option<OptimumStatus> {
     let reach = e.margins.iter().find(|m| m.name == TOE_REACH)?;
-    (*status == Status::MaxIterations && reach.value < REACH_EDGE).then(|| {
-        format!(
-            "max-iterations: on the edge of the toe-off reach (toe_reach = {:.1e} m), where the toe-off angles' derivative is unbounded and no KKT point exists in (S, theta_i); the gait is feasible, the best found",
-            reach.value
-        )
-    })
+    // The label keeps two digits: hold the margin as the label reads back.
+    let toe_reach_m = format!("{:.1e}", reach.value).parse().unwrap_or(reach.value);
+    (*status == Status::MaxIterations && reach.value < REACH_EDGE).then_some(OptimumStatus::OnReachEdge { toe_reach_m })
+}
+
+/// The optimum's status when the SQP's own is the last word.
+fn of_solution(status: &Status) -> OptimumStatus {
+    match status {
+        Status::Optimal => OptimumStatus::Optimal,
+        Status::MaxIterations => OptimumStatus::MaxIterations,
+        Status::Infeasible(reason) => OptimumStatus::Infeasible { reason: reason.clone() },
+        Status::Failed(reason) => OptimumStatus::failed(reason.clone()),
+    }
 }
 
 /// How close to the toe-off reach limit (m) a search's end counts as on it.
@@ -430,7 +437,7 @@ fn worst_dip(e: &Evaluation) -> Option<&Margin> {
 }
 
 /// The report of an evaluation (`None`: no feasible gait).
-pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: String, evaluations: usize) -> Optimum {
+pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: OptimumStatus, evaluations: usize) -> Optimum {
     let mut o = Optimum {
         status,
         cost_terms: problem.cost.terms.iter().map(|t| t.name().to_string()).collect(),

@@ -5,7 +5,7 @@ use gait_model::impact::HeelStrike;
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
-use gait_optim::gait::{GaitProblem, Timing};
+use gait_optim::gait::{FixedFraction, GaitProblem, HipTravel, MochonMcmahon, Timing};
 use gait_optim::optimum::{optimize, OptimizeSettings};
 use gait_optim::sqp::ConstrainedProblem;
 use nalgebra::DVector;
@@ -53,11 +53,14 @@ fn grid_best(p: &GaitProblem) -> (f64, DVector<f64>) {
 #[test]
 fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
     for speed in [1.0, 1.4] {
-        let p = problem(speed, Timing::FixedFraction { swing_fraction: 0.8 });
+        let p = problem(speed, Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }));
         let o = optimize(&p, &OptimizeSettings::default(), &[]);
-        assert_eq!(o.status, "optimal", "{speed} m/s: {}", o.status);
+        assert_eq!(o.status.to_string(), "optimal", "{speed} m/s: {}", o.status);
         let cost = o.cost_per_m.unwrap();
-        let (grid, at) = grid_best(&problem(speed, Timing::FixedFraction { swing_fraction: 0.8 }));
+        let (grid, at) = grid_best(&problem(
+            speed,
+            Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
+        ));
         assert!(grid.is_finite(), "the grid found no feasible gait");
         assert!(
             cost <= grid * (1.0 + 1e-9),
@@ -105,9 +108,9 @@ fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
 fn an_optimum_on_a_constraint_names_it() {
     // With hip-travel timing the thesis's cost favours the shortest step that clears the
     // ground: the optimum sits on the foot clearance and the double-support bound.
-    let p = problem(1.3, Timing::HipTravel);
+    let p = problem(1.3, Timing::HipTravel(HipTravel));
     let o = optimize(&p, &OptimizeSettings::default(), &[]);
-    assert_eq!(o.status, "optimal", "{}", o.status);
+    assert_eq!(o.status.to_string(), "optimal", "{}", o.status);
     assert!(
         o.active_constraints.iter().any(|c| c == "foot_clearance"),
         "{:?}",
@@ -127,7 +130,7 @@ fn an_optimum_on_a_constraint_names_it() {
 /// (c2 - c1)(h(S2) - h(S1)) <= 0). The optimiser must reproduce that ordering.
 #[test]
 fn a_larger_kuo_coefficient_never_shortens_the_optimal_step() {
-    let timing = Timing::FixedFraction { swing_fraction: 0.8 };
+    let timing = Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 });
     let mut terms = CostTerm::THESIS.to_vec();
     terms.push(CostTerm::KuoSwing);
     let steps: Vec<f64> = [0.0, 0.1, 0.3]
@@ -135,7 +138,7 @@ fn a_larger_kuo_coefficient_never_shortens_the_optimal_step() {
         .map(|&c| {
             let p = problem_with(1.3, timing, CostModel::new(terms.clone(), Some(c)).unwrap());
             let o = optimize(&p, &OptimizeSettings::default(), &[]);
-            assert_eq!(o.status, "optimal", "c = {c}");
+            assert_eq!(o.status.to_string(), "optimal", "c = {c}");
             o.step_length_m.unwrap()
         })
         .collect();
@@ -152,21 +155,21 @@ fn a_larger_kuo_coefficient_never_shortens_the_optimal_step() {
 /// fits; for `fixed-fraction` the ratio is recomputed from the reported angles and times.
 #[test]
 fn the_swing_hip_speed_ratio_is_one_where_the_closure_imposes_it() {
-    for timing in [Timing::MochonMcmahon, Timing::HipTravel] {
+    for timing in [Timing::MochonMcmahon(MochonMcmahon), Timing::HipTravel(HipTravel)] {
         let o = optimize(&problem(1.0, timing), &OptimizeSettings::default(), &[]);
-        assert_eq!(o.status, "optimal", "{timing:?}");
+        assert_eq!(o.status.to_string(), "optimal", "{timing:?}");
         let r = o.swing_hip_speed_ratio.unwrap();
         assert!((r - 1.0).abs() < 1e-12, "{timing:?}: {r}");
     }
     let o = optimize(
-        &problem(1.0, Timing::FixedFraction { swing_fraction: 0.8 }),
+        &problem(1.0, Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 })),
         &OptimizeSettings::default(),
         &[],
     );
     let r = o.swing_hip_speed_ratio.unwrap();
     // The hip travels S - D_ds during the swing, D_ds = S/2 - L sin(theta_i) (MODEL.md section 6).
     let (s, t) = (o.step_length_m.unwrap(), o.swing_time_s.unwrap());
-    let l = problem(1.0, Timing::HipTravel).walker.body.leg_length();
+    let l = problem(1.0, Timing::HipTravel(HipTravel)).walker.body.leg_length();
     let travel = s / 2.0 - l * o.toe_off_deg.unwrap()[0].to_radians().sin();
     assert!((r - (s - travel) / (1.0 * t)).abs() < 1e-9, "{r}");
     assert!(
@@ -195,15 +198,19 @@ fn a_transfer_optimum_never_drives_the_released_foot_into_the_ground() {
         let p = GaitProblem::new(
             walker,
             speed,
-            Timing::HipTravel,
+            Timing::HipTravel(HipTravel),
             HeelStrike::Transfer,
             CostModel::thesis(),
             ShootingSettings::default(),
         )
         .unwrap();
         let o = optimize(&p, &OptimizeSettings::default(), &[]);
-        if o.status != "optimal" {
-            assert!(o.status.starts_with("infeasible: "), "{speed} m/s: {}", o.status);
+        if o.status.to_string() != "optimal" {
+            assert!(
+                o.status.to_string().starts_with("infeasible: "),
+                "{speed} m/s: {}",
+                o.status
+            );
             continue;
         }
         optimal += 1;
@@ -220,13 +227,18 @@ fn a_transfer_optimum_never_drives_the_released_foot_into_the_ground() {
 #[test]
 fn a_design_of_the_wrong_length_is_an_error_not_a_panic() {
     // E.g. a cached or merged point of another closure: one variable where hip-travel has two.
-    let p = problem(1.2, Timing::HipTravel);
+    let p = problem(1.2, Timing::HipTravel(HipTravel));
     let e = p.evaluate_gait(&DVector::from_element(1, 0.6)).unwrap_err();
     assert!(e.to_string().contains("design"), "{e}");
     let e = gait_optim::sqp::run(&p, DVector::from_vec(vec![0.6, 0.1, 0.3]), &Default::default()).unwrap_err();
     assert!(e.to_string().contains("start"), "{e}");
     let o = optimize(&p, &OptimizeSettings::default(), &[DVector::from_element(1, 0.6)]);
-    assert_eq!(o.status, "optimal", "a bad extra start is skipped: {}", o.status);
+    assert_eq!(
+        o.status.to_string(),
+        "optimal",
+        "a bad extra start is skipped: {}",
+        o.status
+    );
 }
 
 /// Screening evaluations run at the looser `SCREENING_TOLERANCE` (1e-6 rad): they agree with
@@ -235,14 +247,14 @@ fn a_design_of_the_wrong_length_is_an_error_not_a_panic() {
 #[test]
 fn a_screening_evaluation_agrees_with_the_full_one_to_its_tolerance() {
     let closures = [
-        Timing::MochonMcmahon,
-        Timing::HipTravel,
-        Timing::FixedFraction { swing_fraction: 0.8 },
+        Timing::MochonMcmahon(MochonMcmahon),
+        Timing::HipTravel(HipTravel),
+        Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
     ];
     for timing in closures {
         let p = problem(1.3, timing);
         let x = match timing {
-            Timing::MochonMcmahon => DVector::from_vec(vec![0.75]),
+            Timing::MochonMcmahon(_) => DVector::from_vec(vec![0.75]),
             _ => DVector::from_vec(vec![0.72, 0.18]),
         };
         let screened = p.screen(&x).unwrap();

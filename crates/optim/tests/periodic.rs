@@ -6,7 +6,7 @@ use gait_model::impact::HeelStrike;
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
-use gait_optim::gait::{GaitProblem, Timing};
+use gait_optim::gait::{GaitProblem, HipTravel, Periodic, Timing};
 use gait_optim::optimum::{optimize, OptimizeSettings, Optimum, DIP_TOLERANCE};
 use gait_optim::sqp::ConstrainedProblem;
 use nalgebra::DVector;
@@ -17,7 +17,7 @@ fn problem(body: Body, parameters: SwingParameters, speed: f64, terms: Vec<CostT
     GaitProblem::new(
         walker,
         speed,
-        Timing::Periodic,
+        Timing::Periodic(Periodic),
         HeelStrike::Transfer,
         CostModel::new(terms, None).unwrap(),
         ShootingSettings::default(),
@@ -75,7 +75,7 @@ fn periodic_optima_repeat_at_the_target_speed_and_balance_their_energy() {
         for speed in speeds {
             let p = problem(body.clone(), SwingParameters::thesis_improved(), speed, terms.clone());
             let o = optimize(&p, &OptimizeSettings::default(), &[]);
-            assert_eq!(o.status, "optimal", "{terms:?} at {speed} m/s");
+            assert_eq!(o.status.to_string(), "optimal", "{terms:?} at {speed} m/s");
             check_periodic(&o, speed).unwrap_or_else(|e| panic!("{terms:?} at {speed} m/s: {e}"));
             // The positive-work cost sums the positive parts of the supplied work.
             if terms == positive_work() {
@@ -99,7 +99,7 @@ fn the_periodic_optimum_beats_an_exhaustive_grid() {
         CostTerm::THESIS.to_vec(),
     );
     let o = optimize(&p, &OptimizeSettings::default(), &[]);
-    assert_eq!(o.status, "optimal");
+    assert_eq!(o.status.to_string(), "optimal");
     let grid = problem(
         body,
         SwingParameters::thesis_improved(),
@@ -134,7 +134,7 @@ fn double_support_terms_need_the_periodic_closure_and_a_symmetric_body() {
     let e = GaitProblem::new(
         walker.clone(),
         1.0,
-        Timing::HipTravel,
+        Timing::HipTravel(HipTravel),
         HeelStrike::Transfer,
         cost,
         ShootingSettings::default(),
@@ -148,7 +148,7 @@ fn double_support_terms_need_the_periodic_closure_and_a_symmetric_body() {
     let e = GaitProblem::new(
         walker,
         1.0,
-        Timing::Periodic,
+        Timing::Periodic(Periodic),
         HeelStrike::Transfer,
         CostModel::thesis(),
         ShootingSettings::default(),
@@ -187,12 +187,13 @@ proptest! {
         let o = optimize(&p, &OptimizeSettings::default(), &[]);
         // `max-iterations` is a feasible periodic step whose search ran out of budget: it must
         // repeat and balance its energy as an optimum does.
-        if o.status == "optimal" || o.status.starts_with("max-iterations") {
+        if o.status.to_string() == "optimal" || o.status.to_string().starts_with("max-iterations") {
             prop_assert!(check_periodic(&o, speed).is_ok(), "{}: {:?}", o.status, check_periodic(&o, speed));
         } else {
+            let label = o.status.to_string();
             let reason = ["infeasible: ", "no walking gait: ", "failed: "]
                 .iter()
-                .find_map(|k| o.status.strip_prefix(k));
+                .find_map(|k| label.strip_prefix(k));
             prop_assert!(reason.is_some_and(|r| r.len() >= 10), "a status with its reason: {}", o.status);
         }
     }
@@ -208,7 +209,7 @@ fn above_its_top_speed_the_periodic_step_says_why_and_shows_the_evidence() {
     );
     let o = optimize(&p, &OptimizeSettings::default(), &[]);
     assert!(
-        o.status.starts_with("infeasible: ") || o.status.starts_with("no walking gait: "),
+        o.status.to_string().starts_with("infeasible: ") || o.status.to_string().starts_with("no walking gait: "),
         "{}",
         o.status
     );

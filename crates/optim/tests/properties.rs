@@ -6,7 +6,7 @@ use gait_model::impact::HeelStrike;
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
-use gait_optim::gait::{GaitProblem, Timing};
+use gait_optim::gait::{FixedFraction, GaitProblem, HipTravel, MochonMcmahon, Timing};
 use gait_optim::optimum::{optimize, OptimizeSettings};
 use proptest::prelude::*;
 
@@ -35,15 +35,15 @@ proptest! {
         let body = Body::from_height_mass(height, mass).unwrap();
         let params = SwingParameters { anti_gravity: [0.0, k_thigh, k_shank], hip_friction: friction, knee_friction: friction, gravity: 9.81 };
         let walker = Walker::new(body, params).unwrap();
-        let timing = [Timing::MochonMcmahon, Timing::HipTravel, Timing::FixedFraction { swing_fraction: 0.8 }][closure];
+        let timing = [Timing::MochonMcmahon(MochonMcmahon), Timing::HipTravel(HipTravel), Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 })][closure];
         // The thesis's cost, alone or with one further term of the library.
         let mut terms = CostTerm::THESIS.to_vec();
         terms.extend([None, Some(CostTerm::SwingLaunch), Some(CostTerm::AntiGravityWork), Some(CostTerm::KuoSwing)][extra]);
         let cost = CostModel::new(terms, Some(kuo)).unwrap();
         let p = GaitProblem::new(walker, speed, timing, HeelStrike::Transfer, cost, ShootingSettings::default()).unwrap();
         let o = optimize(&p, &OptimizeSettings::default(), &[]);
-        prop_assert!(!o.status.is_empty());
-        if o.status == "optimal" {
+        prop_assert!(!o.status.to_string().is_empty());
+        if o.status.to_string() == "optimal" {
             let numbers = [o.step_length_m, o.cadence_steps_min, o.swing_time_s, o.double_support_s, o.cost_per_m, o.cost_of_transport, o.kkt_residual];
             prop_assert!(numbers.iter().all(|x| x.is_some_and(f64::is_finite)), "{o:?}");
             prop_assert!(o.cost_per_m.unwrap() >= 0.0);
@@ -54,11 +54,12 @@ proptest! {
         } else {
             // A status a user can act on: its kind, then a reason of some substance; an
             // infeasible point has no gait to report.
+            let label = o.status.to_string();
             let reason = ["infeasible: ", "no walking gait: ", "failed: ", "max-iterations: "]
                 .iter()
-                .find_map(|k| o.status.strip_prefix(k));
-            prop_assert!(o.status == "max-iterations" || reason.is_some_and(|r| r.len() >= 10), "a reason: {}", o.status);
-            if o.status.starts_with("infeasible") || o.status.starts_with("no walking gait") {
+                .find_map(|k| label.strip_prefix(k));
+            prop_assert!(o.status.to_string() == "max-iterations" || reason.is_some_and(|r| r.len() >= 10), "a reason: {}", o.status);
+            if o.status.to_string().starts_with("infeasible") || o.status.to_string().starts_with("no walking gait") {
                 prop_assert!(o.step_length_m.is_none() && o.cost_per_m.is_none(), "{o:?}");
                 let evidence = o.infeasibility.as_ref();
                 prop_assert!(evidence.is_some_and(|g| g.designs_tried > 0 && g.least_violation.is_none_or(|v| v > 0.0)), "{o:?}");

@@ -7,7 +7,9 @@ use gait_model::integrate::{IntegratorSettings, Method};
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
-use gait_optim::gait::{Evaluation, GaitProblem, Gradients, Timing, PATH_CONSTRAINTS};
+use gait_optim::gait::{
+    Evaluation, FixedFraction, GaitProblem, Gradients, HipTravel, MochonMcmahon, Periodic, Timing, PATH_CONSTRAINTS,
+};
 use gait_optim::sqp::{ConstrainedProblem, Derivatives};
 use nalgebra::{DMatrix, DVector};
 
@@ -93,7 +95,7 @@ fn row_family(p: &GaitProblem, constraints: usize) -> impl Fn(usize) -> (usize, 
     let ds = gait_optim::gait::DOUBLE_SUPPORT_CONSTRAINTS.len();
     let ds_start = swing_end + 5;
     let m = match p.timing {
-        Timing::Periodic => (constraints - PATH_CONSTRAINTS.len() * samples - 5 - 2) / ds,
+        Timing::Periodic(_) => (constraints - PATH_CONSTRAINTS.len() * samples - 5 - 2) / ds,
         _ => 0,
     };
     move |i| {
@@ -171,10 +173,10 @@ fn row_name(p: &GaitProblem, i: usize) -> String {
 fn exact_gradients_match_richardson_differences_at_random_designs() {
     let mut cases = Cases(20261216);
     let closures = [
-        Timing::MochonMcmahon,
-        Timing::HipTravel,
-        Timing::FixedFraction { swing_fraction: 0.75 },
-        Timing::FixedFraction { swing_fraction: 0.85 },
+        Timing::MochonMcmahon(MochonMcmahon),
+        Timing::HipTravel(HipTravel),
+        Timing::FixedFraction(FixedFraction { swing_fraction: 0.75 }),
+        Timing::FixedFraction(FixedFraction { swing_fraction: 0.85 }),
     ];
     let impacts = [
         HeelStrike::Transfer,
@@ -215,7 +217,7 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
             .with_gradients(Gradients::Exact);
         let s = cases.within(0.55, 0.95) * l;
         let x = match timing {
-            Timing::MochonMcmahon => DVector::from_vec(vec![s]),
+            Timing::MochonMcmahon(_) => DVector::from_vec(vec![s]),
             _ => DVector::from_vec(vec![s, cases.within(0.3, 0.95) * (s / (2.0 * l)).asin()]),
         };
         let Ok(e) = p.evaluate_gait(&x) else { continue };
@@ -255,7 +257,7 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
                 assert!(
                     err <= bound,
                     "case {case} ({}, {:?}, x {x}), row {i} of {n}, d/dx{j}: exact {} vs differences {} (relative {err:.2e}; dq(T)/dv0 condition {condition:.1e})",
-                    timing.name(),
+                    timing.closure().name(),
                     p.heel_strike,
                     ex[(i, j)],
                     fd[i]
@@ -282,15 +284,15 @@ fn exact_gradients_find_the_same_optimum_as_central_differences() {
     )
     .unwrap();
     let closures = [
-        Timing::MochonMcmahon,
-        Timing::HipTravel,
-        Timing::FixedFraction { swing_fraction: 0.8 },
-        Timing::Periodic,
+        Timing::MochonMcmahon(MochonMcmahon),
+        Timing::HipTravel(HipTravel),
+        Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
+        Timing::Periodic(Periodic),
     ];
     for timing in closures {
         // Both legs are the same leg in the periodic closure.
         let walker = match timing {
-            Timing::Periodic => Walker::new(
+            Timing::Periodic(_) => Walker::new(
                 walker.body.clone().with_stance_leg_from_thigh_and_shank(),
                 walker.parameters,
             )
@@ -312,10 +314,9 @@ fn exact_gradients_find_the_same_optimum_as_central_differences() {
                 gait_optim::optimum::optimize(&p, &gait_optim::optimum::OptimizeSettings::default(), &[])
             };
             let (exact, differences) = (run(Gradients::Exact), run(Gradients::CentralDifferences));
-            let what = format!("{} at {speed} m/s", timing.name());
+            let what = format!("{} at {speed} m/s", timing.closure().name());
             // The same kind of status; the least violation an infeasible one quotes may differ.
-            let kind = |s: &str| s.split(':').next().unwrap_or_default().to_string();
-            assert_eq!(kind(&exact.status), kind(&differences.status), "{what}");
+            assert_eq!(exact.status.kind(), differences.status.kind(), "{what}");
             if let (Some(a), Some(b)) = (exact.cost_per_m, differences.cost_per_m) {
                 assert!(
                     (a - b) / b <= 1e-6,
@@ -354,7 +355,7 @@ fn periodic_case(cases: &mut Cases, settings: ShootingSettings) -> (GaitProblem,
         GaitProblem::new(
             walker.clone(),
             speed,
-            Timing::Periodic,
+            Timing::Periodic(Periodic),
             HeelStrike::Transfer,
             cost.clone(),
             settings,
@@ -478,9 +479,9 @@ fn compare_on_fixed_mesh<T: PartialEq>(
 fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map() {
     let mut cases = Cases(20261217);
     let closures = [
-        Timing::MochonMcmahon,
-        Timing::HipTravel,
-        Timing::FixedFraction { swing_fraction: 0.8 },
+        Timing::MochonMcmahon(MochonMcmahon),
+        Timing::HipTravel(HipTravel),
+        Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
     ];
     let impacts = [
         HeelStrike::Transfer,
@@ -503,12 +504,12 @@ fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map()
             .with_gradients(Gradients::Exact);
         let s = cases.within(0.6, 0.9) * l;
         let x = match timing {
-            Timing::MochonMcmahon => DVector::from_vec(vec![s]),
+            Timing::MochonMcmahon(_) => DVector::from_vec(vec![s]),
             _ => DVector::from_vec(vec![s, cases.within(0.4, 0.9) * (s / (2.0 * l)).asin()]),
         };
         let Ok(e) = p.evaluate_gait(&x) else { continue };
         let steps = |x: &DVector<f64>| p.gait(x).map(|g| (g.swing_time / FIXED_STEP_S).ceil()).ok();
-        let label = format!("case {case} ({}, {impact:?}, x {x})", timing.name());
+        let label = format!("case {case} ({}, {impact:?}, x {x})", timing.closure().name());
         let (compared, case_worst) = compare_on_fixed_mesh(&reference, &p, &x, &e, &steps, &label);
         entries += compared;
         worst = worst.max(case_worst);

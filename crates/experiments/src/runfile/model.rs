@@ -6,15 +6,15 @@ use gait_model::body::Body;
 use gait_model::integrate::{IntegratorSettings, Method};
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
-use gait_optim::gait::Timing;
+use gait_optim::gait::DoubleSupport;
 
 impl RunFile {
-    /// The body in explicit SI form. Under the periodic closure a height/mass body's stance leg
+    /// The body in explicit SI form. Under a dynamic double support (the periodic closure) a height/mass body's stance leg
     /// is its straight thigh + shank (MODEL.md section 9: both legs are the same leg), not
     /// Dempster's whole-leg segment.
     pub fn body(&self) -> Result<Body, gait_model::ModelError> {
         match self.body {
-            BodySpec::Scaled(s) if self.timing == Timing::Periodic => {
+            BodySpec::Scaled(s) if self.timing.closure().double_support() == DoubleSupport::Dynamic => {
                 Ok(Body::from_height_mass(s.height_m, s.mass_kg)?.with_stance_leg_from_thigh_and_shank())
             }
             BodySpec::Scaled(s) => Body::from_height_mass(s.height_m, s.mass_kg),

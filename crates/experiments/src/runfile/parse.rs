@@ -4,8 +4,8 @@
 use super::field_path::{parse_assignment, set_path_with_defaults};
 use super::schema::{ExplicitBody, RunFile, ScaledBody};
 use crate::error::GaitError;
-use gait_optim::gait::Timing;
-use serde_json::Value;
+use gait_optim::gait::{DoubleSupport, Timing};
+use serde_json::{Map, Value};
 
 /// A parsed run file with its source, for provenance.
 #[derive(Clone, Debug, PartialEq)]
@@ -94,6 +94,30 @@ pub(crate) fn typed<T: serde::de::DeserializeOwned>(path: &str, prefix: &str, v:
     })
 }
 
+/// Refuses a field of the run's `timing` object that its closure does not take, naming it (the
+/// closure is read from `timing.closure` alone; an unknown closure is left to serde's error).
+fn check_timing_fields(prefix: &str, timing: &Map<String, Value>) -> Result<(), GaitError> {
+    let Some(name) = timing.get("closure") else {
+        return Ok(());
+    };
+    let mut alone = Map::new();
+    alone.insert("closure".into(), name.clone());
+    let Ok(t) = serde_json::from_value::<Timing>(Value::Object(alone)) else {
+        return Ok(());
+    };
+    let closure = t.closure();
+    match timing
+        .keys()
+        .find(|k| k.as_str() != "closure" && !closure.fields().contains(&k.as_str()))
+    {
+        Some(key) => Err(GaitError::field(
+            format!("{prefix}timing.{key}"),
+            format!("the `{}` closure takes no `{key}`", closure.name()),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// The run of the JSON object `v` read from `path`; `prefix` locates it in that file
 /// (`variants[3].` for a variant, empty for the base) in every error.
 pub(crate) fn from_value(path: &str, prefix: &str, v: &Value) -> Result<RunFile, GaitError> {
@@ -104,21 +128,12 @@ pub(crate) fn from_value(path: &str, prefix: &str, v: &Value) -> Result<RunFile,
     if let Some(body) = obj.get("body") {
         check_body_form(path, prefix, body)?;
     }
-    let mut run: RunFile = typed(path, prefix, v)?;
-    // serde ignores extra fields of the unit closures; refuse them, naming the field.
     if let Some(timing) = obj.get("timing").and_then(Value::as_object) {
-        let takes_fraction = matches!(run.timing, Timing::FixedFraction { .. });
-        if let Some(key) = timing
-            .keys()
-            .find(|k| k.as_str() != "closure" && !(takes_fraction && k.as_str() == "swing_fraction"))
-        {
-            return Err(GaitError::field(
-                format!("{prefix}timing.{key}"),
-                format!("the `{}` closure takes no `{key}`", run.timing.name()),
-            ));
-        }
+        check_timing_fields(prefix, timing)?;
     }
-    if run.timing == Timing::Periodic && obj.contains_key("heel_strike") {
+    let mut run: RunFile = typed(path, prefix, v)?;
+    let closure = run.timing.closure();
+    if closure.double_support() == DoubleSupport::Dynamic && obj.contains_key("heel_strike") {
         return Err(GaitError::field(
             format!("{prefix}heel_strike"),
             "the periodic closure lands onto double support (MODEL.md section 9): heel_strike applies to the other closures; remove it",

@@ -144,7 +144,7 @@ pub struct RunFile {
     #[serde(default)]
     pub speed_m_s: Option<f64>,
     /// Timing closure. Default `fixed-fraction` with 0.8.
-    #[serde(default = "default_timing")]
+    #[serde(default)]
     pub timing: Timing,
     /// Cost terms. Default the thesis's: heel strike, knee lock, friction.
     #[serde(default = "default_cost")]
@@ -184,9 +184,6 @@ pub struct RunFile {
 
 fn default_gravity() -> f64 {
     9.81
-}
-fn default_timing() -> Timing {
-    Timing::FixedFraction { swing_fraction: 0.8 }
 }
 fn default_cost() -> Vec<CostTerm> {
     CostTerm::THESIS.to_vec()

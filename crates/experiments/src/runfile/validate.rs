@@ -5,13 +5,23 @@ use super::schema::{RunFile, SpeedsSpec};
 use crate::error::GaitError;
 use gait_optim::cost::CostModel;
 use gait_optim::error::OptimError;
-use gait_optim::gait::Timing;
 
 pub(crate) fn check(field: &str, value: f64, ok: bool, reason: &str) -> Result<(), GaitError> {
     if value.is_finite() && ok {
         Ok(())
     } else {
         Err(GaitError::field(field, format!("{value} {reason}")))
+    }
+}
+
+/// A model's range error as a run-file error: its field under `prefix`, with the value, as
+/// [`check`] words it.
+pub(crate) fn with_value(prefix: &str, e: OptimError) -> GaitError {
+    match e {
+        OptimError::InvalidInput { field, value, reason } => {
+            GaitError::field(format!("{prefix}{field}"), format!("{value} {reason}"))
+        }
+        other => GaitError::field(format!("{prefix}timing"), other.to_string()),
     }
 }
 
@@ -74,14 +84,7 @@ impl RunFile {
         if let Some(v) = self.speed_m_s {
             check(&f("speed_m_s"), v, v > 0.0 && v < 10.0, "must lie in (0, 10) m/s")?;
         }
-        if let Timing::FixedFraction { swing_fraction } = self.timing {
-            check(
-                &f("timing.swing_fraction"),
-                swing_fraction,
-                swing_fraction > 0.0 && swing_fraction <= 1.0,
-                "must lie in (0, 1]",
-            )?;
-        }
+        self.timing.closure().validate().map_err(|e| with_value(prefix, e))?;
         if self.cost.is_empty() {
             return Err(GaitError::field(f("cost"), "name at least one term"));
         }

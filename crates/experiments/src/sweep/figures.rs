@@ -9,7 +9,7 @@ use crate::optimize::problem;
 use crate::plot;
 use crate::results::{Point, Summary};
 use crate::runfile::{Loaded, RunFile};
-use gait_optim::gait::{Evaluation, Timing};
+use gait_optim::gait::{DoubleSupport, Evaluation};
 use std::path::Path;
 
 /// The data set the featured variants are chosen against.
@@ -141,7 +141,7 @@ fn periodic_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Summary
     let periodic: Vec<(usize, &RunFile)> = variants
         .iter()
         .enumerate()
-        .filter(|(_, (_, r))| r.timing == Timing::Periodic)
+        .filter(|(_, (_, r))| r.timing.closure().double_support() == DoubleSupport::Dynamic)
         .map(|(i, (_, r))| (i, r))
         .collect();
     let points = &summary.points;

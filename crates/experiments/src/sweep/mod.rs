@@ -316,7 +316,7 @@ mod tests {
     fn the_continuation_wins_only_when_optimal_and_cheaper() {
         let point = |status: &str, cost: f64, evaluations: usize| {
             let mut optimum = Optimum::failed(1.0, "");
-            optimum.status = status.into();
+            optimum.status = status.parse().unwrap();
             optimum.cost_per_m = Some(cost);
             optimum.evaluations = evaluations;
             Point {

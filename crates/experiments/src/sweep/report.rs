@@ -164,7 +164,7 @@ fn unsolved(summary: &Summary) -> String {
         let count = |kind: &str| {
             summary
                 .points_of(&v.name)
-                .filter(|p| !p.is_optimal() && p.optimum.status.starts_with(kind))
+                .filter(|p| !p.is_optimal() && p.optimum.status.kind() == kind)
                 .count()
         };
         let counts: Vec<usize> = kinds.iter().map(|k| count(k)).collect();
@@ -175,7 +175,12 @@ fn unsolved(summary: &Summary) -> String {
     }
     s += "\n| variant | speed (m/s) | status |\n|---|---|---|\n";
     for p in others {
-        s += &format!("| `{}` | {} | {} |\n", p.variant, p.speed(), cell(&p.optimum.status));
+        s += &format!(
+            "| `{}` | {} | {} |\n",
+            p.variant,
+            p.speed(),
+            cell(&p.optimum.status.to_string())
+        );
     }
     s + "\n"
 }

@@ -1,22 +1,22 @@
 //! A gait at a given speed (MODEL.md section 6): design variables to boundary conditions and
 //! swing time, the step's evaluation, and its constraints along the dense swing trajectory.
 //!
-//! [`timing`] holds the closures, [`problem`] the design-to-gait evaluation, [`periodic`] solves
+//! [`closure`] holds the timing closures, [`problem`] the design-to-gait evaluation, [`periodic`] solves
 //! the periodic closure's swing time and push-off; [`constraints`] samples the constraints along
 //! the swing and double support; [`sensitivity`] differentiates cost and constraints exactly.
 
+pub mod closure;
 pub mod constraints;
 pub mod gradients;
 pub mod names;
 pub mod periodic;
 pub mod problem;
 pub mod sensitivity;
-pub mod timing;
 pub mod warm_start;
 
+pub use closure::{Closure, DoubleSupport, FixedFraction, HipTravel, MochonMcmahon, Periodic, Timing};
 pub use gradients::Gradients;
 pub use names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT, TOE_REACH,
 };
 pub use problem::{Evaluation, Gait, GaitProblem, Margin, SCREENING_TOLERANCE};
-pub use timing::Timing;

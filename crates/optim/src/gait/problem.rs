@@ -1,10 +1,10 @@
 //! The gait problem: a design point to its gait, step, cost and constraints, for the SQP.
 
+use super::closure::{Closure, DoubleSupport, Kinematics, SwingTime, Timing};
 use super::gradients::Gradients;
 use super::names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT, TOE_REACH,
 };
-use super::timing::Timing;
 use super::warm_start::PeriodicWarmStart;
 use crate::cost::{CostModel, CostTerm};
 use crate::error::OptimError;
@@ -121,15 +121,6 @@ impl GaitProblem {
             });
         }
         timing.check(&walker.body, &cost)?;
-        if let Timing::FixedFraction { swing_fraction } = timing {
-            if !(swing_fraction.is_finite() && swing_fraction > 0.0 && swing_fraction <= 1.0) {
-                return Err(OptimError::InvalidInput {
-                    field: "timing.swing_fraction",
-                    value: swing_fraction,
-                    reason: "must lie in (0, 1]".into(),
-                });
-            }
-        }
         Ok(GaitProblem {
             walker,
             speed,
@@ -159,13 +150,14 @@ impl GaitProblem {
         self.gradients
     }
 
-    /// Number of design variables: 1 (step length) for `mochon-mcmahon`, else 2 (step length,
-    /// stance angle at toe-off in rad).
+    /// Number of design variables (the closure's; the step length first).
     pub fn dimension(&self) -> usize {
-        match self.timing {
-            Timing::MochonMcmahon => 1,
-            _ => 2,
-        }
+        self.timing.closure().design_variables(1.0).len()
+    }
+
+    /// What follows the swing under this problem's closure.
+    pub fn double_support(&self) -> DoubleSupport {
+        self.timing.closure().double_support()
     }
 
     /// Starts a time limit of `seconds` for the evaluations from now on (`None`: no limit).
@@ -199,47 +191,23 @@ impl GaitProblem {
     }
 
     /// The stance angle at toe-off (rad) and the hip's travel in double support (m) at design
-    /// `x`: closed form (MODEL.md section 6), in any [`Scalar`] (a dual number for their
-    /// derivatives).
-    pub(crate) fn stance_and_travel<T: Scalar>(&self, x: &[T]) -> Result<(T, T), OptimError> {
+    /// `x`: the closure's closed form (MODEL.md section 6), in `f64` or in dual numbers for
+    /// their derivatives.
+    pub(crate) fn stance_and_travel<T: Scalar>(&self, x: &[T]) -> Result<(T, T), OptimError>
+    where
+        dyn Closure: Kinematics<T>,
+    {
+        Kinematics::<T>::stance_and_travel(self.timing.closure(), &self.walker.body, x)
+    }
+
+    /// The swing time of a step of `step` m with stance angle `theta` rad and double-support
+    /// travel `travel` m under this problem's closure.
+    pub(crate) fn swing_time<T: Scalar>(&self, step: T, theta: T, travel: T) -> SwingTime<T>
+    where
+        dyn Closure: Kinematics<T>,
+    {
         let l = self.walker.body.leg_length();
-        let step = x[0];
-        match self.timing {
-            Timing::MochonMcmahon => {
-                let travel = T::of(0.9 * self.walker.body.foot_length);
-                let s = (step / T::of(2.0) - travel) / T::of(l);
-                if !(-1.0..=1.0).contains(&s.value()) {
-                    return Err(OptimError::InvalidInput {
-                        field: "step_length_m",
-                        value: step.value(),
-                        reason: "no stance angle gives the Mochon-McMahon double support".into(),
-                    });
-                }
-                Ok((s.asin(), travel))
-            }
-            _ => Ok((x[1], step / T::of(2.0) - T::of(l) * x[1].sin())),
-        }
-    }
-
-    /// The swing time (s) of a step of `step` m with stance angle `theta` rad and double-support
-    /// travel `travel` m, where the timing closure gives it in closed form (`None` for
-    /// `periodic`, whose swing time is the root of the period's residual).
-    pub(crate) fn closed_form_swing_time<T: Scalar>(&self, step: T, theta: T, travel: T) -> Option<T> {
-        let v = T::of(self.speed);
-        match self.timing {
-            Timing::MochonMcmahon => Some(step / v - travel / v),
-            Timing::HipTravel => Some(self.hip_travel_swing_time(step, theta)),
-            Timing::FixedFraction { swing_fraction } => Some(T::of(swing_fraction) * step / v),
-            Timing::Periodic => None,
-        }
-    }
-
-    /// The `hip-travel` closure's swing time (s) for a step of `step` m with stance angle
-    /// `theta` rad at toe-off: the hip's travel `S/2 + L sin(theta)` at the walking speed (also
-    /// the periodic closure's first guess).
-    fn hip_travel_swing_time<T: Scalar>(&self, step: T, theta: T) -> T {
-        let l = T::of(self.walker.body.leg_length());
-        (step / T::of(2.0) + l * theta.sin()) / T::of(self.speed)
+        Kinematics::<T>::swing_time(self.timing.closure(), self.speed, l, step, theta, travel)
     }
 
     /// The shooting settings of the evaluations now: the problem's own, or while screening the
@@ -263,7 +231,7 @@ impl GaitProblem {
                 value: x.len() as f64,
                 reason: format!(
                     "the `{}` closure has {} design variables",
-                    self.timing.name(),
+                    self.timing.closure().name(),
                     self.dimension()
                 ),
             });
@@ -271,20 +239,17 @@ impl GaitProblem {
         let v = self.speed;
         let step = x[0];
         let (theta, travel) = self.stance_and_travel(x.as_slice())?;
-        let swing_time = match self.closed_form_swing_time(step, theta, travel) {
-            Some(t) => t,
-            // The periodic closure: a first guess only, `evaluate_gait` solves for it.
-            None => self
+        let swing_time = match self.swing_time(step, theta, travel) {
+            SwingTime::Closed(t) => t,
+            // A first guess only: `evaluate_gait` solves for it.
+            SwingTime::Solved { guess } => self
                 .warm_periodic
                 .get()
                 .map(|m| m.predict(x))
                 .filter(|t| *t > 0.0 && *t < step / v)
-                .unwrap_or_else(|| self.hip_travel_swing_time(step, theta)),
+                .unwrap_or(guess),
         };
-        let double_support_time = match self.timing {
-            Timing::FixedFraction { .. } | Timing::Periodic => step / v - swing_time,
-            _ => travel / v,
-        };
+        let double_support_time = self.timing.closure().double_support_time(v, step, swing_time, travel);
         if !(swing_time.is_finite() && swing_time > 0.02 && swing_time < 3.0) {
             return Err(OptimError::InvalidInput {
                 field: "swing_time_s",
@@ -315,9 +280,9 @@ impl GaitProblem {
             }
         }
         let mut gait = self.gait(x)?;
-        let step = match self.timing {
-            Timing::Periodic => self.periodic_step(&mut gait)?,
-            _ => {
+        let step = match self.double_support() {
+            DoubleSupport::Dynamic => self.periodic_step(&mut gait)?,
+            DoubleSupport::Imposed => {
                 let (shot, creep) = self.swing(&gait.boundary)?;
                 complete_step(&self.walker, shot, creep, self.heel_strike)?
             }
@@ -359,14 +324,11 @@ pub const SCREENING_TOLERANCE: f64 = 1e-6;
 
 impl ConstrainedProblem for GaitProblem {
     fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
-        let l = self.walker.body.leg_length();
-        match self.timing {
-            Timing::MochonMcmahon => (DVector::from_element(1, 0.15 * l), DVector::from_element(1, 1.6 * l)),
-            _ => (
-                DVector::from_vec(vec![0.15 * l, -0.3]),
-                DVector::from_vec(vec![1.6 * l, 0.8]),
-            ),
-        }
+        let design = self.timing.closure().design_variables(self.walker.body.leg_length());
+        (
+            DVector::from_iterator(design.len(), design.iter().map(|d| d.lower)),
+            DVector::from_iterator(design.len(), design.iter().map(|d| d.upper)),
+        )
     }
 
     /// `name@k` for sample k of each path constraint, `double_support`, `toe_reach`, then the
@@ -380,10 +342,11 @@ impl ConstrainedProblem for GaitProblem {
         names.push("double_support".into());
         names.push(TOE_REACH.into());
         names.extend(END_CONSTRAINTS.iter().map(|c| c.to_string()));
-        if self.heel_strike == HeelStrike::Transfer && self.timing != Timing::Periodic {
+        let dynamic = self.double_support() == DoubleSupport::Dynamic;
+        if self.heel_strike == HeelStrike::Transfer && !dynamic {
             names.push(RELEASED_FOOT.into());
         }
-        if self.timing == Timing::Periodic {
+        if dynamic {
             let m = self.double_support_samples();
             names.extend(
                 DOUBLE_SUPPORT_CONSTRAINTS

@@ -34,6 +34,7 @@
 //! output's total derivative is its derivative at fixed `T` plus its `T` derivative times
 //! `dT/dx`.
 
+use super::closure::{DoubleSupport, SwingTime};
 use super::constraints::{clearance_at, end_constraints, knee_at, reaction_at, sample_times};
 use super::gradients::Gradients;
 use super::names::PATH_CONSTRAINTS;
@@ -206,7 +207,7 @@ impl GaitProblem {
             column[0] = self.cost_slope(x[0], e.cost_per_m, &works, &column, tangent.design[0]);
             columns.push(column);
         }
-        if !self.timing.closed_form_swing_time() {
+        if self.double_support() == DoubleSupport::Dynamic {
             // The periodic closure: the columns so far hold `T` fixed; row `1 + m` is `h`.
             let dt = e.gait.swing_time * 1e-5;
             let tangent = self.propagate(&shared, &base, Geometry::swing_time(x.len()))?;
@@ -340,9 +341,10 @@ impl GaitProblem {
             .collect();
         let (theta, travel) = self.stance_and_travel(&xd)?;
         // The periodic closure's swing time is not closed form: its direction is apart.
-        let duration = self
-            .closed_form_swing_time(xd[0], theta, travel)
-            .map_or(0.0, Dual64::slope);
+        let duration = match self.swing_time(xd[0], theta, travel) {
+            SwingTime::Closed(t) => t.slope(),
+            SwingTime::Solved { .. } => 0.0,
+        };
         let start = self.walker.toe_off_angles(theta, xd[0])?;
         let target = self.walker.heel_strike_angles(xd[0])?;
         self.propagate(
@@ -510,7 +512,7 @@ fn outside(t: f64) -> OptimError {
 mod tests {
     use super::*;
     use crate::cost::CostModel;
-    use crate::gait::Timing;
+    use crate::gait::{FixedFraction, Periodic, Timing};
     use gait_model::body::Body;
     use gait_model::shooting::ShootingSettings;
     use gait_model::walker::{SwingParameters, Walker};
@@ -525,7 +527,7 @@ mod tests {
         let p = GaitProblem::new(
             walker,
             1.3,
-            Timing::FixedFraction { swing_fraction: 0.8 },
+            Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
             HeelStrike::Transfer,
             CostModel::thesis(),
             ShootingSettings::default(),
@@ -561,7 +563,7 @@ mod tests {
         let p = GaitProblem::new(
             walker,
             1.2,
-            Timing::Periodic,
+            Timing::Periodic(Periodic),
             HeelStrike::Transfer,
             CostModel::new(terms, None).unwrap(),
             ShootingSettings::default(),
