@@ -5,7 +5,7 @@ use crate::provenance::{ModelRecord, Provenance};
 use crate::runfile::{deg_vec, Loaded, RunFile};
 use crate::shoot::SwingSamples;
 use gait_optim::cost::CostModel;
-use gait_optim::gait::GaitProblem;
+use gait_optim::gait::{GaitProblem, GaitState};
 use gait_optim::optimum::{optimize, OptimizeSettings, Optimum};
 use serde::Serialize;
 
@@ -46,13 +46,16 @@ pub fn run(loaded: &Loaded, speed: Option<f64>) -> Result<OptimizeReport, GaitEr
         return Err(GaitError::field("--speed", format!("{speed} must lie in (0, 10) m/s")));
     }
     let p = problem(&loaded.run, speed)?;
-    let optimum = optimize(&p, &OptimizeSettings::default(), &[]);
+    let mut state = GaitState::default();
+    let optimum = optimize(&p, &mut state, &OptimizeSettings::default(), &[]);
     // The optimal step solved again from its design and rates, for its trajectory.
     let trajectory = optimum.design.as_ref().and_then(|d| {
         if let Some(r) = optimum.initial_rates_deg_s {
-            p.warm_start(deg_vec(r));
+            state.warm_start(deg_vec(r));
         }
-        let e = p.evaluate_gait(&nalgebra::DVector::from_column_slice(d)).ok()?;
+        let e = p
+            .evaluate_gait(&mut state, &nalgebra::DVector::from_column_slice(d))
+            .ok()?;
         Some(SwingSamples::of(&e.step.shot.trajectory, 100))
     });
     Ok(OptimizeReport {

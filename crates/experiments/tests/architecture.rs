@@ -387,13 +387,13 @@ fn closure_matches(code: &str) -> Vec<String> {
 #[test]
 fn closures_are_matched_on_only_in_their_own_modules_and_the_registry() {
     let mut found = Vec::new();
-    for f in library_files() {
+    for f in library_files().iter().filter(|f| !f.ends_with("tests.rs")) {
         let rel = f.strip_prefix(crates()).unwrap().to_string_lossy().replace('\\', "/");
         let in_closures = rel.starts_with(CLOSURES);
         if in_closures && rel.ends_with("registry.rs") {
             continue;
         }
-        let text = std::fs::read_to_string(&f).unwrap();
+        let text = std::fs::read_to_string(f).unwrap();
         for line in closure_matches(&code_only(without_tests(&text))) {
             found.push(format!("{rel}: {line}"));
         }
@@ -411,4 +411,19 @@ fn closures_are_matched_on_only_in_their_own_modules_and_the_registry() {
     // The registry does map each closure.
     let registry = std::fs::read_to_string(crates().join(CLOSURES).join("registry.rs")).unwrap();
     assert!(closure_matches(&registry).len() >= 4);
+}
+
+#[test]
+fn the_gait_problem_holds_no_interior_mutability() {
+    let problem = std::fs::read_to_string(crates().join("optim/src/gait/problem.rs")).unwrap();
+    let code = code_only(without_tests(&problem));
+    let cells: Vec<&str> = code
+        .lines()
+        .filter(|l| l.contains("Cell<") || l.contains("RefCell") || l.contains("Mutex<"))
+        .collect();
+    assert!(
+        cells.is_empty(),
+        "interior mutability in gait/problem.rs:\n{}",
+        cells.join("\n")
+    );
 }

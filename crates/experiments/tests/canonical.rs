@@ -243,6 +243,7 @@ fn the_interior_kuo_optimum_is_a_local_minimum_on_a_grid_around_it() {
         .map(|x| x.as_f64().unwrap())
         .collect();
     let problem = gait_experiments::optimize::problem(&run, 1.1).unwrap();
+    let mut state = gait_optim::gait::GaitState::default();
     let best = point["cost_J_per_m"].as_f64().unwrap();
     for i in -2..=2 {
         for j in -2..=2 {
@@ -250,7 +251,7 @@ fn the_interior_kuo_optimum_is_a_local_minimum_on_a_grid_around_it() {
                 continue;
             }
             let x = nalgebra::DVector::from_vec(vec![design[0] + 0.01 * i as f64, design[1] + 0.01 * j as f64]);
-            let p = problem.evaluate(&x).unwrap();
+            let p = problem.evaluate(&mut state, &x).unwrap();
             assert!(p.violation() == 0.0, "({i}, {j}) infeasible: {}", p.violation());
             assert!(
                 p.objective > best,

@@ -7,7 +7,7 @@ use gait_model::impact::HeelStrike;
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::CostModel;
-use gait_optim::gait::{FixedFraction, GaitProblem, Gradients, Timing};
+use gait_optim::gait::{FixedFraction, GaitProblem, GaitState, Gradients, Timing};
 use gait_optim::optimum::{optimize, OptimizeSettings};
 
 fn optimisation(c: &mut Criterion) {
@@ -32,7 +32,12 @@ fn optimisation(c: &mut Criterion) {
     let mut group = c.benchmark_group("optimize");
     group.sample_size(20);
     for gradients in [Gradients::Exact, Gradients::CentralDifferences] {
-        let o = optimize(&make(gradients), &OptimizeSettings::default(), &[]);
+        let o = optimize(
+            &make(gradients),
+            &mut GaitState::default(),
+            &OptimizeSettings::default(),
+            &[],
+        );
         eprintln!(
             "{}: status {}, cost {:.9} J/m, {} step evaluations (shooting solves), {} SQP iterations",
             gradients.name(),
@@ -42,7 +47,14 @@ fn optimisation(c: &mut Criterion) {
             o.sqp_iterations
         );
         group.bench_function(format!("gait at 1.3 m/s, {} gradients", gradients.name()), |b| {
-            b.iter(|| optimize(&make(gradients), &OptimizeSettings::default(), &[]))
+            b.iter(|| {
+                optimize(
+                    &make(gradients),
+                    &mut GaitState::default(),
+                    &OptimizeSettings::default(),
+                    &[],
+                )
+            })
         });
     }
     group.finish();

@@ -1,7 +1,7 @@
 //! The evidence for a speed without a feasible gait: a coarse grid of the design space, its
 //! least violation, and the feasibility restoration from its best feasible design.
 
-use crate::gait::GaitProblem;
+use crate::gait::{GaitProblem, GaitState};
 use crate::sqp::{run, ConstrainedProblem, Solution, SqpSettings};
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
@@ -34,12 +34,16 @@ const GRID_STANCE: [f64; 5] = [0.1, 0.3, 0.5, 0.7, 0.9];
 type FeasibleDesign = (DVector<f64>, nalgebra::Vector3<f64>);
 
 /// Feasibility restoration: the evidence grid, and the SQP run from its feasible design of lowest
-/// cost, starting from that design's own swing, if the grid has one.
-pub(crate) fn restore(problem: &GaitProblem, settings: &SqpSettings) -> (InfeasibilityEvidence, Option<Solution>) {
-    let (grid, best_feasible) = grid_search(problem);
+/// cost, starting from that design's own swing, if the grid has one (evaluations in `state`).
+pub(crate) fn restore(
+    problem: &GaitProblem,
+    state: &mut GaitState,
+    settings: &SqpSettings,
+) -> (InfeasibilityEvidence, Option<Solution>) {
+    let (grid, best_feasible) = grid_search(problem, state);
     let restored = best_feasible.and_then(|(x, rates)| {
-        problem.warm_start(rates);
-        run(problem, x, settings).ok()
+        state.warm_start(rates);
+        run(problem, state, x, settings).ok()
     });
     (grid, restored)
 }
@@ -51,7 +55,7 @@ pub(crate) fn tightest(constraints: &DVector<f64>) -> Option<usize> {
 
 /// The evidence grid, and its feasible design of lowest cost with that design's initial swing
 /// rates (rad/s), if it has one.
-fn grid_search(problem: &GaitProblem) -> (InfeasibilityEvidence, Option<FeasibleDesign>) {
+fn grid_search(problem: &GaitProblem, state: &mut GaitState) -> (InfeasibilityEvidence, Option<FeasibleDesign>) {
     let l = problem.walker.body.leg_length();
     let mut designs = Vec::new();
     for &sf in &GRID_STEPS {
@@ -64,12 +68,14 @@ fn grid_search(problem: &GaitProblem) -> (InfeasibilityEvidence, Option<Feasible
             }
         }
     }
-    let names = problem.constraint_names();
+    let names = problem.constraint_names(state);
     let mut evaluated = 0;
     let mut least: Option<(f64, usize, String)> = None;
     let mut best: Option<(f64, usize, nalgebra::Vector3<f64>)> = None;
     for (i, x) in designs.iter().enumerate() {
-        let Ok(e) = problem.evaluate_gait(x) else { continue };
+        let Ok(e) = problem.evaluate_gait(state, x) else {
+            continue;
+        };
         evaluated += 1;
         let p = crate::sqp::Point {
             objective: e.cost_per_m,

@@ -20,13 +20,13 @@
 //! ```
 //! use gait_model::{body::Body, impact::HeelStrike, shooting::ShootingSettings};
 //! use gait_model::walker::{SwingParameters, Walker};
-//! use gait_optim::{cost::CostModel, gait::{FixedFraction, GaitProblem, Timing}};
+//! use gait_optim::{cost::CostModel, gait::{FixedFraction, GaitProblem, GaitState, Timing}};
 //! use gait_optim::optimum::{optimize, OptimizeSettings};
 //!
 //! let walker = Walker::new(Body::from_height_mass(1.72, 70.2)?, SwingParameters::thesis_improved())?;
 //! let problem = GaitProblem::new(walker, 1.3, Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
 //!     HeelStrike::Transfer, CostModel::thesis(), ShootingSettings::default())?;
-//! let best = optimize(&problem, &OptimizeSettings::default(), &[]);
+//! let best = optimize(&problem, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
 //! assert_eq!(best.status.to_string(), "optimal");
 //! let cadence = best.cadence_steps_min.unwrap();
 //! assert!(cadence > 60.0 && cadence < 200.0);

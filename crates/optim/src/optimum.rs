@@ -20,7 +20,7 @@
 //! Every step is deterministic, so results do not depend on the thread count.
 
 use crate::cost::CostTerm;
-use crate::gait::{Evaluation, GaitProblem, Margin, TOE_REACH};
+use crate::gait::{Evaluation, GaitProblem, GaitState, Margin, TOE_REACH};
 use crate::sqp::{multistart, run, ConstrainedProblem, Solution, SqpSettings, Status};
 use crate::status::OptimumStatus;
 use nalgebra::DVector;
@@ -243,16 +243,22 @@ pub fn candidates(problem: &GaitProblem, settings: &OptimizeSettings) -> Vec<DVe
 pub const DIP_TOLERANCE: f64 = 1e-4;
 
 /// Finds the optimal gait of `problem`, screening [`candidates`] plus `extra_starts` (e.g. a
-/// neighbouring speed's optimum). Never fails for a gait that does not exist: that is a status.
+/// neighbouring speed's optimum), its evaluations in `state` (warm-started, or
+/// `GaitState::default()`). Never fails for a gait that does not exist: that is a status.
 ///
 /// The path constraints are enforced at samples of the swing; if at the optimum one of them dips
 /// below `-DIP_TOLERANCE` between samples, the SQP is run again from there with four times the
 /// samples (twice at most), and the status says so if the dip remains.
-pub fn optimize(problem: &GaitProblem, settings: &OptimizeSettings, extra_starts: &[DVector<f64>]) -> Optimum {
-    problem.set_time_limit(settings.time_limit_s);
-    let o = optimize_within(problem, settings, extra_starts);
-    let timed_out = problem.timed_out();
-    problem.set_time_limit(None);
+pub fn optimize(
+    problem: &GaitProblem,
+    state: &mut GaitState,
+    settings: &OptimizeSettings,
+    extra_starts: &[DVector<f64>],
+) -> Optimum {
+    state.set_time_limit(settings.time_limit_s);
+    let o = optimize_within(problem, state, settings, extra_starts);
+    let timed_out = state.timed_out();
+    state.set_time_limit(None);
     match (timed_out, settings.time_limit_s) {
         (true, Some(limit)) => {
             let mut failed = report(
@@ -268,16 +274,21 @@ pub fn optimize(problem: &GaitProblem, settings: &OptimizeSettings, extra_starts
     }
 }
 
-fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_starts: &[DVector<f64>]) -> Optimum {
+fn optimize_within(
+    problem: &GaitProblem,
+    state: &mut GaitState,
+    settings: &OptimizeSettings,
+    extra_starts: &[DVector<f64>],
+) -> Optimum {
     let mut starts: Vec<DVector<f64>> = extra_starts.to_vec();
     starts.extend(candidates(problem, settings));
     let keep = settings.keep + extra_starts.len();
     let penalty = 1e3;
-    let mut sol = match multistart(problem, &starts, keep, penalty, &settings.sqp) {
+    let mut sol = match multistart(problem, state, &starts, keep, penalty, &settings.sqp) {
         Ok(sol) => sol,
         Err(e) => {
             // No start could even be evaluated: the grid is the evidence, or the way in.
-            let (grid, restored) = restore(problem, &settings.sqp);
+            let (grid, restored) = restore(problem, state, &settings.sqp);
             match restored {
                 Some(sol) => sol,
                 None => {
@@ -297,8 +308,8 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
     };
     let mut evaluations = sol.evaluations;
     let feasible = |s: &Solution| matches!(s.status, Status::Optimal | Status::MaxIterations);
-    let base_samples = problem.samples();
-    let mut evaluated = problem.evaluate_gait(&sol.x);
+    let base_samples = state.samples();
+    let mut evaluated = problem.evaluate_gait(state, &sol.x);
     evaluations += 1;
     // No feasible gait from the screened starts: search a coarse grid of the design space, and
     // if it holds a feasible design, polish the best of them from that design's own swing (the
@@ -306,13 +317,13 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
     // branch); if not, the grid's least violation is the evidence reported with the status.
     let mut evidence = None;
     if !feasible(&sol) {
-        let (grid, restored) = restore(problem, &settings.sqp);
+        let (grid, restored) = restore(problem, state, &settings.sqp);
         evaluations += grid.designs_tried;
         if let Some(restored) = restored {
             evaluations += restored.evaluations;
             if feasible(&restored) {
                 sol = restored;
-                evaluated = problem.evaluate_gait(&sol.x);
+                evaluated = problem.evaluate_gait(state, &sol.x);
                 evaluations += 1;
             }
         }
@@ -323,17 +334,17 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
         if !(feasible(&sol) && dips) {
             break;
         }
-        problem.set_samples(4 * problem.samples());
-        if let Ok(denser) = run(problem, sol.x.clone(), &settings.sqp) {
+        state.set_samples(4 * state.samples());
+        if let Ok(denser) = run(problem, state, sol.x.clone(), &settings.sqp) {
             evaluations += denser.evaluations;
             if feasible(&denser) {
                 sol = denser;
             }
         }
-        evaluated = problem.evaluate_gait(&sol.x);
+        evaluated = problem.evaluate_gait(state, &sol.x);
         evaluations += 1;
     }
-    problem.set_samples(base_samples);
+    state.set_samples(base_samples);
     sol.evaluations = evaluations;
     match evaluated {
         Ok(e) if feasible(&sol) => {
@@ -356,7 +367,7 @@ fn optimize_within(problem: &GaitProblem, settings: &OptimizeSettings, extra_sta
         }
         Ok(e) => {
             let grid_feasible = evidence.as_ref().and_then(|g| g.least_violation) == Some(0.0);
-            let status = match (&sol.status, no_walking_gait(problem, &e)) {
+            let status = match (&sol.status, no_walking_gait(problem, state, &e)) {
                 // A feasible design exists: not infeasible, a failure of the search.
                 (Status::Infeasible(_), _) if grid_feasible => OptimumStatus::failed(format!(
                     "no feasible optimum reached although the evidence grid has a feasible design ({:?}); the swing's boundary problem has several solutions and the search crossed between them",
@@ -407,8 +418,8 @@ const REACH_EDGE: f64 = 1e-4;
 /// is a foot that would have to pull on the ground: the stance foot in the swing
 /// (`stance_reaction`) or the new stance foot in double support (`double_support_front_reaction`),
 /// the walk-to-run transition of this model.
-fn no_walking_gait(problem: &GaitProblem, e: &Evaluation) -> Option<String> {
-    let names = problem.constraint_names();
+fn no_walking_gait(problem: &GaitProblem, state: &GaitState, e: &Evaluation) -> Option<String> {
+    let names = problem.constraint_names(state);
     let k = tightest(&e.path)?;
     if e.path[k].is_nan() || e.path[k] >= 0.0 {
         return None;

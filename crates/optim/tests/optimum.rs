@@ -5,7 +5,7 @@ use gait_model::impact::HeelStrike;
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
-use gait_optim::gait::{FixedFraction, GaitProblem, HipTravel, MochonMcmahon, Timing};
+use gait_optim::gait::{FixedFraction, GaitProblem, GaitState, HipTravel, MochonMcmahon, Timing};
 use gait_optim::optimum::{optimize, OptimizeSettings};
 use gait_optim::sqp::ConstrainedProblem;
 use nalgebra::DVector;
@@ -35,12 +35,13 @@ fn problem_with(speed: f64, timing: Timing, cost: CostModel) -> GaitProblem {
 fn grid_best(p: &GaitProblem) -> (f64, DVector<f64>) {
     let l = p.walker.body.leg_length();
     let mut best = (f64::INFINITY, DVector::zeros(2));
+    let mut state = GaitState::default();
     for i in 0..36 {
         let s = (0.3 + 0.8 * i as f64 / 35.0) * l;
         for j in 0..16 {
             let theta = (-0.3 + 1.3 * j as f64 / 15.0) * (s / (2.0 * l)).asin();
             let x = DVector::from_vec(vec![s, theta]);
-            if let Ok(pt) = p.evaluate(&x) {
+            if let Ok(pt) = p.evaluate(&mut state, &x) {
                 if pt.violation() <= 1e-9 && pt.objective < best.0 {
                     best = (pt.objective, x);
                 }
@@ -54,7 +55,7 @@ fn grid_best(p: &GaitProblem) -> (f64, DVector<f64>) {
 fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
     for speed in [1.0, 1.4] {
         let p = problem(speed, Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }));
-        let o = optimize(&p, &OptimizeSettings::default(), &[]);
+        let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
         assert_eq!(o.status.to_string(), "optimal", "{speed} m/s: {}", o.status);
         let cost = o.cost_per_m.unwrap();
         let (grid, at) = grid_best(&problem(
@@ -109,7 +110,7 @@ fn an_optimum_on_a_constraint_names_it() {
     // With hip-travel timing the thesis's cost favours the shortest step that clears the
     // ground: the optimum sits on the foot clearance and the double-support bound.
     let p = problem(1.3, Timing::HipTravel(HipTravel));
-    let o = optimize(&p, &OptimizeSettings::default(), &[]);
+    let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
     assert_eq!(o.status.to_string(), "optimal", "{}", o.status);
     assert!(
         o.active_constraints.iter().any(|c| c == "foot_clearance"),
@@ -137,7 +138,7 @@ fn a_larger_kuo_coefficient_never_shortens_the_optimal_step() {
         .iter()
         .map(|&c| {
             let p = problem_with(1.3, timing, CostModel::new(terms.clone(), Some(c)).unwrap());
-            let o = optimize(&p, &OptimizeSettings::default(), &[]);
+            let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
             assert_eq!(o.status.to_string(), "optimal", "c = {c}");
             o.step_length_m.unwrap()
         })
@@ -156,13 +157,19 @@ fn a_larger_kuo_coefficient_never_shortens_the_optimal_step() {
 #[test]
 fn the_swing_hip_speed_ratio_is_one_where_the_closure_imposes_it() {
     for timing in [Timing::MochonMcmahon(MochonMcmahon), Timing::HipTravel(HipTravel)] {
-        let o = optimize(&problem(1.0, timing), &OptimizeSettings::default(), &[]);
+        let o = optimize(
+            &problem(1.0, timing),
+            &mut GaitState::default(),
+            &OptimizeSettings::default(),
+            &[],
+        );
         assert_eq!(o.status.to_string(), "optimal", "{timing:?}");
         let r = o.swing_hip_speed_ratio.unwrap();
         assert!((r - 1.0).abs() < 1e-12, "{timing:?}: {r}");
     }
     let o = optimize(
         &problem(1.0, Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 })),
+        &mut GaitState::default(),
         &OptimizeSettings::default(),
         &[],
     );
@@ -204,7 +211,7 @@ fn a_transfer_optimum_never_drives_the_released_foot_into_the_ground() {
             ShootingSettings::default(),
         )
         .unwrap();
-        let o = optimize(&p, &OptimizeSettings::default(), &[]);
+        let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
         if o.status.to_string() != "optimal" {
             assert!(
                 o.status.to_string().starts_with("infeasible: "),
@@ -228,11 +235,17 @@ fn a_transfer_optimum_never_drives_the_released_foot_into_the_ground() {
 fn a_design_of_the_wrong_length_is_an_error_not_a_panic() {
     // E.g. a cached or merged point of another closure: one variable where hip-travel has two.
     let p = problem(1.2, Timing::HipTravel(HipTravel));
-    let e = p.evaluate_gait(&DVector::from_element(1, 0.6)).unwrap_err();
+    let state = &mut GaitState::default();
+    let e = p.evaluate_gait(state, &DVector::from_element(1, 0.6)).unwrap_err();
     assert!(e.to_string().contains("design"), "{e}");
-    let e = gait_optim::sqp::run(&p, DVector::from_vec(vec![0.6, 0.1, 0.3]), &Default::default()).unwrap_err();
+    let e = gait_optim::sqp::run(&p, state, DVector::from_vec(vec![0.6, 0.1, 0.3]), &Default::default()).unwrap_err();
     assert!(e.to_string().contains("start"), "{e}");
-    let o = optimize(&p, &OptimizeSettings::default(), &[DVector::from_element(1, 0.6)]);
+    let o = optimize(
+        &p,
+        &mut GaitState::default(),
+        &OptimizeSettings::default(),
+        &[DVector::from_element(1, 0.6)],
+    );
     assert_eq!(
         o.status.to_string(),
         "optimal",
@@ -257,8 +270,9 @@ fn a_screening_evaluation_agrees_with_the_full_one_to_its_tolerance() {
             Timing::MochonMcmahon(_) => DVector::from_vec(vec![0.75]),
             _ => DVector::from_vec(vec![0.72, 0.18]),
         };
-        let screened = p.screen(&x).unwrap();
-        let full = p.evaluate(&x).unwrap();
+        let state = &mut GaitState::default();
+        let screened = p.screen(state, &x).unwrap();
+        let full = p.evaluate(state, &x).unwrap();
         let scale = full.constraints.amax().max(1.0);
         let worst = (&screened.constraints - &full.constraints).amax() / scale;
         let cost = (screened.objective - full.objective).abs() / full.objective;
@@ -268,11 +282,11 @@ fn a_screening_evaluation_agrees_with_the_full_one_to_its_tolerance() {
         );
         // The derivatives after a screening come from a full evaluation, equal to one made
         // without the screening.
-        p.screen(&x).unwrap();
-        let after_screening = p.derivatives(&x).unwrap().unwrap();
-        let fresh = problem(1.3, timing);
-        fresh.evaluate(&x).unwrap();
-        let reference = fresh.derivatives(&x).unwrap().unwrap();
+        p.screen(state, &x).unwrap();
+        let after_screening = p.derivatives(state, &x).unwrap().unwrap();
+        let fresh = &mut GaitState::default();
+        p.evaluate(fresh, &x).unwrap();
+        let reference = p.derivatives(fresh, &x).unwrap().unwrap();
         assert!(
             (&after_screening.gradient - &reference.gradient).amax() <= 1e-6 * reference.gradient.amax(),
             "{timing:?}"

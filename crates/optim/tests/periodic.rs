@@ -6,7 +6,7 @@ use gait_model::impact::HeelStrike;
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
-use gait_optim::gait::{GaitProblem, HipTravel, Periodic, Timing};
+use gait_optim::gait::{GaitProblem, GaitState, HipTravel, Periodic, Timing};
 use gait_optim::optimum::{optimize, OptimizeSettings, Optimum, DIP_TOLERANCE};
 use gait_optim::sqp::ConstrainedProblem;
 use nalgebra::DVector;
@@ -74,7 +74,7 @@ fn periodic_optima_repeat_at_the_target_speed_and_balance_their_energy() {
     ] {
         for speed in speeds {
             let p = problem(body.clone(), SwingParameters::thesis_improved(), speed, terms.clone());
-            let o = optimize(&p, &OptimizeSettings::default(), &[]);
+            let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
             assert_eq!(o.status.to_string(), "optimal", "{terms:?} at {speed} m/s");
             check_periodic(&o, speed).unwrap_or_else(|e| panic!("{terms:?} at {speed} m/s: {e}"));
             // The positive-work cost sums the positive parts of the supplied work.
@@ -98,7 +98,7 @@ fn the_periodic_optimum_beats_an_exhaustive_grid() {
         speed,
         CostTerm::THESIS.to_vec(),
     );
-    let o = optimize(&p, &OptimizeSettings::default(), &[]);
+    let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
     assert_eq!(o.status.to_string(), "optimal");
     let grid = problem(
         body,
@@ -108,11 +108,12 @@ fn the_periodic_optimum_beats_an_exhaustive_grid() {
     );
     let l = grid.walker.body.leg_length();
     let mut best = f64::INFINITY;
+    let mut state = GaitState::default();
     for i in 0..24 {
         let s = (0.4 + 0.6 * i as f64 / 23.0) * l;
         for j in 0..12 {
             let theta = (0.05 + 0.9 * j as f64 / 11.0) * (s / (2.0 * l)).asin();
-            if let Ok(pt) = grid.evaluate(&DVector::from_vec(vec![s, theta])) {
+            if let Ok(pt) = grid.evaluate(&mut state, &DVector::from_vec(vec![s, theta])) {
                 if pt.violation() <= 1e-9 {
                     best = best.min(pt.objective);
                 }
@@ -184,7 +185,7 @@ proptest! {
         let parameters = SwingParameters { anti_gravity: [0.0, k_thigh, k_shank], hip_friction: hip, knee_friction: knee, gravity: 9.81 };
         let terms = if work { positive_work() } else { CostTerm::THESIS.to_vec() };
         let p = problem(Body::from_height_mass(height, mass).unwrap(), parameters, speed, terms);
-        let o = optimize(&p, &OptimizeSettings::default(), &[]);
+        let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
         // `max-iterations` is a feasible periodic step whose search ran out of budget: it must
         // repeat and balance its energy as an optimum does.
         if o.status.to_string() == "optimal" || o.status.to_string().starts_with("max-iterations") {
@@ -207,7 +208,7 @@ fn above_its_top_speed_the_periodic_step_says_why_and_shows_the_evidence() {
         1.7,
         CostTerm::THESIS.to_vec(),
     );
-    let o = optimize(&p, &OptimizeSettings::default(), &[]);
+    let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
     assert!(
         o.status.to_string().starts_with("infeasible: ") || o.status.to_string().starts_with("no walking gait: "),
         "{}",

@@ -6,7 +6,7 @@ use gait_model::impact::HeelStrike;
 use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
-use gait_optim::gait::{FixedFraction, GaitProblem, HipTravel, MochonMcmahon, Timing};
+use gait_optim::gait::{FixedFraction, GaitProblem, GaitState, HipTravel, MochonMcmahon, Timing};
 use gait_optim::optimum::{optimize, OptimizeSettings};
 use proptest::prelude::*;
 
@@ -41,7 +41,7 @@ proptest! {
         terms.extend([None, Some(CostTerm::SwingLaunch), Some(CostTerm::AntiGravityWork), Some(CostTerm::KuoSwing)][extra]);
         let cost = CostModel::new(terms, Some(kuo)).unwrap();
         let p = GaitProblem::new(walker, speed, timing, HeelStrike::Transfer, cost, ShootingSettings::default()).unwrap();
-        let o = optimize(&p, &OptimizeSettings::default(), &[]);
+        let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
         prop_assert!(!o.status.to_string().is_empty());
         if o.status.to_string() == "optimal" {
             let numbers = [o.step_length_m, o.cadence_steps_min, o.swing_time_s, o.double_support_s, o.cost_per_m, o.cost_of_transport, o.kkt_residual];

@@ -8,7 +8,8 @@ use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
 use gait_optim::gait::{
-    Evaluation, FixedFraction, GaitProblem, Gradients, HipTravel, MochonMcmahon, Periodic, Timing, PATH_CONSTRAINTS,
+    Evaluation, FixedFraction, GaitProblem, GaitState, Gradients, HipTravel, MochonMcmahon, Periodic, Timing,
+    DEFAULT_SAMPLES, PATH_CONSTRAINTS,
 };
 use gait_optim::sqp::{ConstrainedProblem, Derivatives};
 use nalgebra::{DMatrix, DVector};
@@ -55,29 +56,37 @@ fn tight_to(tolerance: f64) -> ShootingSettings {
     }
 }
 
-/// `(cost, constraints)` at `x`, the swing warm-started from `rates` (the base point's branch).
-fn values(p: &GaitProblem, x: &DVector<f64>, rates: nalgebra::Vector3<f64>) -> Option<DVector<f64>> {
-    p.warm_start(rates);
-    let e = p.evaluate_gait(x).ok()?;
+/// `(cost, constraints)` at `x` in `state`, the swing warm-started from `rates` (the base
+/// point's branch).
+fn values(
+    p: &GaitProblem,
+    state: &mut GaitState,
+    x: &DVector<f64>,
+    rates: nalgebra::Vector3<f64>,
+) -> Option<DVector<f64>> {
+    state.warm_start(rates);
+    let e = p.evaluate_gait(state, x).ok()?;
     let mut v = vec![e.cost_per_m];
     v.extend(e.path.iter());
     Some(DVector::from_vec(v))
 }
 
-/// Central differences in `x_j` with steps `h` and `h/2`, Richardson-extrapolated.
+/// Central differences in `x_j` with steps `h` and `h/2`, Richardson-extrapolated, evaluated in
+/// `state`.
 fn richardson(
     p: &GaitProblem,
+    state: &mut GaitState,
     x: &DVector<f64>,
     j: usize,
     h: f64,
     rates: nalgebra::Vector3<f64>,
 ) -> Option<DVector<f64>> {
-    let d = |h: f64| {
+    let mut d = |h: f64| {
         let mut xp = x.clone();
         let mut xm = x.clone();
         xp[j] += h;
         xm[j] -= h;
-        Some((values(p, &xp, rates)? - values(p, &xm, rates)?) / (2.0 * h))
+        Some((values(p, state, &xp, rates)? - values(p, state, &xm, rates)?) / (2.0 * h))
     };
     let (coarse, fine) = (d(h)?, d(0.5 * h)?);
     Some((4.0 * fine - coarse) / 3.0)
@@ -88,7 +97,7 @@ fn richardson(
 /// constraint (periodic only), 3 a scalar constraint. A row's error is measured against the
 /// largest derivative of its family: the cost; each sampled constraint's samples; each scalar.
 fn row_family(p: &GaitProblem, constraints: usize) -> impl Fn(usize) -> (usize, std::ops::Range<usize>) {
-    let samples = p.samples();
+    let samples = DEFAULT_SAMPLES;
     let swing_end = 1 + PATH_CONSTRAINTS.len() * samples;
     // Periodic rows: double_support, toe_reach and the three end rates, then double support's
     // sampled constraints, then its two scalars.
@@ -116,7 +125,7 @@ fn row_family(p: &GaitProblem, constraints: usize) -> impl Fn(usize) -> (usize, 
 /// For each of the swing's samples, whether its clearance is at a kink: the clearance is the
 /// lower of sole and toe heights, not smooth where they cross (within 5 mm here).
 fn clearance_kinks(p: &GaitProblem, e: &Evaluation) -> Vec<bool> {
-    let samples = p.samples();
+    let samples = DEFAULT_SAMPLES;
     (0..samples)
         .map(|k| {
             let t = (k as f64 + 0.5) * e.gait.swing_time / samples as f64;
@@ -165,7 +174,7 @@ fn row_name(p: &GaitProblem, i: usize) -> String {
     if i == 0 {
         "cost".to_string()
     } else {
-        p.constraint_names()[i - 1].clone()
+        p.constraint_names(&GaitState::default())[i - 1].clone()
     }
 }
 
@@ -220,11 +229,12 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
             Timing::MochonMcmahon(_) => DVector::from_vec(vec![s]),
             _ => DVector::from_vec(vec![s, cases.within(0.3, 0.95) * (s / (2.0 * l)).asin()]),
         };
-        let Ok(e) = p.evaluate_gait(&x) else { continue };
+        let (state, reference_state) = (&mut GaitState::default(), &mut GaitState::default());
+        let Ok(e) = p.evaluate_gait(state, &x) else { continue };
         let rates = e.step.shot.initial_rates;
         let sv = e.step.shot.end.dq.singular_values();
         let condition = sv.max() / sv.min();
-        let exact = p.design_derivatives(&x, &e).unwrap();
+        let exact = p.design_derivatives(state, &x, &e).unwrap();
         let mut ex = DMatrix::zeros(1 + e.path.len(), x.len());
         for j in 0..x.len() {
             ex[(0, j)] = exact.gradient[j];
@@ -232,12 +242,12 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
                 .copy_from(&exact.jacobian.column(j));
         }
         let n = e.path.len();
-        let samples = p.samples();
+        let samples = DEFAULT_SAMPLES;
         let kink = clearance_kinks(&p, &e);
         let family = row_family(&p, n);
         for j in 0..x.len() {
             let h = 1e-4 * x[j].abs().max(0.1);
-            let Some(fd) = richardson(&reference, &x, j, h, rates) else {
+            let Some(fd) = richardson(&reference, reference_state, &x, j, h, rates) else {
                 continue;
             };
             for i in 0..=n {
@@ -311,7 +321,12 @@ fn exact_gradients_find_the_same_optimum_as_central_differences() {
                 )
                 .unwrap()
                 .with_gradients(gradients);
-                gait_optim::optimum::optimize(&p, &gait_optim::optimum::OptimizeSettings::default(), &[])
+                gait_optim::optimum::optimize(
+                    &p,
+                    &mut GaitState::default(),
+                    &gait_optim::optimum::OptimizeSettings::default(),
+                    &[],
+                )
             };
             let (exact, differences) = (run(Gradients::Exact), run(Gradients::CentralDifferences));
             let what = format!("{} at {speed} m/s", timing.closure().name());
@@ -381,14 +396,15 @@ fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
         // tolerance 1e-12 their errors reach 4e-5 of a derivative, and as the tolerance is
         // tightened the exact side moves least (the differences are the noisy side).
         let (reference, p, x) = periodic_case(&mut cases, tight_to(1e-14));
-        let Ok(e) = p.evaluate_gait(&x) else { continue };
+        let (state, reference_state) = (&mut GaitState::default(), &mut GaitState::default());
+        let Ok(e) = p.evaluate_gait(state, &x) else { continue };
         let rates = e.step.shot.initial_rates;
-        let exact = p.design_derivatives(&x, &e).unwrap();
+        let exact = p.design_derivatives(state, &x, &e).unwrap();
         let n = e.path.len();
         let family = row_family(&p, n);
         for j in 0..2 {
             let h = 1e-3 * x[j].abs().max(0.1);
-            let Some(fd) = richardson(&reference, &x, j, h, rates) else {
+            let Some(fd) = richardson(&reference, reference_state, &x, j, h, rates) else {
                 continue;
             };
             for i in 0..=n {
@@ -429,23 +445,25 @@ fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
 fn compare_on_fixed_mesh<T: PartialEq>(
     reference: &GaitProblem,
     p: &GaitProblem,
+    state: &mut GaitState,
     x: &DVector<f64>,
     e: &Evaluation,
     mesh: &dyn Fn(&DVector<f64>) -> T,
     label: &str,
 ) -> (usize, f64) {
     let rates = e.step.shot.initial_rates;
-    let exact = p.design_derivatives(x, e).unwrap();
+    let exact = p.design_derivatives(state, x, e).unwrap();
     let kink = clearance_kinks(p, e);
     let family = row_family(p, e.path.len());
-    let samples = p.samples();
+    let samples = DEFAULT_SAMPLES;
+    let reference_state = &mut GaitState::default();
     let (mut entries, mut worst) = (0, 0.0f64);
     for j in 0..x.len() {
         let h = 1e-4 * x[j].abs().max(0.1);
         if !same_mesh_around(x, j, h, mesh) {
             continue;
         }
-        let Some(fd) = richardson(reference, x, j, h, rates) else {
+        let Some(fd) = richardson(reference, reference_state, x, j, h, rates) else {
             continue;
         };
         let ex = exact_column(&exact, j);
@@ -507,10 +525,15 @@ fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map()
             Timing::MochonMcmahon(_) => DVector::from_vec(vec![s]),
             _ => DVector::from_vec(vec![s, cases.within(0.4, 0.9) * (s / (2.0 * l)).asin()]),
         };
-        let Ok(e) = p.evaluate_gait(&x) else { continue };
-        let steps = |x: &DVector<f64>| p.gait(x).map(|g| (g.swing_time / FIXED_STEP_S).ceil()).ok();
+        let state = &mut GaitState::default();
+        let Ok(e) = p.evaluate_gait(state, &x) else { continue };
+        let steps = |x: &DVector<f64>| {
+            p.gait(&GaitState::default(), x)
+                .map(|g| (g.swing_time / FIXED_STEP_S).ceil())
+                .ok()
+        };
         let label = format!("case {case} ({}, {impact:?}, x {x})", timing.closure().name());
-        let (compared, case_worst) = compare_on_fixed_mesh(&reference, &p, &x, &e, &steps, &label);
+        let (compared, case_worst) = compare_on_fixed_mesh(&reference, &p, state, &x, &e, &steps, &label);
         entries += compared;
         worst = worst.max(case_worst);
         checked += 1;
@@ -533,18 +556,20 @@ fn periodic_on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discr
     let (mut checked, mut entries, mut worst) = (0, 0usize, 0.0f64);
     for case in 0..12 {
         let (reference, p, x) = periodic_case(&mut cases, settings);
-        let Ok(e) = p.evaluate_gait(&x) else { continue };
+        let state = &mut GaitState::default();
+        let Ok(e) = p.evaluate_gait(state, &x) else { continue };
         let rates = e.step.shot.initial_rates;
         // The meshes' step counts: the swing's and double support's.
         let meshes = |x: &DVector<f64>| {
-            reference.warm_start(rates);
-            reference.evaluate_gait(x).ok().map(|e| {
+            let mut s = GaitState::default();
+            s.warm_start(rates);
+            reference.evaluate_gait(&mut s, x).ok().map(|e| {
                 let ds_steps = e.step.periodic().map_or(0, |p| p.phase.mesh().len());
                 (e.step.shot.trajectory.knots().len(), ds_steps)
             })
         };
         let label = format!("case {case} (x {x})");
-        let (compared, case_worst) = compare_on_fixed_mesh(&reference, &p, &x, &e, &meshes, &label);
+        let (compared, case_worst) = compare_on_fixed_mesh(&reference, &p, state, &x, &e, &meshes, &label);
         entries += compared;
         worst = worst.max(case_worst);
         checked += 1;

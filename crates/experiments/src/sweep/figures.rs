@@ -9,7 +9,7 @@ use crate::optimize::problem;
 use crate::plot;
 use crate::results::{Point, Summary};
 use crate::runfile::{Loaded, RunFile};
-use gait_optim::gait::{DoubleSupport, Evaluation};
+use gait_optim::gait::{DoubleSupport, Evaluation, GaitState};
 use std::path::Path;
 
 /// The data set the featured variants are chosen against.
@@ -279,10 +279,11 @@ fn swing_frames(e: &Evaluation, n: usize, caption: &str) -> Vec<plot::StickFrame
 /// The step of an optimal sweep point, solved again from its design and rates.
 fn re_evaluate(run: &RunFile, p: &Point) -> Option<Evaluation> {
     let prob = problem(run, p.speed()).ok()?;
+    let mut state = GaitState::default();
     if let Some(r) = p.initial_rates() {
-        prob.warm_start(r);
+        state.warm_start(r);
     }
-    prob.evaluate_gait(&p.design()?).ok()
+    prob.evaluate_gait(&mut state, &p.design()?).ok()
 }
 
 /// For a single-speed grid over two fields: cadence against the first field, one line per

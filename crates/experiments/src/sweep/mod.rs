@@ -21,6 +21,7 @@ use crate::provenance::TOOL;
 use crate::results::{Point, Summary};
 use crate::runfile::{speeds, Loaded, RunFile};
 use finalise::finalise;
+use gait_optim::gait::GaitState;
 use gait_optim::optimum::{optimize, OptimizeSettings, Optimum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::DVector;
@@ -111,10 +112,16 @@ fn solve(t: &Task, neighbours: &[&Point], time_limit_s: Option<f64>) -> Point {
         Err(e) => Optimum::failed(t.speed, &e.to_string()),
         Ok(p) => {
             let starts: Vec<DVector<f64>> = neighbours.iter().filter_map(|n| n.design()).collect();
+            let mut state = GaitState::default();
             if let Some(r) = neighbours.iter().find_map(|n| n.initial_rates()) {
-                p.warm_start(r);
+                state.warm_start(r);
             }
-            optimize(&p, &pass_settings(!neighbours.is_empty(), time_limit_s), &starts)
+            optimize(
+                &p,
+                &mut state,
+                &pass_settings(!neighbours.is_empty(), time_limit_s),
+                &starts,
+            )
         }
     };
     Point {

@@ -1,11 +1,13 @@
 //! The gait's constraints: sampled along the dense swing and double support for the SQP, and
 //! their tightest margins for the report.
 
+use super::evaluation::{Gait, Margin};
 use super::names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, DOUBLE_SUPPORT_UNITS, END_CONSTRAINTS, PATH_CONSTRAINTS,
     PATH_UNITS, RELEASED_FOOT, TOE_REACH,
 };
-use super::problem::{Gait, GaitProblem, Margin};
+use super::problem::GaitProblem;
+use super::state::double_support_samples;
 use crate::error::OptimError;
 use gait_model::double_support::{DoubleSupportPhase, Sample};
 use gait_model::impact::HeelStrike;
@@ -15,8 +17,9 @@ use nalgebra::{DVector, Vector3};
 use std::borrow::Cow;
 
 impl GaitProblem {
-    /// The constraint margins along the swing, and the path constraints sampled for the SQP.
-    pub(super) fn margins(&self, gait: &Gait, step: &Step) -> Result<Margins, OptimError> {
+    /// The constraint margins along the swing, and the path constraints sampled for the SQP at
+    /// `samples` times per path constraint (at least 8).
+    pub(super) fn margins(&self, samples: usize, gait: &Gait, step: &Step) -> Result<Margins, OptimError> {
         let w = &self.walker;
         let t_end = gait.swing_time;
         let traj = &step.shot.trajectory;
@@ -24,7 +27,7 @@ impl GaitProblem {
         let clearance = |t: f64| traj.at(t).map_or(f64::NAN, |(q, _, _)| clearance_at(w, &q, t, t_end));
         let knee = |t: f64| traj.at(t).map_or(f64::NAN, |(q, _, _)| knee_at(&q, t, t_end));
         let reaction = |t: f64| traj.at(t).map_or(f64::NAN, |(q, v, _)| reaction_at(w, &q, &v));
-        let n = self.samples.get().max(8);
+        let n = samples.max(8);
         let times = sample_times(n, t_end);
         let k = PATH_CONSTRAINTS.len();
         let mut path = vec![0.0; k * n + 2 + END_CONSTRAINTS.len()];
@@ -86,7 +89,7 @@ impl GaitProblem {
             });
         }
         if let Some(end) = step.periodic() {
-            self.double_support_margins(&end.phase, &mut margins, &mut path)?;
+            self.double_support_margins(&end.phase, n, &mut margins, &mut path)?;
         }
         let heights: Vec<f64> = times
             .iter()
@@ -96,15 +99,10 @@ impl GaitProblem {
         Ok((margins, lowest, DVector::from_vec(path)))
     }
 
-    /// Samples of double support's path constraints per constraint (half the swing's, at least 8).
-    pub(super) fn double_support_samples(&self) -> usize {
-        (self.samples.get() / 2).max(8)
-    }
-
     /// Where double support's constraints are sampled over a phase spanning `span` rad of
     /// `u = s+ - s`: the reaction's nodes, both ends included, and the heel's cell centres.
-    fn double_support_points(&self, span: f64) -> (Vec<f64>, Vec<f64>) {
-        let m = self.double_support_samples();
+    fn double_support_points(&self, span: f64, samples: usize) -> (Vec<f64>, Vec<f64>) {
+        let m = double_support_samples(samples);
         let nodes = (0..m).map(|k| k as f64 * span / (m - 1) as f64).collect();
         let centres = (0..m).map(|k| (k as f64 + 0.5) * span / m as f64).collect();
         (nodes, centres)
@@ -115,10 +113,14 @@ impl GaitProblem {
     /// included, A's heel height (m, scaled near heel strike) at the `m` cell centres, then the
     /// slowest stance rate (rad/s) and the loop closure's smallest margin over the centres and
     /// both ends.
-    pub(super) fn double_support_values(&self, phase: &DoubleSupportPhase) -> Result<Vec<f64>, OptimError> {
+    pub(super) fn double_support_values(
+        &self,
+        phase: &DoubleSupportPhase,
+        samples: usize,
+    ) -> Result<Vec<f64>, OptimError> {
         let w = &self.walker;
         let span = phase_span(phase);
-        let (nodes, centres) = self.double_support_points(span);
+        let (nodes, centres) = self.double_support_points(span, samples);
         let mut values = Vec::with_capacity(nodes.len() + centres.len() + 2);
         for &u in &nodes {
             values.push(reaction_of(w, &phase.sample(w, u)?));
@@ -147,13 +149,14 @@ impl GaitProblem {
     fn double_support_margins(
         &self,
         phase: &DoubleSupportPhase,
+        samples: usize,
         margins: &mut Vec<Margin>,
         path: &mut Vec<f64>,
     ) -> Result<(), OptimError> {
         let w = &self.walker;
-        let (span, m) = (phase_span(phase), self.double_support_samples());
-        let values = self.double_support_values(phase)?;
-        let (nodes, centres) = self.double_support_points(span);
+        let (span, m) = (phase_span(phase), double_support_samples(samples));
+        let values = self.double_support_values(phase, samples)?;
+        let (nodes, centres) = self.double_support_points(span, samples);
         let reaction = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| reaction_of(w, &s));
         let heel = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| heel_of(&s, u, span));
         let h = span / m as f64;

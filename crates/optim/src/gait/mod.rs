@@ -7,16 +7,20 @@
 
 pub mod closure;
 pub mod constraints;
+pub mod evaluation;
 pub mod gradients;
 pub mod names;
 pub mod periodic;
 pub mod problem;
 pub mod sensitivity;
+pub mod state;
 pub mod warm_start;
 
 pub use closure::{Closure, DoubleSupport, FixedFraction, HipTravel, MochonMcmahon, Periodic, Timing};
+pub use evaluation::{Evaluation, Gait, Margin};
 pub use gradients::Gradients;
 pub use names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT, TOE_REACH,
 };
-pub use problem::{Evaluation, Gait, GaitProblem, Margin, SCREENING_TOLERANCE};
+pub use problem::GaitProblem;
+pub use state::{Accuracy, GaitState, DEFAULT_SAMPLES, SCREENING_TOLERANCE};

@@ -1,10 +1,12 @@
 //! The periodic closure's root solves (MODEL.md section 9): the swing time that makes the step
 //! repeat at the walking speed, warm-started from the last design.
 
-use super::problem::{Gait, GaitProblem};
+use super::evaluation::Gait;
+use super::problem::GaitProblem;
+use super::state::GaitState;
 use super::warm_start::PeriodicWarmStart;
 use crate::error::OptimError;
-use gait_model::shooting::Boundary;
+use gait_model::shooting::{Boundary, ShootingSettings};
 use gait_model::step::{complete_periodic_step, Step};
 use gait_model::walker::STANCE;
 use std::cell::Cell;
@@ -14,21 +16,25 @@ impl GaitProblem {
     /// period `T + T_ds` equal `S / v`, by a safeguarded secant iteration on
     /// `h(T) = T + T_ds(T) - S/v` from the gait's guess (each `h` is a swing solve and a double
     /// support solved for the push-off force). Sets the gait's swing and double-support times.
-    pub(super) fn periodic_step(&self, gait: &mut Gait) -> Result<Step, OptimError> {
+    pub(super) fn periodic_step(
+        &self,
+        state: &mut GaitState,
+        gait: &mut Gait,
+        shooting: &ShootingSettings,
+    ) -> Result<Step, OptimError> {
         let period = gait.step_length / self.speed;
         // The period to the relative accuracy the swing's own residual has (2e-10 S/v by
         // default): a tighter shooting tolerance tightens both.
-        let shooting = self.evaluation_shooting();
         let tolerance = 2.0 * shooting.tolerance * period;
-        let warm = self.warm_periodic.get();
+        let warm = state.warm_periodic;
         // Each push-off solve starts from the friction of the one before.
         let friction = Cell::new(warm.map_or(0.0, |w| w.friction));
-        let residual = |t: f64| -> Result<(Step, f64), OptimError> {
+        let mut residual = |t: f64| -> Result<(Step, f64), OptimError> {
             let b = Boundary {
                 duration: t,
                 ..gait.boundary
             };
-            let (shot, creep) = self.swing(&b)?;
+            let (shot, creep) = self.swing(state, &b, shooting)?;
             let step = complete_periodic_step(
                 &self.walker,
                 shot,
@@ -91,8 +97,7 @@ impl GaitProblem {
             slope,
             friction: friction.get(),
         };
-        self.warm_periodic
-            .set(Some(warm.map_or(first, |w| w.after(x, t0, slope, friction.get()))));
+        state.warm_periodic = Some(warm.map_or(first, |w| w.after(x, t0, slope, friction.get())));
         gait.swing_time = t0;
         // The double support integrated, not `S/v - T`: the speed equality is then checked, not
         // assumed, wherever `T + T_ds` is compared with `S/v`.

@@ -1,77 +1,25 @@
 //! The gait problem: a design point to its gait, step, cost and constraints, for the SQP.
 
 use super::closure::{Closure, DoubleSupport, Kinematics, SwingTime, Timing};
+use super::evaluation::{Evaluation, Gait};
 use super::gradients::Gradients;
 use super::names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT, TOE_REACH,
 };
-use super::warm_start::PeriodicWarmStart;
-use crate::cost::{CostModel, CostTerm};
+use super::state::{double_support_samples, Accuracy, GaitState};
+use crate::cost::CostModel;
 use crate::error::OptimError;
 use crate::sqp::{ConstrainedProblem, Derivatives, Point};
 use gait_model::impact::HeelStrike;
-use gait_model::integrate::Method;
 use gait_model::scalar::Scalar;
 use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
-use gait_model::step::{complete_step, Step};
+use gait_model::step::complete_step;
 use gait_model::walker::Walker;
-use nalgebra::{DVector, Vector3};
-use serde::{Deserialize, Serialize};
-use std::borrow::Cow;
-use std::cell::{Cell, RefCell};
-use std::time::{Duration, Instant};
+use nalgebra::DVector;
 
-/// The gait a design point describes.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Gait {
-    /// Step length `S`, m.
-    pub step_length: f64,
-    /// Swing time `T`, s.
-    pub swing_time: f64,
-    /// Double-support time, s.
-    pub double_support_time: f64,
-    /// Hip travel in double support `D_ds = S/2 - L sin theta_i`, m.
-    pub double_support_travel: f64,
-    /// Toe-off and heel-strike angles and the swing time.
-    pub boundary: Boundary<3>,
-}
-
-/// One constraint's tightest margin along the swing.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Margin {
-    /// The constraint's name.
-    pub name: Cow<'static, str>,
-    /// Its value (>= 0 when satisfied), in `units`.
-    pub value: f64,
-    /// Where it is tightest: s from toe-off along the swing, s from heel strike for the
-    /// `double_support_*` constraints (`null` for a scalar constraint).
-    pub time_s: Option<f64>,
-    /// Units of `value`.
-    pub units: Cow<'static, str>,
-}
-
-/// A design point evaluated: the gait, its step, the cost and the constraint margins.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Evaluation {
-    /// The gait.
-    pub gait: Gait,
-    /// The solved step (swing, impacts, ledger).
-    pub step: Step,
-    /// Cost terms selected, J per step.
-    pub terms: Vec<(CostTerm, f64)>,
-    /// Their sum divided by the step length, J/m.
-    pub cost_per_m: f64,
-    /// Every constraint's tightest margin: the path constraints, `double_support`, the end rates.
-    pub margins: Vec<Margin>,
-    /// Lowest foot height in mid-swing, m, and when (s).
-    pub min_foot_height: (f64, f64),
-    /// The constraints the SQP sees: each path constraint at every sample, `double_support`,
-    /// `toe_reach`, then the end rates ([`END_CONSTRAINTS`]).
-    pub path: DVector<f64>,
-}
-
-/// The problem of the best gait at one speed.
-#[derive(Debug)]
+/// The problem of the best gait at one speed. It never changes while it is solved: what
+/// evaluations carry from one to the next is a [`GaitState`] its driver owns.
+#[derive(Clone, Debug)]
 pub struct GaitProblem {
     /// The walker.
     pub walker: Walker,
@@ -87,20 +35,7 @@ pub struct GaitProblem {
     pub shooting: ShootingSettings,
     /// Creeping settings when Newton fails from the guess.
     pub creep: CreepSettings,
-    /// Samples of the swing for each path constraint (refined at the tightest one), default 32;
-    /// the optimiser raises it when a constraint dips between samples.
-    pub(super) samples: Cell<usize>,
-    /// When set, evaluations after this instant fail with [`OptimError::TimeLimit`].
-    deadline: Cell<Option<(Instant, f64)>>,
-    warm: RefCell<Option<Vector3<f64>>>,
-    /// What the last periodic root solve leaves for the next.
-    pub(super) warm_periodic: Cell<Option<PeriodicWarmStart>>,
-    /// Whether evaluations are screening ones, at [`SCREENING_TOLERANCE`].
-    screening: Cell<bool>,
     gradients: Gradients,
-    /// The last evaluation the SQP asked for, with its samples per path constraint, kept for
-    /// its derivatives.
-    last: RefCell<Option<(DVector<f64>, usize, Evaluation)>>,
 }
 
 impl GaitProblem {
@@ -129,13 +64,7 @@ impl GaitProblem {
             cost,
             shooting,
             creep: CreepSettings::default(),
-            samples: Cell::new(32),
-            deadline: Cell::new(None),
-            warm: RefCell::new(None),
-            warm_periodic: Cell::new(None),
-            screening: Cell::new(false),
             gradients: Gradients::Exact,
-            last: RefCell::new(None),
         })
     }
 
@@ -160,36 +89,6 @@ impl GaitProblem {
         self.timing.closure().double_support()
     }
 
-    /// Starts a time limit of `seconds` for the evaluations from now on (`None`: no limit).
-    /// Results then depend on the machine's speed; sweeps set none unless asked.
-    pub fn set_time_limit(&self, seconds: Option<f64>) {
-        self.deadline.set(seconds.and_then(|s| {
-            // A limit too long to represent is no limit.
-            let d = Duration::try_from_secs_f64(s.max(0.0)).ok()?;
-            Some((Instant::now().checked_add(d)?, s))
-        }));
-    }
-
-    /// Whether the time limit has passed.
-    pub fn timed_out(&self) -> bool {
-        self.deadline.get().is_some_and(|(d, _)| Instant::now() >= d)
-    }
-
-    /// Samples per path constraint.
-    pub fn samples(&self) -> usize {
-        self.samples.get()
-    }
-
-    /// Sets the samples per path constraint (at least 8).
-    pub fn set_samples(&self, n: usize) {
-        self.samples.set(n.max(8));
-    }
-
-    /// Seeds the next swing's Newton guess (rad/s), e.g. from a neighbouring speed's optimum.
-    pub fn warm_start(&self, rates: Vector3<f64>) {
-        *self.warm.borrow_mut() = Some(rates);
-    }
-
     /// The stance angle at toe-off (rad) and the hip's travel in double support (m) at design
     /// `x`: the closure's closed form (MODEL.md section 6), in `f64` or in dual numbers for
     /// their derivatives.
@@ -210,21 +109,9 @@ impl GaitProblem {
         Kinematics::<T>::swing_time(self.timing.closure(), self.speed, l, step, theta, travel)
     }
 
-    /// The shooting settings of the evaluations now: the problem's own, or while screening the
-    /// same with the shooting and integrator tolerances loosened to [`SCREENING_TOLERANCE`].
-    pub(super) fn evaluation_shooting(&self) -> ShootingSettings {
-        let mut s = self.shooting;
-        if self.screening.get() {
-            s.tolerance = s.tolerance.max(SCREENING_TOLERANCE);
-            if let Method::Adaptive { tolerance } | Method::Dopri5 { tolerance } = &mut s.integrator.method {
-                *tolerance = tolerance.max(0.1 * SCREENING_TOLERANCE);
-            }
-        }
-        s
-    }
-
-    /// The gait of design point `x`.
-    pub fn gait(&self, x: &DVector<f64>) -> Result<Gait, OptimError> {
+    /// The gait of design point `x`; a periodic closure's swing time is a first guess there,
+    /// predicted from the last periodic solve in `state` where there is one.
+    pub fn gait(&self, state: &GaitState, x: &DVector<f64>) -> Result<Gait, OptimError> {
         if x.len() != self.dimension() {
             return Err(OptimError::InvalidInput {
                 field: "design",
@@ -242,9 +129,8 @@ impl GaitProblem {
         let swing_time = match self.swing_time(step, theta, travel) {
             SwingTime::Closed(t) => t,
             // A first guess only: `evaluate_gait` solves for it.
-            SwingTime::Solved { guess } => self
+            SwingTime::Solved { guess } => state
                 .warm_periodic
-                .get()
                 .map(|m| m.predict(x))
                 .filter(|t| *t > 0.0 && *t < step / v)
                 .unwrap_or(guess),
@@ -272,18 +158,26 @@ impl GaitProblem {
         })
     }
 
-    /// Solves the step of design point `x` and measures its cost and constraints.
-    pub fn evaluate_gait(&self, x: &DVector<f64>) -> Result<Evaluation, OptimError> {
-        if let Some((deadline, seconds)) = self.deadline.get() {
-            if Instant::now() >= deadline {
-                return Err(OptimError::TimeLimit { seconds });
-            }
-        }
-        let mut gait = self.gait(x)?;
+    /// Solves the step of design point `x` at the problem's own accuracy and measures its cost
+    /// and constraints, starting from (and updating) the warm starts in `state`.
+    pub fn evaluate_gait(&self, state: &mut GaitState, x: &DVector<f64>) -> Result<Evaluation, OptimError> {
+        self.evaluate_gait_at(state, x, Accuracy::Problem)
+    }
+
+    /// [`GaitProblem::evaluate_gait`] at `accuracy`.
+    pub fn evaluate_gait_at(
+        &self,
+        state: &mut GaitState,
+        x: &DVector<f64>,
+        accuracy: Accuracy,
+    ) -> Result<Evaluation, OptimError> {
+        state.check_deadline()?;
+        let shooting = accuracy.shooting(&self.shooting);
+        let mut gait = self.gait(state, x)?;
         let step = match self.double_support() {
-            DoubleSupport::Dynamic => self.periodic_step(&mut gait)?,
+            DoubleSupport::Dynamic => self.periodic_step(state, &mut gait, &shooting)?,
             DoubleSupport::Imposed => {
-                let (shot, creep) = self.swing(&gait.boundary)?;
+                let (shot, creep) = self.swing(state, &gait.boundary, &shooting)?;
                 complete_step(&self.walker, shot, creep, self.heel_strike)?
             }
         };
@@ -292,7 +186,7 @@ impl GaitProblem {
             .cost
             .per_step(&self.walker, self.speed, gait.step_length, &step.ledger, periodic);
         let cost_per_m = terms.iter().map(|t| t.1).sum::<f64>() / gait.step_length;
-        let (margins, min_foot_height, path) = self.margins(&gait, &step)?;
+        let (margins, min_foot_height, path) = self.margins(state.samples(), &gait, &step)?;
         Ok(Evaluation {
             gait,
             step,
@@ -304,25 +198,27 @@ impl GaitProblem {
         })
     }
 
-    /// The swing of boundary `b`: Newton from the warm start if there is one, else from the
-    /// straight guess with creeping. The solution becomes the next warm start.
-    pub(super) fn swing(&self, b: &Boundary<3>) -> Result<(Shot<3>, Vec<CreepStep<3>>), OptimError> {
-        let warm = *self.warm.borrow();
-        let shooting = self.evaluation_shooting();
-        let (shot, creep) = match warm.map(|w| shoot(&self.walker.swing, b, &w, &shooting)) {
+    /// The swing of boundary `b` with `shooting`: Newton from the warm start in `state` if
+    /// there is one, else from the straight guess with creeping. The solution becomes the next
+    /// warm start.
+    pub(super) fn swing(
+        &self,
+        state: &mut GaitState,
+        b: &Boundary<3>,
+        shooting: &ShootingSettings,
+    ) -> Result<(Shot<3>, Vec<CreepStep<3>>), OptimError> {
+        let (shot, creep) = match state.warm.map(|w| shoot(&self.walker.swing, b, &w, shooting)) {
             Some(Ok(shot)) => (shot, Vec::new()),
-            _ => solve(&self.walker.swing, b, &b.straight_guess(), &shooting, &self.creep)?,
+            _ => solve(&self.walker.swing, b, &b.straight_guess(), shooting, &self.creep)?,
         };
-        *self.warm.borrow_mut() = Some(shot.initial_rates);
+        state.warm = Some(shot.initial_rates);
         Ok((shot, creep))
     }
 }
 
-/// The shooting and integration tolerance of screening evaluations, rad (the integrator's a
-/// tenth of it): ranking the screening grid by merit needs no more.
-pub const SCREENING_TOLERANCE: f64 = 1e-6;
-
 impl ConstrainedProblem for GaitProblem {
+    type State = GaitState;
+
     fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
         let design = self.timing.closure().design_variables(self.walker.body.leg_length());
         (
@@ -333,8 +229,8 @@ impl ConstrainedProblem for GaitProblem {
 
     /// `name@k` for sample k of each path constraint, `double_support`, `toe_reach`, then the
     /// end-rate constraints.
-    fn constraint_names(&self) -> Vec<String> {
-        let n = self.samples.get().max(8);
+    fn constraint_names(&self, state: &GaitState) -> Vec<String> {
+        let n = state.samples();
         let mut names: Vec<String> = PATH_CONSTRAINTS
             .iter()
             .flat_map(|c| (0..n).map(move |k| format!("{c}@{k}")))
@@ -347,7 +243,7 @@ impl ConstrainedProblem for GaitProblem {
             names.push(RELEASED_FOOT.into());
         }
         if dynamic {
-            let m = self.double_support_samples();
+            let m = double_support_samples(n);
             names.extend(
                 DOUBLE_SUPPORT_CONSTRAINTS
                     .iter()
@@ -360,43 +256,45 @@ impl ConstrainedProblem for GaitProblem {
 
     /// The evaluation at the screening tolerance: ranking starts needs no more, and the SQP
     /// evaluates every start again at the problem's own.
-    fn screen(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
-        self.screening.set(true);
-        let e = self.evaluate_gait(x);
-        self.screening.set(false);
-        let e = e?;
+    fn screen(&self, state: &mut GaitState, x: &DVector<f64>) -> Result<Point, OptimError> {
+        let e = self.evaluate_gait_at(state, x, Accuracy::Screening)?;
         Ok(Point {
             objective: e.cost_per_m,
             constraints: e.path,
         })
     }
 
-    fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
-        let e = self.evaluate_gait(x)?;
+    fn evaluate(&self, state: &mut GaitState, x: &DVector<f64>) -> Result<Point, OptimError> {
+        let e = self.evaluate_gait(state, x)?;
         let point = Point {
             objective: e.cost_per_m,
             constraints: e.path.clone(),
         };
         if self.has_exact_derivatives() {
-            *self.last.borrow_mut() = Some((x.clone(), self.samples(), e));
+            state.last = Some((x.clone(), state.samples(), e));
         }
         Ok(point)
     }
 
     /// Exact derivatives (see [`super::sensitivity`]) from the last evaluation if it was at `x`,
     /// else from a new one; `None` where the problem has none.
-    fn derivatives(&self, x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
+    fn derivatives(&self, state: &mut GaitState, x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
         if !self.has_exact_derivatives() {
             return None;
         }
-        let cached = self.last.borrow_mut().take();
-        let e = match cached {
-            Some((y, n, e)) if &y == x && n == self.samples() => e,
-            _ => match self.evaluate_gait(x) {
+        let e = match state.last.take() {
+            Some((y, n, e)) if &y == x && n == state.samples() => e,
+            _ => match self.evaluate_gait(state, x) {
                 Ok(e) => e,
                 Err(err) => return Some(Err(err)),
             },
         };
-        Some(self.design_derivatives(x, &e))
+        Some(self.design_derivatives(state, x, &e))
     }
 }
+
+/// `GaitProblem` is shared, never mutated, while it is solved: a compile-time check.
+const _: fn() = || {
+    fn shared<T: Sync + Send>() {}
+    shared::<GaitProblem>();
+};

@@ -36,9 +36,11 @@
 
 use super::closure::{DoubleSupport, SwingTime};
 use super::constraints::{clearance_at, end_constraints, knee_at, reaction_at, sample_times};
+use super::evaluation::Evaluation;
 use super::gradients::Gradients;
 use super::names::PATH_CONSTRAINTS;
-use super::problem::{Evaluation, GaitProblem};
+use super::problem::GaitProblem;
+use super::state::GaitState;
 use crate::cost::{positive_part_slope, CostTerm};
 use crate::error::OptimError;
 use crate::sqp::Derivatives;
@@ -176,8 +178,14 @@ impl GaitProblem {
 
     /// The cost's gradient (J/m per design unit) and the constraints' Jacobian (rows in the
     /// order of [`crate::sqp::ConstrainedProblem::constraint_names`]) at design `x`, whose
-    /// evaluation is `e`.
-    pub fn design_derivatives(&self, x: &DVector<f64>, e: &Evaluation) -> Result<Derivatives, OptimError> {
+    /// evaluation in `state` is `e`. A periodic closure's exact `dT/dx` goes to the next root
+    /// solve's warm start in `state`.
+    pub fn design_derivatives(
+        &self,
+        state: &mut GaitState,
+        x: &DVector<f64>,
+        e: &Evaluation,
+    ) -> Result<Derivatives, OptimError> {
         if !self.has_exact_derivatives() {
             return Err(OptimError::InvalidInput {
                 field: "gradients",
@@ -189,13 +197,14 @@ impl GaitProblem {
         // replayed with the whole state's, one integration per derivative (screening and
         // rejected trials need none).
         let shot = replay_with_tangents(&self.walker.swing, &e.step.shot, &self.shooting.integrator)?;
-        let shared = self.shared(e, &shot)?;
+        let samples = state.samples();
+        let shared = self.shared(e, &shot, samples)?;
         let base = self.local(x, e, &shared);
         let ds = e.step.periodic().map(|p| DoubleSupportBase {
             mesh: p.phase.mesh(),
             friction: p.phase.friction,
         });
-        let values = |l: &Local| self.local_values(l, ds.as_ref());
+        let values = |l: &Local| self.local_values(l, ds.as_ref(), samples);
         let m = e.path.len();
         let periodic = e.step.periodic().map(|p| &p.ledger);
         let works = self.term_works(x[0], &e.step.ledger, periodic);
@@ -225,7 +234,7 @@ impl GaitProblem {
                 *dt_dx = -column[1 + m] / slope;
                 *column += &along_t * *dt_dx;
             }
-            self.learn_periodic(x, e.gait.swing_time, gradient_t, slope);
+            state.learn_periodic(x, e.gait.swing_time, gradient_t, slope);
         }
         let gradient = DVector::from_iterator(x.len(), columns.iter().map(|c| c[0]));
         let jacobian = DMatrix::from_fn(m, x.len(), |i, j| columns[j][1 + i]);
@@ -269,19 +278,9 @@ impl GaitProblem {
         (per_step - cost * d_step) / step_m
     }
 
-    /// Hands the exact `dT/dx` and `d(T + T_ds)/dT` of the periodic solve at `x` (swing time
-    /// `time` s) to the next root solve's warm start, if it is still the one that solve left.
-    fn learn_periodic(&self, x: &DVector<f64>, time: f64, gradient: [f64; 2], slope: f64) {
-        if let Some(w) = self.warm_periodic.get() {
-            if w.x == [x[0], x[1]] && w.time == time {
-                self.warm_periodic.set(Some(w.with_derivatives(gradient, slope)));
-            }
-        }
-    }
-
-    /// What the design directions share, from evaluation `e` and its swing replayed with its
-    /// tangents.
-    fn shared(&self, e: &Evaluation, shot: &TangentSwing<3>) -> Result<Shared, OptimError> {
+    /// What the design directions share, from evaluation `e` (at `samples` per path
+    /// constraint) and its swing replayed with its tangents.
+    fn shared(&self, e: &Evaluation, shot: &TangentSwing<3>, samples: usize) -> Result<Shared, OptimError> {
         let w = &self.walker;
         let traj = &shot.trajectory;
         let acceleration = |q: &Vector3<f64>, v: &Vector3<f64>| {
@@ -289,7 +288,7 @@ impl GaitProblem {
                 what: "the swing's acceleration (singular mass matrix)".into(),
             })
         };
-        let samples = sample_times(self.samples().max(8), e.gait.swing_time)
+        let samples = sample_times(samples.max(8), e.gait.swing_time)
             .into_iter()
             .map(|t| {
                 let (q, v, _) = traj.at(t).ok_or_else(|| outside(t))?;
@@ -431,7 +430,12 @@ impl GaitProblem {
     /// the closed-form maps of [`GaitProblem::evaluate_gait`], in its order. Under the periodic
     /// closure (`ds` given) double support is solved on its base mesh, and the period's residual
     /// `h = T + T_ds - S/v` (s) follows the constraints.
-    fn local_values(&self, l: &Local, ds: Option<&DoubleSupportBase>) -> Result<DVector<f64>, OptimError> {
+    fn local_values(
+        &self,
+        l: &Local,
+        ds: Option<&DoubleSupportBase>,
+        samples: usize,
+    ) -> Result<DVector<f64>, OptimError> {
         let w = &self.walker;
         let n = l.samples.len();
         let times = sample_times(n, l.duration);
@@ -464,7 +468,7 @@ impl GaitProblem {
                     mesh: Some(&base.mesh),
                 };
                 let (periodic, ledger) = periodic_end(w, step_length, start, end, &l.knee_lock, integrals, &solve)?;
-                out.extend(self.double_support_values(&periodic.phase)?);
+                out.extend(self.double_support_values(&periodic.phase, samples)?);
                 (ledger, Some(periodic))
             }
             (None, Some(heel_strike)) => {
@@ -509,87 +513,4 @@ fn outside(t: f64) -> OptimError {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::cost::CostModel;
-    use crate::gait::{FixedFraction, Periodic, Timing};
-    use gait_model::body::Body;
-    use gait_model::shooting::ShootingSettings;
-    use gait_model::walker::{SwingParameters, Walker};
-
-    #[test]
-    fn the_local_maps_reproduce_the_evaluation_exactly() {
-        let walker = Walker::new(
-            Body::from_height_mass(1.75, 70.0).unwrap(),
-            SwingParameters::thesis_improved(),
-        )
-        .unwrap();
-        let p = GaitProblem::new(
-            walker,
-            1.3,
-            Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
-            HeelStrike::Transfer,
-            CostModel::thesis(),
-            ShootingSettings::default(),
-        )
-        .unwrap();
-        let x = DVector::from_vec(vec![0.7, 0.2]);
-        let e = p.evaluate_gait(&x).unwrap();
-        // The replay with the state's sensitivities takes the shot's own steps: the same swing.
-        let replay = replay_with_tangents(&p.walker.swing, &e.step.shot, &p.shooting.integrator).unwrap();
-        assert_eq!(
-            (replay.end.swing.q, replay.end.swing.v),
-            (e.step.shot.end.q, e.step.shot.end.v)
-        );
-        let shared = p.shared(&e, &replay).unwrap();
-        // The samples the derivatives start from are the evaluation's own, from either trajectory.
-        let times = sample_times(p.samples(), e.gait.swing_time);
-        for (s, &t) in shared.samples.iter().zip(&times) {
-            let (q, v, _) = e.step.shot.trajectory.at(t).unwrap();
-            assert_eq!((s.0, s.1), (q, v));
-        }
-        let values = p.local_values(&p.local(&x, &e, &shared), None).unwrap();
-        assert_eq!(values[0], e.cost_per_m);
-        assert_eq!(values.rows(1, e.path.len()).into_owned(), e.path);
-    }
-
-    #[test]
-    fn the_periodic_local_map_replays_double_support_and_closes_the_period() {
-        let body = Body::from_height_mass(1.75, 70.0)
-            .unwrap()
-            .with_stance_leg_from_thigh_and_shank();
-        let walker = Walker::new(body, SwingParameters::thesis_improved()).unwrap();
-        let terms = vec![CostTerm::PushOff, CostTerm::ToeOffLaunch, CostTerm::Friction];
-        let p = GaitProblem::new(
-            walker,
-            1.2,
-            Timing::Periodic(Periodic),
-            HeelStrike::Transfer,
-            CostModel::new(terms, None).unwrap(),
-            ShootingSettings::default(),
-        )
-        .unwrap();
-        let x = DVector::from_vec(vec![0.7, 0.15]);
-        let e = p.evaluate_gait(&x).unwrap();
-        let replay = replay_with_tangents(&p.walker.swing, &e.step.shot, &p.shooting.integrator).unwrap();
-        let shared = p.shared(&e, &replay).unwrap();
-        let phase = &e.step.periodic().unwrap().phase;
-        let base = DoubleSupportBase {
-            mesh: phase.mesh(),
-            friction: phase.friction,
-        };
-        let values = p.local_values(&p.local(&x, &e, &shared), Some(&base)).unwrap();
-        let n = e.path.len();
-        // Double support on its own steps is the evaluation's (to rounding: the mesh is stored
-        // as fractions of the span), and the period's residual is the root solve's.
-        assert!((values[0] - e.cost_per_m).abs() <= 1e-12 * e.cost_per_m.abs());
-        let worst = (values.rows(1, n) - &e.path).amax();
-        assert!(worst <= 1e-9, "{worst}");
-        let period = x[0] / p.speed;
-        assert!(
-            values[1 + n].abs() <= 2.0 * p.shooting.tolerance * period,
-            "{}",
-            values[1 + n]
-        );
-    }
-}
+mod tests;

@@ -8,9 +8,10 @@ use crate::error::OptimError;
 use argmin::core::{Executor, State};
 use nalgebra::DVector;
 
-/// Runs the SQP from `start` through argmin's executor.
+/// Runs the SQP from `start` through argmin's executor, evaluating `problem` in `state`.
 pub fn run<O: ConstrainedProblem>(
     problem: O,
+    state: &mut O::State,
     start: DVector<f64>,
     settings: &SqpSettings,
 ) -> Result<Solution, OptimError> {
@@ -22,7 +23,7 @@ pub fn run<O: ConstrainedProblem>(
             reason: format!("the problem has {dimension} variables"),
         });
     }
-    let result = Executor::new(problem, Sqp::new(*settings))
+    let result = Executor::new(problem, Sqp::new(*settings, state))
         .configure(|s| s.param(start).max_iters(settings.max_iterations))
         .timer(false)
         .run()
@@ -36,12 +37,13 @@ pub fn run<O: ConstrainedProblem>(
     Ok(sol)
 }
 
-/// Multistart: screens every candidate ([`ConstrainedProblem::screen`]), keeps the `keep` best
+/// Multistart, evaluating `problem` in `state`: screens every candidate ([`ConstrainedProblem::screen`]), keeps the `keep` best
 /// by l1 merit (penalty `penalty`) and runs the SQP from each in order; returns the best feasible
 /// solution (lowest objective), else the least infeasible one. Candidates that fail to evaluate are skipped. The evaluation
 /// count covers the screening too.
 pub fn multistart<O: ConstrainedProblem>(
     problem: &O,
+    state: &mut O::State,
     candidates: &[DVector<f64>],
     keep: usize,
     penalty: f64,
@@ -50,7 +52,7 @@ pub fn multistart<O: ConstrainedProblem>(
     let mut screened: Vec<(f64, usize)> = Vec::new();
     let mut last_error = None;
     for (i, c) in candidates.iter().enumerate() {
-        match problem.screen(c) {
+        match problem.screen(state, c) {
             Ok(p) if p.objective.is_finite() => screened.push((p.objective + penalty * p.violation(), i)),
             Ok(_) => {}
             Err(e) => last_error = Some(e),
@@ -60,7 +62,7 @@ pub fn multistart<O: ConstrainedProblem>(
     let mut best: Option<Solution> = None;
     let mut evaluations = candidates.len();
     for &(_, i) in screened.iter().take(keep.max(1)) {
-        match run(problem, candidates[i].clone(), settings) {
+        match run(problem, state, candidates[i].clone(), settings) {
             Ok(sol) => {
                 evaluations += sol.evaluations;
                 if best

@@ -4,21 +4,27 @@ use crate::error::OptimError;
 use nalgebra::{DMatrix, DVector};
 
 /// An optimisation problem: objective and inequality constraints `c(x) >= 0` within bounds.
+/// The problem itself never changes while it is solved: whatever its evaluations carry from one
+/// to the next (warm starts, caches) is its [`ConstrainedProblem::State`], which the driver owns
+/// and passes in, as argmin keeps a solver's state in its `IterState`.
 pub trait ConstrainedProblem {
+    /// What evaluations carry from one to the next (`()` for a problem with none).
+    type State;
     /// Lower and upper bounds of the design variables (their length is the dimension).
     fn bounds(&self) -> (DVector<f64>, DVector<f64>);
-    /// A name for each constraint, in the order of [`Point::constraints`].
-    fn constraint_names(&self) -> Vec<String>;
+    /// A name for each constraint, in the order of [`Point::constraints`], as evaluations in
+    /// `state` give them.
+    fn constraint_names(&self, state: &Self::State) -> Vec<String>;
     /// The objective and constraints at `x`; an error marks `x` as an infeasible point.
-    fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError>;
+    fn evaluate(&self, state: &mut Self::State, x: &DVector<f64>) -> Result<Point, OptimError>;
     /// The objective and constraints at `x` as accurately as ranking starting points needs
     /// (the multistart's screening); the default is [`ConstrainedProblem::evaluate`].
-    fn screen(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
-        self.evaluate(x)
+    fn screen(&self, state: &mut Self::State, x: &DVector<f64>) -> Result<Point, OptimError> {
+        self.evaluate(state, x)
     }
     /// Exact first derivatives at `x`, a point just evaluated. `None` (the default) when the
     /// problem has none: the SQP then takes central differences.
-    fn derivatives(&self, _x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
+    fn derivatives(&self, _state: &mut Self::State, _x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
         None
     }
 }
@@ -33,20 +39,21 @@ pub struct Derivatives {
 }
 
 impl<T: ConstrainedProblem + ?Sized> ConstrainedProblem for &T {
+    type State = T::State;
     fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
         (**self).bounds()
     }
-    fn constraint_names(&self) -> Vec<String> {
-        (**self).constraint_names()
+    fn constraint_names(&self, state: &Self::State) -> Vec<String> {
+        (**self).constraint_names(state)
     }
-    fn evaluate(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
-        (**self).evaluate(x)
+    fn evaluate(&self, state: &mut Self::State, x: &DVector<f64>) -> Result<Point, OptimError> {
+        (**self).evaluate(state, x)
     }
-    fn screen(&self, x: &DVector<f64>) -> Result<Point, OptimError> {
-        (**self).screen(x)
+    fn screen(&self, state: &mut Self::State, x: &DVector<f64>) -> Result<Point, OptimError> {
+        (**self).screen(state, x)
     }
-    fn derivatives(&self, x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
-        (**self).derivatives(x)
+    fn derivatives(&self, state: &mut Self::State, x: &DVector<f64>) -> Option<Result<Derivatives, OptimError>> {
+        (**self).derivatives(state, x)
     }
 }
 

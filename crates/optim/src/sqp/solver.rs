@@ -56,10 +56,13 @@ pub struct Solution {
 }
 
 /// The SQP method as an argmin solver. Construct with [`Sqp::new`], run through argmin's
-/// `Executor` with the start as the initial parameter, read [`Sqp::solution`] afterwards.
-#[derive(Clone, Debug)]
-pub struct Sqp {
+/// `Executor` with the start as the initial parameter, read [`Sqp::solution`] afterwards. It
+/// holds the problem's state (`S`, [`ConstrainedProblem::State`]) for the run.
+#[derive(Debug)]
+pub struct Sqp<'a, S> {
     settings: SqpSettings,
+    /// The problem's state, passed to every evaluation.
+    problem_state: &'a mut S,
     names: Vec<String>,
     lower: DVector<f64>,
     upper: DVector<f64>,
@@ -100,11 +103,12 @@ const MAX_PENALTY: f64 = 1e6;
 /// starting scale.
 const MAX_CONDITION: f64 = 1e12;
 
-impl Sqp {
-    /// A solver with `settings`.
-    pub fn new(settings: SqpSettings) -> Self {
+impl<'a, S> Sqp<'a, S> {
+    /// A solver with `settings`, evaluating its problem in `problem_state`.
+    pub fn new(settings: SqpSettings, problem_state: &'a mut S) -> Self {
         Sqp {
             settings,
+            problem_state,
             names: Vec::new(),
             lower: DVector::zeros(0),
             upper: DVector::zeros(0),
@@ -131,14 +135,14 @@ impl Sqp {
         p.objective + self.penalty * p.violation()
     }
 
-    fn evaluate<O: ConstrainedProblem>(
+    fn evaluate<O: ConstrainedProblem<State = S>>(
         &mut self,
         problem: &mut Problem<O>,
         x: &DVector<f64>,
     ) -> Result<Point, OptimError> {
         self.evaluations += 1;
         let r = problem
-            .problem("evaluation_count", |p| Ok(p.evaluate(x)))
+            .problem("evaluation_count", |p| Ok(p.evaluate(&mut *self.problem_state, x)))
             .unwrap_or_else(|e| Err(OptimError::Qp(e.to_string())))?;
         if !r.objective.is_finite() {
             return Err(OptimError::NonFinite {
@@ -156,12 +160,14 @@ impl Sqp {
     /// First derivatives at `self.x`: the problem's own if it has them (and they have the
     /// point's shape), else central differences of objective and constraints (one-sided at a
     /// bound or where the other side fails).
-    fn differentiate<O: ConstrainedProblem>(&mut self, problem: &mut Problem<O>) -> Result<(), OptimError> {
+    fn differentiate<O: ConstrainedProblem<State = S>>(&mut self, problem: &mut Problem<O>) -> Result<(), OptimError> {
         let n = self.x.len();
         let base = self.point.clone();
         let m = base.constraints.len();
         let exact = problem
-            .problem("derivative_count", |p| Ok(p.derivatives(&self.x)))
+            .problem("derivative_count", |p| {
+                Ok(p.derivatives(&mut *self.problem_state, &self.x))
+            })
             .ok()
             .flatten();
         if let Some(Ok(d)) = exact {
@@ -265,7 +271,7 @@ impl Sqp {
     }
 }
 
-impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
+impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp<'_, O::State> {
     fn name(&self) -> &str {
         "Sl1QP"
     }
@@ -278,7 +284,7 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
                 text: "the SQP needs a starting point".into(),
             })?;
         let (lo, hi) = problem.problem("bounds_count", |p| Ok(p.bounds()))?;
-        self.names = problem.problem("names_count", |p| Ok(p.constraint_names()))?;
+        self.names = problem.problem("names_count", |p| Ok(p.constraint_names(&*self.problem_state)))?;
         self.x = DVector::from_iterator(x0.len(), (0..x0.len()).map(|i| x0[i].clamp(lo[i], hi[i])));
         self.lower = lo;
         self.upper = hi;
@@ -353,7 +359,7 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp {
     }
 }
 
-impl Sqp {
+impl<S> Sqp<'_, S> {
     /// [`Sqp::subproblem`], solved once more from the starting Hessian model if it fails: the
     /// quasi-Newton model may be what the QP cannot handle.
     fn subproblem_or_restart(
@@ -441,7 +447,12 @@ impl Sqp {
     /// Tries the step `d` whose merit reduction the model predicts as `predicted`: accepted (with
     /// a BFGS update, and a larger radius after a very good step) if it achieves a tenth of it,
     /// otherwise the radius shrinks.
-    fn try_step<O: ConstrainedProblem>(&mut self, problem: &mut Problem<O>, d: &DVector<f64>, predicted: f64) {
+    fn try_step<O: ConstrainedProblem<State = S>>(
+        &mut self,
+        problem: &mut Problem<O>,
+        d: &DVector<f64>,
+        predicted: f64,
+    ) {
         let trial_x = &self.x + d;
         let merit_now = self.merit(&self.point);
         let Ok(trial) = self.evaluate(problem, &trial_x) else {
@@ -476,7 +487,7 @@ impl Sqp {
     }
 }
 
-impl Sqp {
+impl<S> Sqp<'_, S> {
     /// The verdict when no further progress is possible: optimal at a feasible point whose KKT
     /// residual is within `acceptable_kkt` (the finite differences' noise floor), infeasible at
     /// an infeasible one, failed otherwise.
@@ -536,7 +547,8 @@ mod tests {
 
     #[test]
     fn a_gradient_jump_across_a_tiny_step_leaves_the_hessian_model_positive_definite() {
-        let mut sqp = Sqp::new(SqpSettings::default());
+        let mut none = ();
+        let mut sqp = Sqp::new(SqpSettings::default(), &mut none);
         sqp.hessian_scale = 10.0;
         sqp.hessian = DMatrix::identity(2, 2) * 10.0;
         // A smooth step: the update is taken, and stays positive definite.

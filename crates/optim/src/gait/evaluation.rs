@@ -1,0 +1,58 @@
+//! What evaluating a design gives: the gait it describes, the solved step, the cost and the
+//! constraints' margins.
+
+use crate::cost::CostTerm;
+use gait_model::shooting::Boundary;
+use gait_model::step::Step;
+use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
+
+/// The gait a design point describes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gait {
+    /// Step length `S`, m.
+    pub step_length: f64,
+    /// Swing time `T`, s.
+    pub swing_time: f64,
+    /// Double-support time, s.
+    pub double_support_time: f64,
+    /// Hip travel in double support `D_ds = S/2 - L sin theta_i`, m.
+    pub double_support_travel: f64,
+    /// Toe-off and heel-strike angles and the swing time.
+    pub boundary: Boundary<3>,
+}
+
+/// One constraint's tightest margin along the swing.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Margin {
+    /// The constraint's name.
+    pub name: Cow<'static, str>,
+    /// Its value (>= 0 when satisfied), in `units`.
+    pub value: f64,
+    /// Where it is tightest: s from toe-off along the swing, s from heel strike for the
+    /// `double_support_*` constraints (`null` for a scalar constraint).
+    pub time_s: Option<f64>,
+    /// Units of `value`.
+    pub units: Cow<'static, str>,
+}
+
+/// A design point evaluated: the gait, its step, the cost and the constraint margins.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// The gait.
+    pub gait: Gait,
+    /// The solved step (swing, impacts, ledger).
+    pub step: Step,
+    /// Cost terms selected, J per step.
+    pub terms: Vec<(CostTerm, f64)>,
+    /// Their sum divided by the step length, J/m.
+    pub cost_per_m: f64,
+    /// Every constraint's tightest margin: the path constraints, `double_support`, the end rates.
+    pub margins: Vec<Margin>,
+    /// Lowest foot height in mid-swing, m, and when (s).
+    pub min_foot_height: (f64, f64),
+    /// The constraints the SQP sees: each path constraint at every sample, `double_support`,
+    /// `toe_reach`, then the end rates ([`END_CONSTRAINTS`]).
+    pub path: DVector<f64>,
+}

@@ -1,0 +1,128 @@
+//! What one solve carries from one evaluation of a [`super::GaitProblem`] to the next. The problem
+//! never changes while it is solved (it is `Sync`, and one problem may be solved by several
+//! drivers at once); each driver owns a [`GaitState`] and passes it to every evaluation, as
+//! pinocchio keeps a `Model` apart from its `Data`.
+
+use super::evaluation::Evaluation;
+use super::warm_start::PeriodicWarmStart;
+use crate::error::OptimError;
+use gait_model::integrate::Method;
+use gait_model::shooting::ShootingSettings;
+use nalgebra::{DVector, Vector3};
+use std::time::{Duration, Instant};
+
+/// Samples of double support's path constraints per constraint at `samples` of the swing's
+/// (half, at least 8).
+pub fn double_support_samples(samples: usize) -> usize {
+    (samples / 2).max(8)
+}
+
+/// The default samples of the swing per path constraint.
+pub const DEFAULT_SAMPLES: usize = 32;
+
+/// The shooting and integration tolerance of screening evaluations, rad (the integrator's a
+/// tenth of it): ranking the screening grid by merit needs no more.
+pub const SCREENING_TOLERANCE: f64 = 1e-6;
+
+/// How accurately an evaluation solves the step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Accuracy {
+    /// The problem's own shooting and integrator tolerances: every evaluation the SQP judges
+    /// and every one reported.
+    Problem,
+    /// The problem's tolerances loosened to [`SCREENING_TOLERANCE`]: enough to rank starts.
+    Screening,
+}
+
+impl Accuracy {
+    /// The shooting settings `shooting` at this accuracy.
+    pub fn shooting(self, shooting: &ShootingSettings) -> ShootingSettings {
+        let mut s = *shooting;
+        if self == Accuracy::Screening {
+            s.tolerance = s.tolerance.max(SCREENING_TOLERANCE);
+            if let Method::Adaptive { tolerance } | Method::Dopri5 { tolerance } = &mut s.integrator.method {
+                *tolerance = tolerance.max(0.1 * SCREENING_TOLERANCE);
+            }
+        }
+        s
+    }
+}
+
+/// The evaluations' state: the warm starts, the samples per path constraint, the deadline and
+/// the last evaluation (kept for its derivatives).
+#[derive(Clone, Debug)]
+pub struct GaitState {
+    /// The next swing's Newton guess, rad/s: the last swing's initial rates.
+    pub(super) warm: Option<Vector3<f64>>,
+    /// What the last periodic root solve leaves for the next.
+    pub(super) warm_periodic: Option<PeriodicWarmStart>,
+    /// Samples of the swing per path constraint (at least 8).
+    samples: usize,
+    /// Evaluations after this instant fail with [`OptimError::TimeLimit`] (the limit, s).
+    deadline: Option<(Instant, f64)>,
+    /// The last evaluation the SQP asked for, at its design and samples.
+    pub(super) last: Option<(DVector<f64>, usize, Evaluation)>,
+}
+
+impl Default for GaitState {
+    /// No warm start, [`DEFAULT_SAMPLES`] samples, no time limit.
+    fn default() -> Self {
+        GaitState {
+            warm: None,
+            warm_periodic: None,
+            samples: DEFAULT_SAMPLES,
+            deadline: None,
+            last: None,
+        }
+    }
+}
+
+impl GaitState {
+    /// Seeds the next swing's Newton guess (rad/s), e.g. from a neighbouring speed's optimum.
+    pub fn warm_start(&mut self, rates: Vector3<f64>) {
+        self.warm = Some(rates);
+    }
+
+    /// Samples per path constraint.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// Sets the samples per path constraint (at least 8).
+    pub fn set_samples(&mut self, n: usize) {
+        self.samples = n.max(8);
+    }
+
+    /// Starts a time limit of `seconds` for the evaluations from now on (`None`: no limit).
+    /// Results then depend on the machine's speed; sweeps set none unless asked.
+    pub fn set_time_limit(&mut self, seconds: Option<f64>) {
+        self.deadline = seconds.and_then(|s| {
+            // A limit too long to represent is no limit.
+            let d = Duration::try_from_secs_f64(s.max(0.0)).ok()?;
+            Some((Instant::now().checked_add(d)?, s))
+        });
+    }
+
+    /// Whether the time limit has passed.
+    pub fn timed_out(&self) -> bool {
+        self.deadline.is_some_and(|(d, _)| Instant::now() >= d)
+    }
+
+    /// Hands the exact `dT/dx` and `d(T + T_ds)/dT` of the periodic solve at `x` (swing time
+    /// `time` s) to the next root solve's warm start, if it is still the one that solve left.
+    pub(super) fn learn_periodic(&mut self, x: &DVector<f64>, time: f64, gradient: [f64; 2], slope: f64) {
+        if let Some(w) = self.warm_periodic {
+            if w.x == [x[0], x[1]] && w.time == time {
+                self.warm_periodic = Some(w.with_derivatives(gradient, slope));
+            }
+        }
+    }
+
+    /// An error if the time limit has passed.
+    pub(super) fn check_deadline(&self) -> Result<(), OptimError> {
+        match self.deadline {
+            Some((deadline, seconds)) if Instant::now() >= deadline => Err(OptimError::TimeLimit { seconds }),
+            _ => Ok(()),
+        }
+    }
+}
