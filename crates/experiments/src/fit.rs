@@ -7,7 +7,7 @@ use crate::plot::{self, Curve, Scatter};
 use crate::provenance::Provenance;
 use crate::runfile::{FitSpec, Loaded};
 use gait_model::shooting::Trajectory;
-use gait_model::walker::{SwingParameters, SHANK, THIGH};
+use gait_model::walker::{SwingParameters, SHANK, SWING_LINKS, THIGH};
 use gait_optim::fit::{fit, FitSettings, MeasuredSwing, Parameter, SwingFit};
 use plotters::style::RGBColor;
 use serde::{Deserialize, Serialize};
@@ -159,10 +159,10 @@ fn figure(
     path: &Path,
     data: &MeasuredSwing,
     duration: f64,
-    fitted: &Trajectory<3>,
-    free: &Trajectory<3>,
+    fitted: &Trajectory<SWING_LINKS>,
+    free: &Trajectory<SWING_LINKS>,
 ) -> Result<(), GaitError> {
-    let curve = |label: &str, traj: &Trajectory<3>, j: usize| Curve {
+    let curve = |label: &str, traj: &Trajectory<SWING_LINKS>, j: usize| Curve {
         label: label.into(),
         runs: vec![(0..=100)
             .filter_map(|k| {

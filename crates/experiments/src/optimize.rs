@@ -5,7 +5,8 @@ use crate::provenance::{ModelRecord, Provenance};
 use crate::runfile::{deg_vec, Loaded, RunFile};
 use crate::shoot::SwingSamples;
 use gait_optim::cost::CostModel;
-use gait_optim::gait::{GaitProblem, GaitState};
+use gait_optim::error::OptimError;
+use gait_optim::gait::{check_speed, GaitProblem, GaitState};
 use gait_optim::optimum::{optimize, OptimizeSettings, Optimum};
 use serde::Serialize;
 
@@ -42,9 +43,10 @@ pub fn run(loaded: &Loaded, speed: Option<f64>) -> Result<OptimizeReport, GaitEr
     let speed = speed
         .or(loaded.run.speed_m_s)
         .ok_or_else(|| GaitError::field("speed_m_s", "give --speed or set speed_m_s in the run file"))?;
-    if !(speed.is_finite() && speed > 0.0 && speed < 10.0) {
-        return Err(GaitError::field("--speed", format!("{speed} must lie in (0, 10) m/s")));
-    }
+    check_speed(speed).map_err(|e| match e {
+        OptimError::InvalidInput { value, reason, .. } => GaitError::field("--speed", format!("{value} {reason}")),
+        other => GaitError::field("--speed", other.to_string()),
+    })?;
     let p = problem(&loaded.run, speed)?;
     let mut state = GaitState::default();
     let optimum = optimize(&p, &mut state, &OptimizeSettings::default(), &[]);

@@ -9,7 +9,7 @@ use gait_model::double_support::duty_factor;
 use gait_model::energy::{Ledger, PeriodicLedger};
 use gait_model::shooting::{solve, Boundary, CreepSettings, ShootingSettings, Shot};
 use gait_model::step::{complete_periodic_step, complete_step, Step};
-use gait_model::walker::{Walker, STANCE};
+use gait_model::walker::{Walker, STANCE, SWING_LINKS};
 use gait_optim::gait::DoubleSupport;
 use nalgebra::Vector3;
 use serde::Serialize;
@@ -60,7 +60,7 @@ pub struct SwingSamples {
 
 impl SwingSamples {
     /// `n + 1` samples of `trajectory`, from its start to its end.
-    pub fn of(trajectory: &gait_model::shooting::Trajectory<3>, n: usize) -> SwingSamples {
+    pub fn of(trajectory: &gait_model::shooting::Trajectory<SWING_LINKS>, n: usize) -> SwingSamples {
         let end = trajectory.duration();
         let mut out = SwingSamples {
             time_s: Vec::new(),
@@ -152,7 +152,7 @@ pub struct DoubleSupportReport {
 fn periodic_step(
     walker: &Walker,
     settings: &ShootingSettings,
-    boundary: &Boundary<3>,
+    boundary: &Boundary<SWING_LINKS>,
     guess: &Vector3<f64>,
 ) -> Result<Step, GaitError> {
     let l = walker.body.leg_length();
@@ -314,7 +314,7 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
 }
 
 /// The Newton log of a shot as Table 1 rows.
-pub fn rows(shot: &Shot<3>) -> Vec<ShotRow> {
+pub fn rows(shot: &Shot<SWING_LINKS>) -> Vec<ShotRow> {
     shot.log
         .iter()
         .enumerate()

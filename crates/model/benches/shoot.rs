@@ -28,7 +28,7 @@ fn thesis(c: &mut Criterion) {
         },
         ..Default::default()
     };
-    let body = Body::from_height_mass(1.75, 70.0).unwrap();
+    let body = Body::example_adult().unwrap();
     let improved = Walker::new(body.clone(), SwingParameters::thesis_improved()).unwrap();
     let free = Walker::new(body, SwingParameters::free()).unwrap();
     let shot = shoot(&improved.swing, &b, &b.straight_guess(), &settings).unwrap();

@@ -4,6 +4,7 @@
 //! Dempster's segment data as tabulated by Winter (2009), *Biomechanics and Motor Control of
 //! Human Movement*, 4th ed., Table 4.1 and Fig. 4.1 (segment lengths as fractions of height).
 
+use crate::chain::Link;
 use crate::error::{check_range, ModelError};
 use serde::{Deserialize, Serialize};
 
@@ -70,6 +71,18 @@ mod dempster {
 }
 
 impl Body {
+    /// The WBDS young adults' mean body (Fukuchi et al. 2018: 1.72 m, 70.2 kg), scaled with
+    /// Dempster's fractions: the canonical sweep's body, and the tests' usual one.
+    pub fn wbds_young_adult() -> Result<Body, ModelError> {
+        Body::from_height_mass(1.72, 70.2)
+    }
+
+    /// The run-file contract's example body (1.75 m, 70 kg), scaled with Dempster's fractions:
+    /// the thesis example's, and the tests' other usual one.
+    pub fn example_adult() -> Result<Body, ModelError> {
+        Body::from_height_mass(1.75, 70.0)
+    }
+
     /// Scales a body from its height `height_m` (m) and mass `mass_kg` (kg) with Dempster's
     /// fractions; the upper body takes the mass the two legs do not.
     pub fn from_height_mass(height_m: f64, mass_kg: f64) -> Result<Body, ModelError> {
@@ -187,13 +200,65 @@ fn check_com(field: &'static str, value: f64, length: f64) -> Result<(), ModelEr
     Ok(())
 }
 
+/// A segment of the body, as a link of a chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Segment {
+    /// The stance leg, one rigid segment from ankle to hip.
+    StanceLeg,
+    /// A thigh, hip to knee.
+    Thigh,
+    /// A shank with its foot lumped in, knee to sole.
+    Shank,
+}
+
+impl Body {
+    /// `segment` as a chain link hanging from `parent` (`None`: pivoting on the ground at the
+    /// origin), traversed from its distal end when `upward` (the stance leg from its ankle, a
+    /// thigh from its knee) or from its proximal end when hanging down. The one place a chain's
+    /// link table is made from the body.
+    pub fn link(&self, segment: Segment, parent: Option<usize>, upward: bool) -> Link {
+        let (length, mass, com_from_proximal, inertia) = match segment {
+            Segment::StanceLeg => (
+                self.leg_length(),
+                self.stance_leg_mass,
+                self.stance_leg_com_from_hip,
+                self.stance_leg_inertia,
+            ),
+            Segment::Thigh => (
+                self.thigh_length,
+                self.thigh_mass,
+                self.thigh_com_from_hip,
+                self.thigh_inertia,
+            ),
+            Segment::Shank => (
+                self.shank_length,
+                self.shank_mass,
+                self.shank_com_from_knee,
+                self.shank_inertia,
+            ),
+        };
+        Link {
+            parent,
+            upward,
+            length,
+            mass,
+            com: if upward {
+                length - com_from_proximal
+            } else {
+                com_from_proximal
+            },
+            inertia,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn scaled_body_keeps_total_mass_and_leg_length() {
-        let b = Body::from_height_mass(1.75, 70.0).unwrap();
+        let b = Body::example_adult().unwrap();
         assert!((b.total_mass() - 70.0).abs() < 1e-12);
         assert!((b.leg_length() - 0.530 * 1.75).abs() < 1e-12);
         assert!((b.shank_mass - 0.061 * 70.0).abs() < 1e-12);
@@ -201,7 +266,7 @@ mod tests {
 
     #[test]
     fn com_outside_link_names_field() {
-        let mut b = Body::from_height_mass(1.75, 70.0).unwrap();
+        let mut b = Body::example_adult().unwrap();
         b.thigh_com_from_hip = 1.0;
         let e = b.validate().unwrap_err().to_string();
         assert!(e.contains("body.thigh_com_from_hip_m"), "{e}");

@@ -200,12 +200,21 @@ impl<const N: usize> Differences<N> {
     }
 }
 
+/// The largest joint friction coefficient accepted, N m s/rad (a hundred times a heavily damped
+/// human knee's: beyond it the swing cannot move in a step's time).
+pub const MAX_FRICTION: f64 = 100.0;
+/// The smallest gravity accepted, m/s^2: without gravity nothing swings.
+pub const MIN_GRAVITY: f64 = 0.1;
+/// The largest gravity accepted, m/s^2.
+pub const MAX_GRAVITY: f64 = 100.0;
+
 impl<const N: usize> Swing<N> {
     /// The swing of `chain` under gravity `gravity` (m/s^2), anti-gravity factors `k` (each in
-    /// [0, 1)) and `dampers` (coefficients >= 0). Fields are checked and named in errors.
+    /// [0, 1)) and `dampers` (coefficients in [0, `MAX_FRICTION`]), with the bounds of
+    /// [`crate::walker::SwingParameters::validate`] (which names each parameter; this guards a
+    /// chain built without a walker).
     pub fn new(chain: &Chain<N>, gravity: f64, k: SVector<f64, N>, dampers: Vec<Damper>) -> Result<Self, ModelError> {
-        // Without gravity nothing swings: every shooting problem would fail.
-        check_range("gravity_m_s2", gravity, 0.1, 100.0)?;
+        check_range("gravity_m_s2", gravity, MIN_GRAVITY, MAX_GRAVITY)?;
         for &ki in k.iter() {
             if !(ki.is_finite() && (0.0..1.0).contains(&ki)) {
                 return Err(ModelError::InvalidInput {
@@ -216,7 +225,7 @@ impl<const N: usize> Swing<N> {
             }
         }
         for d in &dampers {
-            check_range("friction", d.coefficient, 0.0, 1e3)?;
+            check_range("friction", d.coefficient, 0.0, MAX_FRICTION)?;
         }
         Ok(Swing {
             cb: chain.mass_coefficients(),

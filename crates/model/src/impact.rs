@@ -8,8 +8,8 @@
 use crate::chain::Chain;
 use crate::error::ModelError;
 use crate::scalar::{Dual64, Scalar};
-use crate::walker::{Walker, SHANK, THIGH};
-use nalgebra::{SMatrix, SVector, Vector3, Vector5};
+use crate::walker::{Angles, Walker, FLOATING_BASE_DOF, SHANK, SWING_LINKS, THIGH};
+use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 /// The heel-strike model (run-file field `heel_strike`).
@@ -80,9 +80,9 @@ pub fn plastic_impact<T: Scalar, const M: usize, const C: usize>(
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImpactEvent<T: Scalar = f64> {
     /// Floating-base velocities before, `(x_hip', y_hip', theta', phi', sigma')`, m/s and rad/s.
-    pub before: Vector5<T>,
+    pub before: SVector<T, FLOATING_BASE_DOF>,
     /// Floating-base velocities after.
-    pub after: Vector5<T>,
+    pub after: SVector<T, FLOATING_BASE_DOF>,
     /// Kinetic energy lost, J (negative: created).
     pub loss: T,
     /// Vertical velocity of the old stance foot after the impact, m/s (>= 0 for a foot that
@@ -106,23 +106,24 @@ impl ImpactEvent<Dual64> {
 
 impl Walker {
     /// Floating-base mass matrix at angles `q` (rad), base at the hip.
-    pub fn floating_mass_matrix<T: Scalar>(&self, q: &Vector3<T>) -> SMatrix<T, 5, 5> {
-        self.chain.floating_mass_matrix::<_, 5>(&self.hip_point(), q)
+    pub fn floating_mass_matrix<T: Scalar>(&self, q: &Angles<T>) -> SMatrix<T, FLOATING_BASE_DOF, FLOATING_BASE_DOF> {
+        self.chain
+            .floating_mass_matrix::<_, FLOATING_BASE_DOF>(&self.hip_point(), q)
     }
 
     /// Floating-base velocity of a motion pinned at the stance ankle, at angles `q` (rad) and
     /// rates `v` (rad/s).
-    pub fn floating_velocity<T: Scalar>(&self, q: &Vector3<T>, v: &Vector3<T>) -> Vector5<T> {
-        Chain::<3>::floating_velocity::<_, 5>(&self.hip_point(), q, v)
+    pub fn floating_velocity<T: Scalar>(&self, q: &Angles<T>, v: &Angles<T>) -> SVector<T, FLOATING_BASE_DOF> {
+        Chain::<SWING_LINKS>::floating_velocity::<_, FLOATING_BASE_DOF>(&self.hip_point(), q, v)
     }
 
-    fn point_jacobian<T: Scalar>(&self, a: &Vector3<f64>, q: &Vector3<T>) -> SMatrix<T, 2, 5> {
-        Chain::<3>::floating_point_jacobian::<_, 5>(a, &self.hip_point(), q)
+    fn point_jacobian<T: Scalar>(&self, a: &Angles<f64>, q: &Angles<T>) -> SMatrix<T, 2, FLOATING_BASE_DOF> {
+        Chain::<SWING_LINKS>::floating_point_jacobian::<_, FLOATING_BASE_DOF>(a, &self.hip_point(), q)
     }
 
     /// The knee's constraint row: the thigh's and shank's rates equal, `sigma' - phi' = 0`.
-    fn knee_row<T: Scalar>() -> SMatrix<T, 1, 5> {
-        let mut row = SMatrix::<T, 1, 5>::zeros();
+    fn knee_row<T: Scalar>() -> SMatrix<T, 1, FLOATING_BASE_DOF> {
+        let mut row = SMatrix::<T, 1, FLOATING_BASE_DOF>::zeros();
         row[2 + THIGH] = -T::one();
         row[2 + SHANK] = T::one();
         row
@@ -130,12 +131,13 @@ impl Walker {
 
     /// Knee lock at angles `q` (rad) with pinned-stance rates `v` (rad/s): constraints
     /// `[J_ankle; J_knee]`, the stance ankle's ground impulse included.
-    pub fn knee_lock<T: Scalar>(&self, q: &Vector3<T>, v: &Vector3<T>) -> Result<ImpactEvent<T>, ModelError> {
+    pub fn knee_lock<T: Scalar>(&self, q: &Angles<T>, v: &Angles<T>) -> Result<ImpactEvent<T>, ModelError> {
         let w = self.floating_mass_matrix(q);
-        let mut j = SMatrix::<T, 3, 5>::zeros();
-        j.fixed_view_mut::<2, 5>(0, 0)
-            .copy_from(&self.point_jacobian(&Vector3::zeros(), q));
-        j.fixed_view_mut::<1, 5>(2, 0).copy_from(&Self::knee_row());
+        let mut j = SMatrix::<T, 3, FLOATING_BASE_DOF>::zeros();
+        j.fixed_view_mut::<2, FLOATING_BASE_DOF>(0, 0)
+            .copy_from(&self.point_jacobian(&Angles::zeros(), q));
+        j.fixed_view_mut::<1, FLOATING_BASE_DOF>(2, 0)
+            .copy_from(&Self::knee_row());
         let before = self.floating_velocity(q, v);
         let p = plastic_impact(&w, &w, &j, &before, "knee-lock impact")?;
         Ok(self.event(q, before, p.after, p.loss))
@@ -145,24 +147,25 @@ impl Walker {
     pub fn heel_strike<T: Scalar>(
         &self,
         model: HeelStrike,
-        q: &Vector3<T>,
-        before: &Vector5<T>,
+        q: &Angles<T>,
+        before: &SVector<T, FLOATING_BASE_DOF>,
     ) -> Result<ImpactEvent<T>, ModelError> {
         let w = self.floating_mass_matrix(q);
         let sole = self.point_jacobian(&self.sole_point(), q);
-        let ankle = self.point_jacobian(&Vector3::zeros(), q);
+        let ankle = self.point_jacobian(&Angles::zeros(), q);
         let (after, loss) = match model {
             HeelStrike::Transfer => {
-                let mut j = SMatrix::<T, 3, 5>::zeros();
-                j.fixed_view_mut::<2, 5>(0, 0).copy_from(&sole);
-                j.fixed_view_mut::<1, 5>(2, 0).copy_from(&Self::knee_row());
+                let mut j = SMatrix::<T, 3, FLOATING_BASE_DOF>::zeros();
+                j.fixed_view_mut::<2, FLOATING_BASE_DOF>(0, 0).copy_from(&sole);
+                j.fixed_view_mut::<1, FLOATING_BASE_DOF>(2, 0)
+                    .copy_from(&Self::knee_row());
                 let p = plastic_impact(&w, &w, &j, before, "transfer heel strike")?;
                 (p.after, p.loss)
             }
             HeelStrike::DoubleSupport | HeelStrike::ThesisEuclidean => {
-                let mut j = SMatrix::<T, 4, 5>::zeros();
-                j.fixed_view_mut::<2, 5>(0, 0).copy_from(&ankle);
-                j.fixed_view_mut::<2, 5>(2, 0).copy_from(&sole);
+                let mut j = SMatrix::<T, 4, FLOATING_BASE_DOF>::zeros();
+                j.fixed_view_mut::<2, FLOATING_BASE_DOF>(0, 0).copy_from(&ankle);
+                j.fixed_view_mut::<2, FLOATING_BASE_DOF>(2, 0).copy_from(&sole);
                 let metric = if model == HeelStrike::DoubleSupport {
                     w
                 } else {
@@ -175,8 +178,14 @@ impl Walker {
         Ok(self.event(q, *before, after, loss))
     }
 
-    fn event<T: Scalar>(&self, q: &Vector3<T>, before: Vector5<T>, after: Vector5<T>, loss: T) -> ImpactEvent<T> {
-        let ankle = self.point_jacobian(&Vector3::zeros(), q) * after;
+    fn event<T: Scalar>(
+        &self,
+        q: &Angles<T>,
+        before: SVector<T, FLOATING_BASE_DOF>,
+        after: SVector<T, FLOATING_BASE_DOF>,
+        loss: T,
+    ) -> ImpactEvent<T> {
+        let ankle = self.point_jacobian(&Angles::zeros(), q) * after;
         ImpactEvent {
             before,
             after,
@@ -191,6 +200,7 @@ mod tests {
     use super::*;
     use crate::body::Body;
     use crate::walker::SwingParameters;
+    use nalgebra::Vector3;
 
     /// The knee lock and each heel strike on dual numbers: their value is the `f64` one (to
     /// rounding: the dual numbers' own arithmetic rounds differently), and their derivative along a direction of `(q, v)` matches Richardson-

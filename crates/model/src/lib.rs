@@ -29,7 +29,7 @@
 //! use nalgebra::Vector3;
 //!
 //! let deg = std::f64::consts::PI / 180.0;
-//! let walker = Walker::new(Body::from_height_mass(1.75, 70.0)?, SwingParameters::thesis_improved())?;
+//! let walker = Walker::new(Body::example_adult()?, SwingParameters::thesis_improved())?;
 //! // The thesis's example swing: toe-off (10, -9.4, -55) deg to heel strike (-22.02, 22.02, 22.02) deg.
 //! let boundary = Boundary {
 //!     start: Vector3::new(10.0, -9.4, -55.0) * deg,

@@ -9,7 +9,7 @@ use crate::error::ModelError;
 use crate::impact::{HeelStrike, ImpactEvent};
 use crate::integrate::IntegratorSettings;
 use crate::shooting::{solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
-use crate::walker::{Walker, STANCE};
+use crate::walker::{Walker, STANCE, SWING_LINKS};
 use nalgebra::Vector3;
 
 /// How a step ends after the knee lock.
@@ -36,9 +36,9 @@ pub struct PeriodicEnd {
 pub struct Step {
     /// The converged swing (initial rates, Newton log, end state, dense trajectory, right-hand-
     /// side evaluations).
-    pub shot: Shot<3>,
+    pub shot: Shot<SWING_LINKS>,
     /// Creeping steps, empty if plain Newton converged.
-    pub creep: Vec<CreepStep<3>>,
+    pub creep: Vec<CreepStep<SWING_LINKS>>,
     /// The knee-lock impact at the end of the swing.
     pub knee_lock: ImpactEvent,
     /// What follows it: a heel strike, or double support for the periodic step.
@@ -51,7 +51,7 @@ pub struct Step {
 /// knee lock and the heel strike of `model`.
 pub fn solve_step(
     walker: &Walker,
-    boundary: &Boundary<3>,
+    boundary: &Boundary<SWING_LINKS>,
     model: HeelStrike,
     guess: &Vector3<f64>,
     shooting: &ShootingSettings,
@@ -65,8 +65,8 @@ pub fn solve_step(
 /// ledger.
 pub fn complete_step(
     walker: &Walker,
-    shot: Shot<3>,
-    creep: Vec<CreepStep<3>>,
+    shot: Shot<SWING_LINKS>,
+    creep: Vec<CreepStep<SWING_LINKS>>,
     model: HeelStrike,
 ) -> Result<Step, ModelError> {
     let integrals = swing_integrals(walker, &shot);
@@ -86,7 +86,7 @@ pub fn complete_step(
 
 /// The swing's friction and its anti-gravity muscles' positive work, J: the two integrals the
 /// ledger takes from the shot.
-fn swing_integrals(walker: &Walker, shot: &Shot<3>) -> (f64, f64) {
+fn swing_integrals(walker: &Walker, shot: &Shot<SWING_LINKS>) -> (f64, f64) {
     (
         shot.end.friction,
         anti_gravity_positive_work(&walker.swing, &shot.trajectory),
@@ -101,8 +101,8 @@ fn swing_integrals(walker: &Walker, shot: &Shot<3>) -> (f64, f64) {
 /// thigh + shank (MODEL.md section 9).
 pub fn complete_periodic_step(
     walker: &Walker,
-    shot: Shot<3>,
-    creep: Vec<CreepStep<3>>,
+    shot: Shot<SWING_LINKS>,
+    creep: Vec<CreepStep<SWING_LINKS>>,
     step_m: f64,
     friction_guess: f64,
     integrator: &IntegratorSettings,

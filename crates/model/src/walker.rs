@@ -2,12 +2,12 @@
 //! upper body as a point mass at the hip (MODEL.md section 1). Geometry, the swing dynamics of
 //! this chain, the toe-off and heel-strike configurations and the stance foot's ground reaction.
 
-use crate::body::Body;
-use crate::chain::{link_direction, link_direction_rate, position, Chain, Link};
-use crate::dynamics::{Damper, Swing};
+use crate::body::{Body, Segment};
+use crate::chain::{link_direction, link_direction_rate, position, Chain};
+use crate::dynamics::{Damper, Swing, MAX_FRICTION, MAX_GRAVITY, MIN_GRAVITY};
 use crate::error::{check_range, ModelError};
 use crate::scalar::Scalar;
-use nalgebra::{Vector2, Vector3};
+use nalgebra::{SVector, Vector2, Vector3};
 
 /// Index of the stance leg's angle `theta` in `q`.
 pub const STANCE: usize = 0;
@@ -15,6 +15,15 @@ pub const STANCE: usize = 0;
 pub const THIGH: usize = 1;
 /// Index of the swing shank's angle `sigma` in `q`.
 pub const SHANK: usize = 2;
+
+/// Links of the swing chain (stance leg, thigh, shank): the length of every angle vector `q`.
+/// A fourth link (a foot) starts here, as a type change the compiler then follows.
+pub const SWING_LINKS: usize = 3;
+/// Degrees of freedom of the chain on a floating base (hip position, then the link angles),
+/// as the impacts use it.
+pub const FLOATING_BASE_DOF: usize = SWING_LINKS + 2;
+/// The swing chain's angles, rates or accelerations (rad, rad/s, rad/s^2), in `T`.
+pub type Angles<T = f64> = SVector<T, SWING_LINKS>;
 
 /// Muscle and friction parameters of the swing (run-file names in brackets).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,6 +49,25 @@ impl SwingParameters {
         }
     }
 
+    /// The one range check of each parameter, naming its run-file field: each anti-gravity
+    /// factor in [0, 1), each friction in [0, [`MAX_FRICTION`]] N m s/rad, gravity in
+    /// [[`MIN_GRAVITY`], [`MAX_GRAVITY`]] m/s^2.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        const K: [&str; 3] = ["anti_gravity[0]", "anti_gravity[1]", "anti_gravity[2]"];
+        for (field, &k) in K.iter().zip(&self.anti_gravity) {
+            if !(k.is_finite() && (0.0..1.0).contains(&k)) {
+                return Err(ModelError::InvalidInput {
+                    field,
+                    value: k,
+                    reason: "must lie in [0, 1)".into(),
+                });
+            }
+        }
+        check_range("hip_friction", self.hip_friction, 0.0, MAX_FRICTION)?;
+        check_range("knee_friction", self.knee_friction, 0.0, MAX_FRICTION)?;
+        check_range("gravity_m_s2", self.gravity, MIN_GRAVITY, MAX_GRAVITY)
+    }
+
     /// The thesis's improved model of its Figure 14: k_thigh 0.2, k_shank 0.7, b 0.02, c 0.015.
     pub fn thesis_improved() -> Self {
         SwingParameters {
@@ -59,9 +87,9 @@ pub struct Walker {
     /// Muscle and friction parameters.
     pub parameters: SwingParameters,
     /// The three-link chain (stance leg pivoting on the ankle, thigh, shank; upper body at hip).
-    pub chain: Chain<3>,
+    pub chain: Chain<SWING_LINKS>,
     /// The swing dynamics of that chain.
-    pub swing: Swing<3>,
+    pub swing: Swing<SWING_LINKS>,
 }
 
 /// Positions (m) of the walker's landmarks, stance ankle at the origin, x forward, y up.
@@ -81,36 +109,14 @@ impl Walker {
     /// Builds the walker after validating the body and the parameters.
     pub fn new(body: Body, parameters: SwingParameters) -> Result<Self, ModelError> {
         body.validate()?;
-        check_range("hip_friction", parameters.hip_friction, 0.0, 100.0)?;
-        check_range("knee_friction", parameters.knee_friction, 0.0, 100.0)?;
+        parameters.validate()?;
         let l = body.leg_length();
         let links = vec![
-            Link {
-                parent: None,
-                upward: true,
-                length: l,
-                mass: body.stance_leg_mass,
-                com: l - body.stance_leg_com_from_hip,
-                inertia: body.stance_leg_inertia,
-            },
-            Link {
-                parent: Some(STANCE),
-                upward: false,
-                length: body.thigh_length,
-                mass: body.thigh_mass,
-                com: body.thigh_com_from_hip,
-                inertia: body.thigh_inertia,
-            },
-            Link {
-                parent: Some(THIGH),
-                upward: false,
-                length: body.shank_length,
-                mass: body.shank_mass,
-                com: body.shank_com_from_knee,
-                inertia: body.shank_inertia,
-            },
+            body.link(Segment::StanceLeg, None, true),
+            body.link(Segment::Thigh, Some(STANCE), false),
+            body.link(Segment::Shank, Some(THIGH), false),
         ];
-        let chain = Chain::<3>::new(links, &[(STANCE, l, body.upper_body_mass)]);
+        let chain = Chain::<SWING_LINKS>::new(links, &[(STANCE, l, body.upper_body_mass)]);
         let dampers = vec![
             Damper {
                 from: None,
@@ -126,7 +132,7 @@ impl Walker {
         let swing = Swing::new(
             &chain,
             parameters.gravity,
-            Vector3::from(parameters.anti_gravity),
+            Angles::from(parameters.anti_gravity),
             dampers,
         )?;
         Ok(Walker {
@@ -138,17 +144,17 @@ impl Walker {
     }
 
     /// Position coefficients of the hip.
-    pub fn hip_point(&self) -> Vector3<f64> {
+    pub fn hip_point(&self) -> Angles<f64> {
         self.chain.point(STANCE, self.body.leg_length())
     }
 
     /// Position coefficients of the swing sole.
-    pub fn sole_point(&self) -> Vector3<f64> {
+    pub fn sole_point(&self) -> Angles<f64> {
         self.chain.point(SHANK, self.body.shank_length)
     }
 
     /// The landmarks at angles `q` (rad).
-    pub fn landmarks(&self, q: &Vector3<f64>) -> Landmarks {
+    pub fn landmarks(&self, q: &Angles<f64>) -> Landmarks {
         let hip = position(&self.hip_point(), q);
         let knee = hip + self.body.thigh_length * link_direction(q[THIGH]);
         let sole = knee + self.body.shank_length * link_direction(q[SHANK]);
@@ -157,7 +163,7 @@ impl Walker {
     }
 
     /// Vertical velocities (m/s) of the swing sole and toe at angles `q` and rates `v`.
-    pub fn foot_vertical_velocities(&self, q: &Vector3<f64>, v: &Vector3<f64>) -> (f64, f64) {
+    pub fn foot_vertical_velocities(&self, q: &Angles<f64>, v: &Angles<f64>) -> (f64, f64) {
         let b = &self.body;
         let hip_vy = -b.leg_length() * q[STANCE].sin() * v[STANCE];
         let sole_vy = hip_vy + b.thigh_length * q[THIGH].sin() * v[THIGH] + b.shank_length * q[SHANK].sin() * v[SHANK];
@@ -167,7 +173,7 @@ impl Walker {
     /// Heel-strike angles for step length `step_m`: `theta = -asin(S / 2L)`, `phi = sigma = -theta`
     /// (straight swing leg, sole on the ground one step ahead). Any [`Scalar`]: a dual number
     /// gives their derivatives too.
-    pub fn heel_strike_angles<T: Scalar>(&self, step_m: T) -> Result<Vector3<T>, ModelError> {
+    pub fn heel_strike_angles<T: Scalar>(&self, step_m: T) -> Result<Angles<T>, ModelError> {
         let l = self.body.leg_length();
         check_range("step_length_m", step_m.value(), 1e-6, 1.98 * l)?;
         let theta = -(step_m / T::of(2.0 * l)).asin();
@@ -177,7 +183,7 @@ impl Walker {
     /// Toe-off angles for stance angle `theta_rad` and step length `step_m`: the thigh and shank
     /// angles that put the trailing toe on the ground at `x = d - S` with the knee flexed
     /// (`phi >= sigma`). Fails, naming `toe_off`, if the toe cannot reach that point.
-    pub fn toe_off_angles<T: Scalar>(&self, theta_rad: T, step_m: T) -> Result<Vector3<T>, ModelError> {
+    pub fn toe_off_angles<T: Scalar>(&self, theta_rad: T, step_m: T) -> Result<Angles<T>, ModelError> {
         let b = &self.body;
         let (hip, toe, d, r) = self.toe_off_reach(theta_rad, step_m);
         let rho = b.shank_length.hypot(b.foot_length);
@@ -229,8 +235,8 @@ impl Walker {
 
     /// Ground reaction (N) on the stance foot at angles `q`, rates `v` and accelerations `a`:
     /// the rate of change of the total momentum plus the weight. Its `y` must stay >= 0.
-    pub fn ground_reaction(&self, q: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> Vector2<f64> {
-        let moments = self.chain.mass_moments(&Vector3::zeros());
+    pub fn ground_reaction(&self, q: &Angles<f64>, v: &Angles<f64>, a: &Angles<f64>) -> Vector2<f64> {
+        let moments = self.chain.mass_moments(&Angles::zeros());
         let mut r = Vector2::new(0.0, self.chain.total_mass() * self.parameters.gravity);
         for j in 0..3 {
             r += moments[j] * (link_direction_rate(q[j]) * a[j] - link_direction(q[j]) * v[j] * v[j]);
@@ -277,11 +283,7 @@ mod tests {
     }
 
     fn walker() -> Walker {
-        Walker::new(
-            Body::from_height_mass(1.75, 70.0).unwrap(),
-            SwingParameters::thesis_improved(),
-        )
-        .unwrap()
+        Walker::new(Body::example_adult().unwrap(), SwingParameters::thesis_improved()).unwrap()
     }
 
     #[test]
@@ -357,7 +359,7 @@ mod tests {
     #[test]
     fn ground_reaction_is_the_weight_at_rest() {
         let w = walker();
-        let z = Vector3::zeros();
+        let z = Angles::zeros();
         let r = w.ground_reaction(&z, &z, &z);
         assert!((r.y - 70.0 * 9.81).abs() < 1e-9 && r.x.abs() < 1e-12);
     }

@@ -12,9 +12,7 @@ use gait_model::walker::{SwingParameters, Walker, SHANK, STANCE, THIGH};
 use nalgebra::{Vector3, Vector5};
 
 fn walker(parameters: SwingParameters) -> Walker {
-    let body = Body::from_height_mass(1.72, 70.2)
-        .unwrap()
-        .with_stance_leg_from_thigh_and_shank();
+    let body = Body::wbds_young_adult().unwrap().with_stance_leg_from_thigh_and_shank();
     Walker::new(body, parameters).unwrap()
 }
 
@@ -85,7 +83,7 @@ fn path_derivatives_match_finite_differences() {
 /// A body whose legs weigh 1 g per segment (the smallest mass a body may have) and whose upper
 /// body weighs `upper_kg` at the hip.
 fn point_mass_body(upper_kg: f64) -> Body {
-    let mut b = Body::from_height_mass(1.72, 70.2).unwrap();
+    let mut b = Body::wbds_young_adult().unwrap();
     b.thigh_mass = 1e-3;
     b.shank_mass = 1e-3;
     b.thigh_inertia = 0.0;
@@ -265,7 +263,7 @@ fn double_support_replayed_on_its_own_mesh_is_the_same_phase_and_smooth_nearby()
 
 #[test]
 fn a_body_whose_stance_leg_is_not_its_thigh_and_shank_is_refused() {
-    let w = Walker::new(Body::from_height_mass(1.72, 70.2).unwrap(), SwingParameters::free()).unwrap();
+    let w = Walker::new(Body::wbds_young_adult().unwrap(), SwingParameters::free()).unwrap();
     assert!(w.body.stance_leg_mismatch().is_some());
     let step = 0.7;
     let (shot, creep) = swing(&w, step, 0.1, 0.4);

@@ -15,7 +15,7 @@ use nalgebra::{SMatrix, SVector, Vector1, Vector3, Vector5};
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
 fn walker(params: SwingParameters) -> Walker {
-    Walker::new(Body::from_height_mass(1.75, 70.0).unwrap(), params).unwrap()
+    Walker::new(Body::example_adult().unwrap(), params).unwrap()
 }
 
 fn thesis_boundary(duration: f64) -> Boundary<3> {
@@ -310,7 +310,7 @@ fn transfer_heel_strike_is_the_compass_gait_collision_for_massless_legs() {
     // All the mass at the hip (legs of 1 g per segment): the hip keeps the part of its velocity
     // perpendicular to the new stance leg and loses 1/2 M v^2 sin^2(2 alpha), 2 alpha the angle
     // between the legs (Garcia et al. 1998).
-    let mut body = Body::from_height_mass(1.75, 70.0).unwrap();
+    let mut body = Body::example_adult().unwrap();
     body.thigh_mass = 1e-3;
     body.shank_mass = 1e-3;
     body.stance_leg_mass = 2e-3;

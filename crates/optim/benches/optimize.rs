@@ -12,11 +12,7 @@ use gait_optim::optimum::{optimize, OptimizeSettings};
 
 fn optimisation(c: &mut Criterion) {
     let make = |gradients: Gradients| {
-        let walker = Walker::new(
-            Body::from_height_mass(1.72, 70.2).unwrap(),
-            SwingParameters::thesis_improved(),
-        )
-        .unwrap();
+        let walker = Walker::new(Body::wbds_young_adult().unwrap(), SwingParameters::thesis_improved()).unwrap();
         let timing = Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 });
         GaitProblem::new(
             walker,

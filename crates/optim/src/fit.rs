@@ -5,7 +5,7 @@
 use crate::error::OptimError;
 use gait_model::body::Body;
 use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, ShootingSettings, Trajectory};
-use gait_model::walker::{SwingParameters, Walker, SHANK, THIGH};
+use gait_model::walker::{SwingParameters, Walker, SHANK, SWING_LINKS, THIGH};
 use nalgebra::{DMatrix, DVector, Vector3};
 use std::cell::RefCell;
 
@@ -100,7 +100,7 @@ impl SwingFit {
         })
     }
 
-    fn boundary(&self) -> Boundary<3> {
+    fn boundary(&self) -> Boundary<SWING_LINKS> {
         let n = self.data.times.len() - 1;
         Boundary {
             start: Vector3::new(self.stance.0, self.data.thigh[0], self.data.shank[0]),
@@ -110,7 +110,7 @@ impl SwingFit {
     }
 
     /// The simulated swing with parameter values `p`.
-    pub fn simulate(&self, p: &[f64]) -> Result<Trajectory<3>, OptimError> {
+    pub fn simulate(&self, p: &[f64]) -> Result<Trajectory<SWING_LINKS>, OptimError> {
         let mut params = self.base;
         for (par, v) in self.parameters.iter().zip(p) {
             par.set(&mut params, *v);
@@ -388,7 +388,7 @@ mod tests {
     #[test]
     fn recovers_known_parameters_within_their_uncertainty() {
         let deg = std::f64::consts::PI / 180.0;
-        let body = Body::from_height_mass(1.72, 70.2).unwrap();
+        let body = Body::wbds_young_adult().unwrap();
         let truth = [0.3, 0.6, 0.02];
         let params = SwingParameters {
             anti_gravity: [0.0, truth[0], truth[1]],

@@ -23,7 +23,7 @@
 //! use gait_optim::{cost::CostModel, gait::{FixedFraction, GaitProblem, GaitState, Timing}};
 //! use gait_optim::optimum::{optimize, OptimizeSettings};
 //!
-//! let walker = Walker::new(Body::from_height_mass(1.72, 70.2)?, SwingParameters::thesis_improved())?;
+//! let walker = Walker::new(Body::wbds_young_adult()?, SwingParameters::thesis_improved())?;
 //! let problem = GaitProblem::new(walker, 1.3, Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
 //!     HeelStrike::Transfer, CostModel::thesis(), ShootingSettings::default())?;
 //! let best = optimize(&problem, &mut GaitState::default(), &OptimizeSettings::default(), &[]);

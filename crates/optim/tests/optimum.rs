@@ -15,11 +15,7 @@ fn problem(speed: f64, timing: Timing) -> GaitProblem {
 }
 
 fn problem_with(speed: f64, timing: Timing, cost: CostModel) -> GaitProblem {
-    let walker = Walker::new(
-        Body::from_height_mass(1.72, 70.2).unwrap(),
-        SwingParameters::thesis_improved(),
-    )
-    .unwrap();
+    let walker = Walker::new(Body::wbds_young_adult().unwrap(), SwingParameters::thesis_improved()).unwrap();
     GaitProblem::new(
         walker,
         speed,
@@ -193,7 +189,7 @@ fn a_transfer_optimum_never_drives_the_released_foot_into_the_ground() {
     let mut optimal = 0;
     for speed in [1.8, 1.9, 2.0] {
         let walker = Walker::new(
-            Body::from_height_mass(1.72, 70.2).unwrap(),
+            Body::wbds_young_adult().unwrap(),
             SwingParameters {
                 anti_gravity: [0.0; 3],
                 hip_friction: 7.0606,

@@ -67,7 +67,7 @@ fn check_periodic(o: &Optimum, speed: f64) -> Result<(), String> {
 
 #[test]
 fn periodic_optima_repeat_at_the_target_speed_and_balance_their_energy() {
-    let body = Body::from_height_mass(1.72, 70.2).unwrap();
+    let body = Body::wbds_young_adult().unwrap();
     for (terms, speeds) in [
         (CostTerm::THESIS.to_vec(), [0.8, 1.1, 1.3]),
         (positive_work(), [0.7, 1.0, 1.2]),
@@ -90,7 +90,7 @@ fn periodic_optima_repeat_at_the_target_speed_and_balance_their_energy() {
 
 #[test]
 fn the_periodic_optimum_beats_an_exhaustive_grid() {
-    let body = Body::from_height_mass(1.72, 70.2).unwrap();
+    let body = Body::wbds_young_adult().unwrap();
     let speed = 1.1;
     let p = problem(
         body.clone(),
@@ -130,7 +130,7 @@ fn the_periodic_optimum_beats_an_exhaustive_grid() {
 
 #[test]
 fn double_support_terms_need_the_periodic_closure_and_a_symmetric_body() {
-    let walker = Walker::new(Body::from_height_mass(1.72, 70.2).unwrap(), SwingParameters::free()).unwrap();
+    let walker = Walker::new(Body::wbds_young_adult().unwrap(), SwingParameters::free()).unwrap();
     let cost = CostModel::new(positive_work(), None).unwrap();
     let e = GaitProblem::new(
         walker.clone(),
@@ -203,7 +203,7 @@ proptest! {
 #[test]
 fn above_its_top_speed_the_periodic_step_says_why_and_shows_the_evidence() {
     let p = problem(
-        Body::from_height_mass(1.72, 70.2).unwrap(),
+        Body::wbds_young_adult().unwrap(),
         SwingParameters::thesis_improved(),
         1.7,
         CostTerm::THESIS.to_vec(),

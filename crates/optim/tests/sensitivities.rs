@@ -288,11 +288,7 @@ fn exact_gradients_find_the_same_optimum_as_central_differences() {
     // The whole optimisation with either derivative: the same status, and the same optimum or a
     // lower feasible one. (`make optimal-gait` with `--set gradients=central-differences` makes
     // the same comparison over the canonical sweep; the README gives its result.)
-    let walker = Walker::new(
-        Body::from_height_mass(1.72, 70.2).unwrap(),
-        SwingParameters::thesis_improved(),
-    )
-    .unwrap();
+    let walker = Walker::new(Body::wbds_young_adult().unwrap(), SwingParameters::thesis_improved()).unwrap();
     let closures = [
         Timing::MochonMcmahon(MochonMcmahon),
         Timing::HipTravel(HipTravel),

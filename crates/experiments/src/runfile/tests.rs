@@ -72,7 +72,7 @@ fn linked_calibration_and_fit_files_set_their_fields() {
     let e = err(&format!(r#"{{{body}, "kuo_calibration": "{missing}"}}"#));
     assert!(e.contains("kuo_calibration") && e.contains("none.json"), "{e}");
     // A fit to a body of half this mass and the same leg: frictions double, k is kept.
-    let b = Body::from_height_mass(1.75, 70.0).unwrap();
+    let b = Body::example_adult().unwrap();
     let fit = file(
         "fit.json",
         &format!(

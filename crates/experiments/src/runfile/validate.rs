@@ -5,6 +5,7 @@ use super::schema::{RunFile, SpeedsSpec};
 use crate::error::GaitError;
 use gait_optim::cost::CostModel;
 use gait_optim::error::OptimError;
+use gait_optim::gait::check_speed;
 
 pub(crate) fn check(field: &str, value: f64, ok: bool, reason: &str) -> Result<(), GaitError> {
     if value.is_finite() && ok {
@@ -14,7 +15,18 @@ pub(crate) fn check(field: &str, value: f64, ok: bool, reason: &str) -> Result<(
     }
 }
 
-/// A model's range error as a run-file error: its field under `prefix`, with the value, as
+/// A model's error as a run-file error: a range error names its field under `prefix`, with the
+/// value, as [`check`] words it; any other is the `model`'s.
+pub(crate) fn model_error(prefix: &str, e: gait_model::ModelError) -> GaitError {
+    match e {
+        gait_model::ModelError::InvalidInput { field, value, reason } => {
+            GaitError::field(format!("{prefix}{field}"), format!("{value} {reason}"))
+        }
+        other => GaitError::field(format!("{prefix}model"), other.to_string()),
+    }
+}
+
+/// An optimiser's range error as a run-file error: its field under `prefix`, with the value, as
 /// [`check`] words it.
 pub(crate) fn with_value(prefix: &str, e: OptimError) -> GaitError {
     match e {
@@ -30,27 +42,8 @@ impl RunFile {
     /// the variant in errors.
     pub fn validate(&self, prefix: &str) -> Result<(), GaitError> {
         let f = |name: &str| format!("{prefix}{name}");
-        self.walker().map_err(|e| GaitError::field(f("model"), e.to_string()))?;
-        for (i, k) in self.anti_gravity.iter().enumerate() {
-            check(
-                &f(&format!("anti_gravity[{i}]")),
-                *k,
-                (0.0..1.0).contains(k),
-                "must lie in [0, 1)",
-            )?;
-        }
-        check(
-            &f("hip_friction"),
-            self.hip_friction,
-            self.hip_friction >= 0.0,
-            "must be >= 0 N m s/rad",
-        )?;
-        check(
-            &f("knee_friction"),
-            self.knee_friction,
-            self.knee_friction >= 0.0,
-            "must be >= 0 N m s/rad",
-        )?;
+        // The body's and the swing parameters' ranges are the model's own checks.
+        self.walker().map_err(|e| model_error(prefix, e))?;
         self.shooting_settings()
             .map_err(|e| GaitError::field(f("integrator"), e.to_string()))?;
         if let Some(t) = self.swing_time_s {
@@ -82,7 +75,7 @@ impl RunFile {
             }
         }
         if let Some(v) = self.speed_m_s {
-            check(&f("speed_m_s"), v, v > 0.0 && v < 10.0, "must lie in (0, 10) m/s")?;
+            check_speed(v).map_err(|e| with_value(prefix, e))?;
         }
         self.timing.closure().validate().map_err(|e| with_value(prefix, e))?;
         if self.cost.is_empty() {
@@ -141,9 +134,9 @@ pub fn speeds(s: &SpeedsSpec) -> Result<Vec<f64>, String> {
     if list.is_empty() {
         return Err("no speeds".into());
     }
-    for v in &list {
-        if !(v.is_finite() && *v > 0.0 && *v < 10.0) {
-            return Err(format!("speed {v} must lie in (0, 10) m/s"));
+    for &v in &list {
+        if let Err(OptimError::InvalidInput { reason, .. }) = check_speed(v) {
+            return Err(format!("speed {v} {reason}"));
         }
     }
     // The comparison with data interpolates along the list, and a speed names its point files.

@@ -19,7 +19,7 @@ use gait_model::energy::Ledger;
 use gait_model::impact::HeelStrike;
 use gait_model::shooting::{Boundary, CreepSettings, Trajectory};
 use gait_model::step::{solve_step, Step};
-use gait_model::walker::{SwingParameters, Walker};
+use gait_model::walker::{SwingParameters, Walker, SWING_LINKS};
 use published::{CreepRates, SwingLegEnergy};
 use serde::Serialize;
 use serde_json::json;
@@ -132,7 +132,7 @@ fn shape(step: &Step) -> Shape {
     }
 }
 
-fn angle_curves(label: &str, traj: &Trajectory<3>, which: &[usize]) -> Vec<Curve> {
+fn angle_curves(label: &str, traj: &Trajectory<SWING_LINKS>, which: &[usize]) -> Vec<Curve> {
     let names = ["theta", "phi", "sigma"];
     let t_end = traj.duration();
     which
@@ -164,7 +164,7 @@ fn swing(run: &RunFile, params: SwingParameters) -> Result<(Walker, Step), GaitE
     Ok((walker, step))
 }
 
-fn boundary(run: &RunFile) -> Result<Boundary<3>, GaitError> {
+fn boundary(run: &RunFile) -> Result<Boundary<SWING_LINKS>, GaitError> {
     let missing = |f: &str| GaitError::field(f, "required by `gait thesis`");
     Ok(Boundary {
         start: deg_vec(run.toe_off_deg.ok_or_else(|| missing("toe_off_deg"))?),

@@ -1,8 +1,8 @@
 //! The heel strike onto double support (MODEL.md section 9).
 
 use super::path::RearLegPath;
-use crate::body::Body;
-use crate::chain::{Chain, Link};
+use crate::body::{Body, Segment};
+use crate::chain::Chain;
 use crate::error::ModelError;
 use crate::walker::{Walker, SHANK, STANCE, THIGH};
 use nalgebra::{Vector2, Vector4, Vector5, Vector6};
@@ -26,38 +26,10 @@ pub struct Landing {
 /// `Q = (x_hip, y_hip, B shank, B thigh, A thigh, A shank)`: B pivots on its sole at the origin.
 fn both_legs(body: &Body) -> (Chain<4>, Vector4<f64>) {
     let links = vec![
-        Link {
-            parent: None,
-            upward: true,
-            length: body.shank_length,
-            mass: body.shank_mass,
-            com: body.shank_length - body.shank_com_from_knee,
-            inertia: body.shank_inertia,
-        },
-        Link {
-            parent: Some(0),
-            upward: true,
-            length: body.thigh_length,
-            mass: body.thigh_mass,
-            com: body.thigh_length - body.thigh_com_from_hip,
-            inertia: body.thigh_inertia,
-        },
-        Link {
-            parent: Some(1),
-            upward: false,
-            length: body.thigh_length,
-            mass: body.thigh_mass,
-            com: body.thigh_com_from_hip,
-            inertia: body.thigh_inertia,
-        },
-        Link {
-            parent: Some(2),
-            upward: false,
-            length: body.shank_length,
-            mass: body.shank_mass,
-            com: body.shank_com_from_knee,
-            inertia: body.shank_inertia,
-        },
+        body.link(Segment::Shank, None, true),
+        body.link(Segment::Thigh, Some(0), true),
+        body.link(Segment::Thigh, Some(1), false),
+        body.link(Segment::Shank, Some(2), false),
     ];
     let chain = Chain::<4>::new(links, &[(1, body.thigh_length, body.upper_body_mass)]);
     let hip = chain.point(1, body.thigh_length);

@@ -7,7 +7,7 @@ use crate::chain::{link_direction, link_direction_rate, position};
 use crate::dynamics::Swing;
 use crate::error::ModelError;
 use crate::integrate::{integrate, integrate_on_mesh, IntegratorSettings, Knot, OdeState, OdeSystem};
-use crate::walker::Walker;
+use crate::walker::{Walker, SWING_LINKS};
 use nalgebra::{SMatrix, Vector2, Vector3};
 
 /// The walker's mechanics reduced to the path at one point: `m s'' = grav + quad s'^2 + damp s' +
@@ -26,7 +26,7 @@ struct Reduced {
 
 impl Reduced {
     /// At the path point `(q, G, H)`.
-    fn at(swing: &Swing<3>, (q, g, h): (&Vector3<f64>, &Vector3<f64>, &Vector3<f64>)) -> Reduced {
+    fn at(swing: &Swing<SWING_LINKS>, (q, g, h): (&Vector3<f64>, &Vector3<f64>, &Vector3<f64>)) -> Reduced {
         // One sin_cos per angle gives every sin and cos of the differences.
         let sc: [(f64, f64); 3] = std::array::from_fn(|i| q[i].sin_cos());
         let m = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (sc[i].1 * sc[j].1 + sc[i].0 * sc[j].0));
@@ -88,7 +88,7 @@ impl DoubleSupportState {
 }
 
 struct Flow<'a> {
-    swing: &'a Swing<3>,
+    swing: &'a Swing<SWING_LINKS>,
     path: &'a RearLegPath,
     tau: f64,
 }
@@ -189,7 +189,7 @@ pub struct DoubleSupportPhase {
 }
 
 /// Mechanical energy (J) of the walker in double support at path point `p` with rate `rate`.
-fn energy(swing: &Swing<3>, p: &PathPoint, rate: f64) -> f64 {
+fn energy(swing: &Swing<SWING_LINKS>, p: &PathPoint, rate: f64) -> f64 {
     swing.mechanical_energy(&p.q, &(p.g * rate))
 }
 
@@ -424,9 +424,7 @@ mod tests {
 
     #[test]
     fn at_rest_the_feet_share_the_weight_by_the_lever_rule() {
-        let body = Body::from_height_mass(1.72, 70.2)
-            .unwrap()
-            .with_stance_leg_from_thigh_and_shank();
+        let body = Body::wbds_young_adult().unwrap().with_stance_leg_from_thigh_and_shank();
         let w = Walker::new(body, crate::walker::SwingParameters::free()).unwrap();
         let step = 0.7;
         let toe_off = w.toe_off_angles(0.1, step).unwrap();

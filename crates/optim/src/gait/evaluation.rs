@@ -4,6 +4,7 @@
 use crate::cost::CostTerm;
 use gait_model::shooting::Boundary;
 use gait_model::step::Step;
+use gait_model::walker::SWING_LINKS;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -20,7 +21,7 @@ pub struct Gait {
     /// Hip travel in double support `D_ds = S/2 - L sin theta_i`, m.
     pub double_support_travel: f64,
     /// Toe-off and heel-strike angles and the swing time.
-    pub boundary: Boundary<3>,
+    pub boundary: Boundary<SWING_LINKS>,
 }
 
 /// One constraint's tightest margin along the swing.

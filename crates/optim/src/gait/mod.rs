@@ -22,5 +22,5 @@ pub use gradients::Gradients;
 pub use names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT, TOE_REACH,
 };
-pub use problem::GaitProblem;
+pub use problem::{check_speed, GaitProblem};
 pub use state::{Accuracy, GaitState, DEFAULT_SAMPLES, SCREENING_TOLERANCE};

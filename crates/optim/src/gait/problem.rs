@@ -14,8 +14,22 @@ use gait_model::impact::HeelStrike;
 use gait_model::scalar::Scalar;
 use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
 use gait_model::step::complete_step;
-use gait_model::walker::Walker;
+use gait_model::walker::{Walker, SWING_LINKS};
 use nalgebra::DVector;
+
+/// The one range check of a walking speed (m/s, field `speed_m_s`): positive, finite and below
+/// 10 m/s (no walking gait of this model is faster).
+pub fn check_speed(speed: f64) -> Result<(), OptimError> {
+    if speed.is_finite() && speed > 0.0 && speed < 10.0 {
+        Ok(())
+    } else {
+        Err(OptimError::InvalidInput {
+            field: "speed_m_s",
+            value: speed,
+            reason: "must lie in (0, 10) m/s".into(),
+        })
+    }
+}
 
 /// The problem of the best gait at one speed. It never changes while it is solved: what
 /// evaluations carry from one to the next is a [`GaitState`] its driver owns.
@@ -48,13 +62,7 @@ impl GaitProblem {
         cost: CostModel,
         shooting: ShootingSettings,
     ) -> Result<Self, OptimError> {
-        if !(speed.is_finite() && speed > 0.0 && speed < 10.0) {
-            return Err(OptimError::InvalidInput {
-                field: "speed_m_s",
-                value: speed,
-                reason: "must lie in (0, 10) m/s".into(),
-            });
-        }
+        check_speed(speed)?;
         timing.check(&walker.body, &cost)?;
         Ok(GaitProblem {
             walker,
@@ -204,9 +212,9 @@ impl GaitProblem {
     pub(super) fn swing(
         &self,
         state: &mut GaitState,
-        b: &Boundary<3>,
+        b: &Boundary<SWING_LINKS>,
         shooting: &ShootingSettings,
-    ) -> Result<(Shot<3>, Vec<CreepStep<3>>), OptimError> {
+    ) -> Result<(Shot<SWING_LINKS>, Vec<CreepStep<SWING_LINKS>>), OptimError> {
         let (shot, creep) = match state.warm.map(|w| shoot(&self.walker.swing, b, &w, shooting)) {
             Some(Ok(shot)) => (shot, Vec::new()),
             _ => solve(&self.walker.swing, b, &b.straight_guess(), shooting, &self.creep)?,

@@ -51,7 +51,7 @@ use gait_model::impact::{HeelStrike, ImpactEvent};
 use gait_model::scalar::{Dual64, Scalar};
 use gait_model::shooting::{replay_with_tangents, TangentSwing};
 use gait_model::step::{periodic_end, PushOffSolve};
-use gait_model::walker::STANCE;
+use gait_model::walker::{STANCE, SWING_LINKS};
 use nalgebra::{DMatrix, DVector, Vector3};
 
 /// The quantities of one evaluation from which its cost and constraints follow by closed-form
@@ -143,7 +143,7 @@ impl Geometry {
 }
 
 /// `(q, v, q'')` (rad, rad/s, rad/s^2) and the tangent at one time of the swing.
-type SwingPoint = (Vector3<f64>, Vector3<f64>, Vector3<f64>, Tangent<3>);
+type SwingPoint = (Vector3<f64>, Vector3<f64>, Vector3<f64>, Tangent<SWING_LINKS>);
 
 /// What every design direction shares: the replayed swing's state, acceleration and tangent at
 /// each sample time and at heel strike, and the sensitivities of its two integrals.
@@ -280,7 +280,7 @@ impl GaitProblem {
 
     /// What the design directions share, from evaluation `e` (at `samples` per path
     /// constraint) and its swing replayed with its tangents.
-    fn shared(&self, e: &Evaluation, shot: &TangentSwing<3>, samples: usize) -> Result<Shared, OptimError> {
+    fn shared(&self, e: &Evaluation, shot: &TangentSwing<SWING_LINKS>, samples: usize) -> Result<Shared, OptimError> {
         let w = &self.walker;
         let traj = &shot.trajectory;
         let acceleration = |q: &Vector3<f64>, v: &Vector3<f64>| {

@@ -9,11 +9,7 @@ use gait_model::walker::{SwingParameters, Walker};
 
 #[test]
 fn the_local_maps_reproduce_the_evaluation_exactly() {
-    let walker = Walker::new(
-        Body::from_height_mass(1.75, 70.0).unwrap(),
-        SwingParameters::thesis_improved(),
-    )
-    .unwrap();
+    let walker = Walker::new(Body::example_adult().unwrap(), SwingParameters::thesis_improved()).unwrap();
     let p = GaitProblem::new(
         walker,
         1.3,
@@ -48,9 +44,7 @@ fn the_local_maps_reproduce_the_evaluation_exactly() {
 
 #[test]
 fn the_periodic_local_map_replays_double_support_and_closes_the_period() {
-    let body = Body::from_height_mass(1.75, 70.0)
-        .unwrap()
-        .with_stance_leg_from_thigh_and_shank();
+    let body = Body::example_adult().unwrap().with_stance_leg_from_thigh_and_shank();
     let walker = Walker::new(body, SwingParameters::thesis_improved()).unwrap();
     let terms = vec![CostTerm::PushOff, CostTerm::ToeOffLaunch, CostTerm::Friction];
     let p = GaitProblem::new(
