@@ -31,6 +31,7 @@ pub mod optimize;
 pub mod output;
 pub mod plot;
 pub mod provenance;
+pub mod record;
 pub mod results;
 pub mod runfile;
 pub mod shoot;

@@ -2,12 +2,13 @@
 
 use crate::error::GaitError;
 use crate::provenance::{ModelRecord, Provenance};
+use crate::record::OptimumRecord;
 use crate::runfile::{deg_vec, Loaded, RunFile};
 use crate::shoot::SwingSamples;
 use gait_optim::cost::CostModel;
 use gait_optim::error::OptimError;
 use gait_optim::gait::{check_speed, GaitProblem, GaitState};
-use gait_optim::optimum::{optimize, OptimizeSettings, Optimum};
+use gait_optim::optimum::{optimize, OptimizeSettings};
 use serde::Serialize;
 
 /// `gait optimize --json`: the optimum with the model and provenance.
@@ -15,7 +16,7 @@ use serde::Serialize;
 pub struct OptimizeReport {
     /// The optimum (or the reason there is none).
     #[serde(flatten)]
-    pub optimum: Optimum,
+    pub optimum: OptimumRecord,
     /// The optimal swing, 101 samples from toe-off to the knee lock (none without a gait).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trajectory: Option<SwingSamples>,
@@ -49,7 +50,7 @@ pub fn run(loaded: &Loaded, speed: Option<f64>) -> Result<OptimizeReport, GaitEr
     })?;
     let p = problem(&loaded.run, speed)?;
     let mut state = GaitState::default();
-    let optimum = optimize(&p, &mut state, &OptimizeSettings::default(), &[]);
+    let optimum = OptimumRecord::from(&optimize(&p, &mut state, &OptimizeSettings::default(), &[]));
     // The optimal step solved again from its design and rates, for its trajectory.
     let trajectory = optimum.design.as_ref().and_then(|d| {
         if let Some(r) = optimum.initial_rates_deg_s {
@@ -69,7 +70,7 @@ pub fn run(loaded: &Loaded, speed: Option<f64>) -> Result<OptimizeReport, GaitEr
 }
 
 /// A short text summary of an optimum.
-pub fn render(o: &Optimum) -> String {
+pub fn render(o: &OptimumRecord) -> String {
     let mut s = format!("speed {:.3} m/s: {}\n", o.speed_m_s, o.status);
     if let (Some(sl), Some(c), Some(t), Some(cost)) =
         (o.step_length_m, o.cadence_steps_min, o.swing_time_s, o.cost_per_m)

@@ -4,9 +4,9 @@
 
 use crate::error::GaitError;
 use crate::observed::DataSet;
+use crate::record::OptimumRecord;
 use crate::results::{Point, Summary};
 use gait_model::walker::Walker;
-use gait_optim::optimum::Optimum;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -165,7 +165,7 @@ fn draw_chart(
 
 /// Runs of `(speed m/s, field(optimum))` over the optimal points of `variant` in the sweep's
 /// `points`: a point without an optimal gait, or without the field, ends a run.
-pub fn runs(points: &[Point], variant: &str, field: impl Fn(&Optimum) -> Option<f64>) -> Vec<Vec<(f64, f64)>> {
+pub fn runs(points: &[Point], variant: &str, field: impl Fn(&OptimumRecord) -> Option<f64>) -> Vec<Vec<(f64, f64)>> {
     let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
     for p in points.iter().filter(|p| p.variant == variant) {
         match (p.is_optimal(), field(&p.optimum)) {
@@ -258,7 +258,7 @@ pub fn error_figure(path: &Path, summary: &Summary, data: &str) -> Result<bool, 
 }
 
 /// A quantity read off an optimum.
-pub type Field = fn(&Optimum) -> Option<f64>;
+pub type Field = fn(&OptimumRecord) -> Option<f64>;
 
 /// Step length, cadence and swing time against speed for every variant, with the data sets.
 pub fn speed_figures(dir: &Path, summary: &Summary, sets: &[DataSet]) -> Result<Vec<String>, GaitError> {

@@ -7,8 +7,8 @@
 use crate::error::GaitError;
 use crate::observed::{compare, data_sets, Comparison, CurvePoint};
 use crate::provenance::{ModelRecord, Provenance};
+use crate::record::OptimumRecord;
 use crate::runfile::{Loaded, RunFile};
-use gait_optim::optimum::Optimum;
 use gait_optim::status::OptimumStatus;
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -26,7 +26,7 @@ pub struct Point {
     pub pass: Option<u8>,
     /// The optimum (its `evaluations` count both passes once the passes are joined).
     #[serde(flatten)]
-    pub optimum: Optimum,
+    pub optimum: OptimumRecord,
 }
 
 impl Point {

@@ -38,7 +38,7 @@ fn optimisation(c: &mut Criterion) {
             "{}: status {}, cost {:.9} J/m, {} step evaluations (shooting solves), {} SQP iterations",
             gradients.name(),
             o.status,
-            o.cost_per_m.unwrap_or(f64::NAN),
+            o.gait.as_ref().map_or(f64::NAN, |g| g.cost_per_m),
             o.evaluations,
             o.sqp_iterations
         );

@@ -28,7 +28,7 @@
 //!     HeelStrike::Transfer, CostModel::thesis(), ShootingSettings::default())?;
 //! let best = optimize(&problem, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
 //! assert_eq!(best.status.to_string(), "optimal");
-//! let cadence = best.cadence_steps_min.unwrap();
+//! let cadence = best.gait.as_ref().unwrap().cadence;
 //! assert!(cadence > 60.0 && cadence < 200.0);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

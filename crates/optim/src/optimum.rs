@@ -23,7 +23,7 @@ use crate::cost::CostTerm;
 use crate::gait::{Evaluation, GaitProblem, GaitState, Margin, TOE_REACH};
 use crate::sqp::{multistart, run, ConstrainedProblem, Solution, SqpSettings, Status};
 use crate::status::OptimumStatus;
-use nalgebra::DVector;
+use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -59,106 +59,94 @@ impl Default for OptimizeSettings {
     }
 }
 
-/// The optimum at one speed in the form `gait optimize --json` prints. Gait fields are `None`
-/// when no feasible gait was found; `status` then says why.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The optimum at one speed: how the optimisation ended, what it spent, and the gait it found
+/// (`None` when it found none; `status` then says why). Output files hold it in the form the
+/// experiments crate's `record` module gives.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Optimum {
-    /// m/s.
-    pub speed_m_s: f64,
+    /// Walking speed, m/s.
+    pub speed: f64,
     /// How the optimisation ended (the evidence of an infeasible one in `infeasibility`).
     pub status: OptimumStatus,
-    /// m.
-    pub step_length_m: Option<f64>,
-    /// `60 v / S`, steps/min.
-    pub cadence_steps_min: Option<f64>,
-    /// s.
-    pub swing_time_s: Option<f64>,
-    /// s.
-    pub double_support_s: Option<f64>,
-    /// The hip's mean forward speed during the swing, `(S - D_ds) / T`, over the walking speed:
-    /// 1 by construction for `mochon-mcmahon` and `hip-travel`; with `fixed-fraction`, whose
-    /// stance angle at toe-off is free, how far the gait is from the hip advancing at the walking
-    /// speed (a consistency check the closure does not impose).
-    pub swing_hip_speed_ratio: Option<f64>,
-    /// Selected terms summed per metre, J/m.
-    #[allow(non_snake_case)]
-    #[serde(rename = "cost_J_per_m")]
-    pub cost_per_m: Option<f64>,
-    /// `cost_per_m / (MT g)`, dimensionless.
-    pub cost_of_transport: Option<f64>,
-    /// Every term (selected or not), J per step.
-    pub terms: BTreeMap<String, f64>,
-    /// Every term per metre, J/m.
-    #[allow(non_snake_case)]
-    #[serde(rename = "terms_J_per_m")]
-    pub terms_per_m: BTreeMap<String, f64>,
-    /// The terms the cost sums.
+    /// The names of the terms the cost sums.
     pub cost_terms: Vec<String>,
-    /// `[theta, phi, sigma]` at toe-off, deg.
-    pub toe_off_deg: Option<[f64; 3]>,
-    /// `[theta, phi, sigma]` at heel strike, deg.
-    pub heel_strike_deg: Option<[f64; 3]>,
-    /// Initial swing rates, deg/s.
-    pub initial_rates_deg_s: Option<[f64; 3]>,
-    /// Constraints at their bound, and `step_length_min/max`, `stance_angle_min/max` bounds.
-    pub active_constraints: Vec<String>,
-    /// Every constraint's tightest margin.
-    pub margins: Vec<Margin>,
-    /// KKT residual of the final point.
-    pub kkt_residual: Option<f64>,
-    /// The design point: `[step length m]`, or `[step length m, stance angle at toe-off rad]`.
-    pub design: Option<Vec<f64>>,
     /// Step evaluations (swing solves) spent, screening and finite differences included (the
     /// replay of a swing with its tangents for an exact derivative is not one).
     pub evaluations: usize,
     /// SQP iterations of the polished run that won.
     pub sqp_iterations: u64,
+    /// KKT residual of the final point.
+    pub kkt_residual: Option<f64>,
+    /// The design point: `[step length m]`, or `[step length m, stance angle at toe-off rad]`.
+    pub design: Option<Vec<f64>>,
+    /// Constraints at their bound, and `step_length_min/max`, `stance_angle_min/max` bounds.
+    pub active_constraints: Vec<String>,
+    /// Every constraint's tightest margin.
+    pub margins: Vec<Margin>,
+    /// For a speed without a feasible gait: what a coarse grid of the design space found.
+    pub infeasibility: Option<InfeasibilityEvidence>,
+    /// The gait, when the optimisation ended at one.
+    pub gait: Option<OptimalGait>,
+}
+
+/// The gait an optimisation ended at, in SI units and radians.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OptimalGait {
+    /// Step length, m.
+    pub step_length: f64,
+    /// `60 v / S`, steps/min.
+    pub cadence: f64,
+    /// Swing time, s.
+    pub swing_time: f64,
+    /// Double-support time, s.
+    pub double_support_time: f64,
+    /// The hip's mean forward speed during the swing, `(S - D_ds) / T`, over the walking speed:
+    /// 1 by construction for `mochon-mcmahon` and `hip-travel`; with `fixed-fraction`, whose
+    /// stance angle at toe-off is free, how far the gait is from the hip advancing at the walking
+    /// speed (a consistency check the closure does not impose).
+    pub swing_hip_speed_ratio: f64,
+    /// Selected terms summed per metre, J/m.
+    pub cost_per_m: f64,
+    /// `cost_per_m / (MT g)`, dimensionless.
+    pub cost_of_transport: f64,
+    /// Every term (selected or not), J per step, by name.
+    pub terms: BTreeMap<String, f64>,
+    /// Every term per metre, J/m, by name.
+    pub terms_per_m: BTreeMap<String, f64>,
+    /// `[theta, phi, sigma]` at toe-off, rad.
+    pub toe_off: Vector3<f64>,
+    /// `[theta, phi, sigma]` at heel strike, rad.
+    pub heel_strike: Vector3<f64>,
+    /// Initial swing rates, rad/s.
+    pub initial_rates: Vector3<f64>,
     /// Lowest foot height in mid-swing, m.
-    pub min_foot_height_m: Option<f64>,
-    /// Vertical velocity of the released foot after heel strike, m/s (>= 0 for `transfer`).
-    pub released_foot_vertical_velocity_m_s: Option<f64>,
+    pub min_foot_height: f64,
+    /// Vertical velocity of the released foot after heel strike, m/s (>= 0 for `transfer`;
+    /// `None` for the periodic step, which lands onto double support).
+    pub released_foot_vertical_velocity: Option<f64>,
     /// The step's energy ledger (the swing's; for the periodic step its `heel_strike_J` is the
     /// heel strike onto double support).
-    pub ledger: Option<gait_model::energy::Ledger>,
-    /// For a speed without a feasible gait: what a coarse grid of the design space found.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub infeasibility: Option<InfeasibilityEvidence>,
+    pub ledger: gait_model::energy::Ledger,
     /// The periodic step's own quantities (`timing.closure = "periodic"` only).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub periodic: Option<PeriodicReport>,
 }
 
 impl Optimum {
-    /// A point at `speed_m_s` (m/s) that could not be optimised at all (the problem could not be
-    /// set up): status `failed: {reason}`, every gait field empty, no evaluations.
-    pub fn failed(speed_m_s: f64, reason: &str) -> Optimum {
+    /// A point at `speed` (m/s) that could not be optimised at all (the problem could not be
+    /// set up): status `failed: {reason}`, no gait, no evaluations.
+    pub fn failed(speed: f64, reason: &str) -> Optimum {
         Optimum {
-            speed_m_s,
+            speed,
             status: OptimumStatus::failed(reason),
-            step_length_m: None,
-            cadence_steps_min: None,
-            swing_time_s: None,
-            double_support_s: None,
-            swing_hip_speed_ratio: None,
-            cost_per_m: None,
-            cost_of_transport: None,
-            terms: BTreeMap::new(),
-            terms_per_m: BTreeMap::new(),
             cost_terms: Vec::new(),
-            toe_off_deg: None,
-            heel_strike_deg: None,
-            initial_rates_deg_s: None,
-            active_constraints: Vec::new(),
-            margins: Vec::new(),
-            kkt_residual: None,
-            design: None,
             evaluations: 0,
             sqp_iterations: 0,
-            min_foot_height_m: None,
-            released_foot_vertical_velocity_m_s: None,
-            ledger: None,
+            kkt_residual: None,
+            design: None,
+            active_constraints: Vec::new(),
+            margins: Vec::new(),
             infeasibility: None,
-            periodic: None,
+            gait: None,
         }
     }
 
@@ -456,16 +444,16 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: OptimumStat
         ..Optimum::failed(problem.speed, "")
     };
     let Some(e) = e else { return o };
+    o.margins = finite(&e.margins);
+    o.gait = Some(optimal_gait(problem, e));
+    o
+}
+
+/// The gait of evaluation `e`.
+fn optimal_gait(problem: &GaitProblem, e: &Evaluation) -> OptimalGait {
     let s = e.gait.step_length;
     let weight = problem.walker.chain.total_mass() * problem.walker.parameters.gravity;
-    let arr = |v: nalgebra::Vector3<f64>| [v[0] * DEG, v[1] * DEG, v[2] * DEG];
-    o.step_length_m = Some(s);
-    o.cadence_steps_min = Some(60.0 * problem.speed / s);
-    o.swing_time_s = Some(e.gait.swing_time);
-    o.double_support_s = Some(e.gait.double_support_time);
-    o.swing_hip_speed_ratio = Some((s - e.gait.double_support_travel) / (problem.speed * e.gait.swing_time));
-    o.cost_per_m = Some(e.cost_per_m);
-    o.cost_of_transport = Some(e.cost_per_m / weight);
+    let (mut terms, mut terms_per_m) = (BTreeMap::new(), BTreeMap::new());
     for t in CostTerm::ALL {
         if let Some(v) = problem.cost.term(
             t,
@@ -475,19 +463,28 @@ pub fn report(problem: &GaitProblem, e: Option<&Evaluation>, status: OptimumStat
             &e.step.ledger,
             e.step.periodic().map(|p| &p.ledger),
         ) {
-            o.terms.insert(t.name().to_string(), v);
-            o.terms_per_m.insert(t.name().to_string(), v / s);
+            terms.insert(t.name().to_string(), v);
+            terms_per_m.insert(t.name().to_string(), v / s);
         }
     }
-    o.toe_off_deg = Some(arr(e.gait.boundary.start));
-    o.heel_strike_deg = Some(arr(e.gait.boundary.target));
-    o.initial_rates_deg_s = Some(arr(e.step.shot.initial_rates));
-    o.margins = finite(&e.margins);
-    o.min_foot_height_m = Some(e.min_foot_height.0);
-    o.released_foot_vertical_velocity_m_s = e.step.heel_strike().map(|h| h.released_foot_vertical_velocity);
-    o.ledger = Some(e.step.ledger);
-    o.periodic = e.step.periodic().map(|p| periodic_report(problem, e, p));
-    o
+    OptimalGait {
+        step_length: s,
+        cadence: 60.0 * problem.speed / s,
+        swing_time: e.gait.swing_time,
+        double_support_time: e.gait.double_support_time,
+        swing_hip_speed_ratio: (s - e.gait.double_support_travel) / (problem.speed * e.gait.swing_time),
+        cost_per_m: e.cost_per_m,
+        cost_of_transport: e.cost_per_m / weight,
+        terms,
+        terms_per_m,
+        toe_off: e.gait.boundary.start,
+        heel_strike: e.gait.boundary.target,
+        initial_rates: e.step.shot.initial_rates,
+        min_foot_height: e.min_foot_height.0,
+        released_foot_vertical_velocity: e.step.heel_strike().map(|h| h.released_foot_vertical_velocity),
+        ledger: e.step.ledger,
+        periodic: e.step.periodic().map(|p| periodic_report(problem, e, p)),
+    }
 }
 
 fn periodic_report(problem: &GaitProblem, e: &Evaluation, end: &gait_model::step::PeriodicEnd) -> PeriodicReport {

@@ -53,7 +53,7 @@ fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
         let p = problem(speed, Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }));
         let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
         assert_eq!(o.status.to_string(), "optimal", "{speed} m/s: {}", o.status);
-        let cost = o.cost_per_m.unwrap();
+        let cost = o.gait.as_ref().unwrap().cost_per_m;
         let (grid, at) = grid_best(&problem(
             speed,
             Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
@@ -68,18 +68,17 @@ fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
         // angles and swing time, the transfer heel strike, the ledger): the optimiser's cost is
         // that step's heel-strike, knee-lock and friction losses per metre, and the swing time
         // the closure's 0.8 S / v.
-        let s = o.step_length_m.unwrap();
-        let rad = |a: [f64; 3]| nalgebra::Vector3::new(a[0], a[1], a[2]) * (std::f64::consts::PI / 180.0);
+        let s = o.gait.as_ref().unwrap().step_length;
         let boundary = gait_model::shooting::Boundary {
-            start: rad(o.toe_off_deg.unwrap()),
-            target: rad(o.heel_strike_deg.unwrap()),
-            duration: o.swing_time_s.unwrap(),
+            start: o.gait.as_ref().unwrap().toe_off,
+            target: o.gait.as_ref().unwrap().heel_strike,
+            duration: o.gait.as_ref().unwrap().swing_time,
         };
         let step = gait_model::step::solve_step(
             &p.walker,
             &boundary,
             HeelStrike::Transfer,
-            &rad(o.initial_rates_deg_s.unwrap()),
+            &o.gait.as_ref().unwrap().initial_rates,
             &ShootingSettings::default(),
             &Default::default(),
         )
@@ -87,7 +86,7 @@ fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
         let l = &step.ledger;
         let again = (l.heel_strike + l.knee_lock + l.friction) / s;
         assert!((again - cost).abs() < 1e-7 * cost, "{again} vs {cost} J/m");
-        assert!((o.swing_time_s.unwrap() - 0.8 * s / speed).abs() < 1e-12);
+        assert!((o.gait.as_ref().unwrap().swing_time - 0.8 * s / speed).abs() < 1e-12);
         // Every path constraint holds at the optimum, between the samples too (within the dip
         // tolerance that triggers denser sampling).
         for m in &o.margins {
@@ -136,7 +135,7 @@ fn a_larger_kuo_coefficient_never_shortens_the_optimal_step() {
             let p = problem_with(1.3, timing, CostModel::new(terms.clone(), Some(c)).unwrap());
             let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
             assert_eq!(o.status.to_string(), "optimal", "c = {c}");
-            o.step_length_m.unwrap()
+            o.gait.as_ref().unwrap().step_length
         })
         .collect();
     assert!(steps.windows(2).all(|w| w[1] >= w[0] - 1e-6), "{steps:?}");
@@ -160,7 +159,7 @@ fn the_swing_hip_speed_ratio_is_one_where_the_closure_imposes_it() {
             &[],
         );
         assert_eq!(o.status.to_string(), "optimal", "{timing:?}");
-        let r = o.swing_hip_speed_ratio.unwrap();
+        let r = o.gait.as_ref().unwrap().swing_hip_speed_ratio;
         assert!((r - 1.0).abs() < 1e-12, "{timing:?}: {r}");
     }
     let o = optimize(
@@ -169,11 +168,14 @@ fn the_swing_hip_speed_ratio_is_one_where_the_closure_imposes_it() {
         &OptimizeSettings::default(),
         &[],
     );
-    let r = o.swing_hip_speed_ratio.unwrap();
+    let r = o.gait.as_ref().unwrap().swing_hip_speed_ratio;
     // The hip travels S - D_ds during the swing, D_ds = S/2 - L sin(theta_i) (MODEL.md section 6).
-    let (s, t) = (o.step_length_m.unwrap(), o.swing_time_s.unwrap());
+    let (s, t) = (
+        o.gait.as_ref().unwrap().step_length,
+        o.gait.as_ref().unwrap().swing_time,
+    );
     let l = problem(1.0, Timing::HipTravel(HipTravel)).walker.body.leg_length();
-    let travel = s / 2.0 - l * o.toe_off_deg.unwrap()[0].to_radians().sin();
+    let travel = s / 2.0 - l * o.gait.as_ref().unwrap().toe_off[0].sin();
     assert!((r - (s - travel) / (1.0 * t)).abs() < 1e-9, "{r}");
     assert!(
         (r - 1.0).abs() > 1e-3,
@@ -217,7 +219,7 @@ fn a_transfer_optimum_never_drives_the_released_foot_into_the_ground() {
             continue;
         }
         optimal += 1;
-        let released = o.released_foot_vertical_velocity_m_s.unwrap();
+        let released = o.gait.as_ref().unwrap().released_foot_vertical_velocity.unwrap();
         assert!(
             released >= -1e-7,
             "{speed} m/s: the released foot moves down at {released} m/s"

@@ -32,11 +32,15 @@ fn positive_work() -> Vec<CostTerm> {
 /// The checks every periodic optimum must pass: the speed and continuity equalities, the energy
 /// balance, the timing identities and every constraint.
 fn check_periodic(o: &Optimum, speed: f64) -> Result<(), String> {
-    let p = o.periodic.as_ref().ok_or("no periodic block")?;
+    let p = o
+        .gait
+        .as_ref()
+        .and_then(|g| g.periodic.as_ref())
+        .ok_or("no periodic block")?;
     let (s, t, t_ds) = (
-        o.step_length_m.unwrap(),
-        o.swing_time_s.unwrap(),
-        o.double_support_s.unwrap(),
+        o.gait.as_ref().unwrap().step_length,
+        o.gait.as_ref().unwrap().swing_time,
+        o.gait.as_ref().unwrap().double_support_time,
     );
     let v = s / (t + t_ds);
     if (v / speed - 1.0).abs() > 1e-9 {
@@ -46,7 +50,7 @@ fn check_periodic(o: &Optimum, speed: f64) -> Result<(), String> {
         return Err(format!("continuity residual {} deg/s", p.continuity_residual_deg_s));
     }
     let e = &p.energy;
-    let scale = e.supplied.abs() + e.dissipated.abs() + o.ledger.unwrap().initial_energy.abs();
+    let scale = e.supplied.abs() + e.dissipated.abs() + o.gait.as_ref().unwrap().ledger.initial_energy.abs();
     if e.balance_residual.abs() > 1e-7 * scale {
         return Err(format!("energy balance residual {} J of {scale} J", e.balance_residual));
     }
@@ -79,9 +83,9 @@ fn periodic_optima_repeat_at_the_target_speed_and_balance_their_energy() {
             check_periodic(&o, speed).unwrap_or_else(|e| panic!("{terms:?} at {speed} m/s: {e}"));
             // The positive-work cost sums the positive parts of the supplied work.
             if terms == positive_work() {
-                let e = &o.periodic.as_ref().unwrap().energy;
+                let e = &o.gait.as_ref().and_then(|g| g.periodic.as_ref()).unwrap().energy;
                 let supplied = e.push_off.max(0.0) + e.toe_off_launch.max(0.0);
-                let cost = o.cost_per_m.unwrap() * o.step_length_m.unwrap();
+                let cost = o.gait.as_ref().unwrap().cost_per_m * o.gait.as_ref().unwrap().step_length;
                 assert!((cost - supplied).abs() < 0.08, "{cost} J vs {supplied} J");
             }
         }
@@ -121,7 +125,7 @@ fn the_periodic_optimum_beats_an_exhaustive_grid() {
         }
     }
     assert!(best.is_finite(), "the grid found no feasible periodic gait");
-    let cost = o.cost_per_m.unwrap();
+    let cost = o.gait.as_ref().unwrap().cost_per_m;
     assert!(
         cost <= best * (1.0 + 1e-9),
         "optimum {cost} J/m worse than the grid's {best} J/m"

@@ -44,13 +44,13 @@ proptest! {
         let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
         prop_assert!(!o.status.to_string().is_empty());
         if o.status.to_string() == "optimal" {
-            let numbers = [o.step_length_m, o.cadence_steps_min, o.swing_time_s, o.double_support_s, o.cost_per_m, o.cost_of_transport, o.kkt_residual];
+            let numbers = { let g = o.gait.as_ref(); [g.map(|g| g.step_length), g.map(|g| g.cadence), g.map(|g| g.swing_time), g.map(|g| g.double_support_time), g.map(|g| g.cost_per_m), g.map(|g| g.cost_of_transport), o.kkt_residual] };
             prop_assert!(numbers.iter().all(|x| x.is_some_and(f64::is_finite)), "{o:?}");
-            prop_assert!(o.cost_per_m.unwrap() >= 0.0);
+            prop_assert!(o.gait.as_ref().unwrap().cost_per_m >= 0.0);
             for m in &o.margins {
                 prop_assert!(m.value.is_finite() && m.value > -gait_optim::optimum::DIP_TOLERANCE, "{} = {}", m.name, m.value);
             }
-            prop_assert!(o.terms.values().all(|t| t.is_finite()));
+            prop_assert!(o.gait.as_ref().unwrap().terms.values().all(|t| t.is_finite()));
         } else {
             // A status a user can act on: its kind, then a reason of some substance; an
             // infeasible point has no gait to report.
@@ -60,7 +60,7 @@ proptest! {
                 .find_map(|k| label.strip_prefix(k));
             prop_assert!(o.status.to_string() == "max-iterations" || reason.is_some_and(|r| r.len() >= 10), "a reason: {}", o.status);
             if o.status.to_string().starts_with("infeasible") || o.status.to_string().starts_with("no walking gait") {
-                prop_assert!(o.step_length_m.is_none() && o.cost_per_m.is_none(), "{o:?}");
+                prop_assert!(o.gait.is_none(), "{o:?}");
                 let evidence = o.infeasibility.as_ref();
                 prop_assert!(evidence.is_some_and(|g| g.designs_tried > 0 && g.least_violation.is_none_or(|v| v > 0.0)), "{o:?}");
             }

@@ -328,7 +328,10 @@ fn exact_gradients_find_the_same_optimum_as_central_differences() {
             let what = format!("{} at {speed} m/s", timing.closure().name());
             // The same kind of status; the least violation an infeasible one quotes may differ.
             assert_eq!(exact.status.kind(), differences.status.kind(), "{what}");
-            if let (Some(a), Some(b)) = (exact.cost_per_m, differences.cost_per_m) {
+            if let (Some(a), Some(b)) = (
+                exact.gait.as_ref().map(|g| g.cost_per_m),
+                differences.gait.as_ref().map(|g| g.cost_per_m),
+            ) {
                 assert!(
                     (a - b) / b <= 1e-6,
                     "{what}: exact {a} J/m above central differences' {b}"

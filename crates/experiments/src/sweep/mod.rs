@@ -18,11 +18,12 @@ use crate::error::GaitError;
 use crate::optimize::problem;
 use crate::output::{build, fnv1a, write_atomic};
 use crate::provenance::TOOL;
+use crate::record::OptimumRecord;
 use crate::results::{Point, Summary};
 use crate::runfile::{speeds, Loaded, RunFile};
 use finalise::finalise;
 use gait_optim::gait::GaitState;
-use gait_optim::optimum::{optimize, OptimizeSettings, Optimum};
+use gait_optim::optimum::{optimize, OptimizeSettings};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::DVector;
 use rayon::prelude::*;
@@ -109,19 +110,19 @@ fn store(path: &Path, key: &str, point: &Option<Point>) -> Result<(), GaitError>
 /// continuation pass) or empty (the first pass, with the screening grid).
 fn solve(t: &Task, neighbours: &[&Point], time_limit_s: Option<f64>) -> Point {
     let optimum = match problem(&t.run, t.speed) {
-        Err(e) => Optimum::failed(t.speed, &e.to_string()),
+        Err(e) => OptimumRecord::failed(t.speed, &e.to_string()),
         Ok(p) => {
             let starts: Vec<DVector<f64>> = neighbours.iter().filter_map(|n| n.design()).collect();
             let mut state = GaitState::default();
             if let Some(r) = neighbours.iter().find_map(|n| n.initial_rates()) {
                 state.warm_start(r);
             }
-            optimize(
+            OptimumRecord::from(&optimize(
                 &p,
                 &mut state,
                 &pass_settings(!neighbours.is_empty(), time_limit_s),
                 &starts,
-            )
+            ))
         }
     };
     Point {
@@ -322,7 +323,7 @@ mod tests {
     #[test]
     fn the_continuation_wins_only_when_optimal_and_cheaper() {
         let point = |status: &str, cost: f64, evaluations: usize| {
-            let mut optimum = Optimum::failed(1.0, "");
+            let mut optimum = OptimumRecord::failed(1.0, "");
             optimum.status = status.parse().unwrap();
             optimum.cost_per_m = Some(cost);
             optimum.evaluations = evaluations;
