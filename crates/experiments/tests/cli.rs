@@ -690,3 +690,25 @@ fn shards_whose_variants_link_different_files_merge_to_the_unsharded_sweep() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A reader that stops reading (`gait ... | head`) is no error and no panic: the output it did
+/// not want is all that is lost.
+#[test]
+fn a_closed_output_pipe_is_not_a_panic() {
+    let mut child = gait()
+        .current_dir(repo())
+        .args(["shoot", "experiments/thesis-example.json", "--json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the read end before the command writes anything.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && !err.contains("panicked"),
+        "{:?}: {err}",
+        out.status
+    );
+}
