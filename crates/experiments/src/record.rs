@@ -77,7 +77,7 @@ pub struct OptimumRecord {
     pub infeasibility: Option<InfeasibilityEvidence>,
     /// The periodic step's own quantities (`timing.closure = "periodic"` only).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub periodic: Option<PeriodicReport>,
+    pub periodic: Option<PeriodicRecord>,
 }
 
 impl OptimumRecord {
@@ -123,7 +123,58 @@ impl From<&Optimum> for OptimumRecord {
             released_foot_vertical_velocity_m_s: g.and_then(|g| g.released_foot_vertical_velocity),
             ledger: g.map(|g| g.ledger),
             infeasibility: o.infeasibility.clone(),
-            periodic: g.and_then(|g| g.periodic.clone()),
+            periodic: g.and_then(|g| g.periodic.as_ref()).map(PeriodicRecord::from),
+        }
+    }
+}
+
+/// The file form of [`PeriodicReport`], what the periodic step (MODEL.md section 9) adds to an
+/// optimum: its timing, push-off, both
+/// feet's reactions in double support and the energy balance of the whole step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PeriodicRecord {
+    /// The step's period `T + T_ds`, s (equal to `S / v`).
+    pub step_period_s: f64,
+    /// The share of the stride a foot is on the ground, `(T + 2 T_ds) / (2 (T + T_ds))`.
+    pub duty_factor: f64,
+    /// `S / (T + T_ds) / v - 1`: the speed equality's relative residual.
+    pub speed_residual: f64,
+    /// The push-off generalised force `tau` along the stance angle, N m (negative pushes the hip
+    /// forward).
+    #[serde(rename = "push_off_force_N_m")]
+    pub push_off_force: f64,
+    /// The stance rate just after heel strike, `s'+`, deg/s.
+    pub landing_stance_rate_deg_s: f64,
+    /// The stance rate at toe-off, deg/s: the end of double support and the start of the swing.
+    pub toe_off_stance_rate_deg_s: f64,
+    /// `|s'(theta_i) - theta'_i|`, deg/s: the continuity equality's residual.
+    pub continuity_residual_deg_s: f64,
+    /// The smallest vertical ground reaction on the new stance foot in double support, body
+    /// weights (a constraint: >= 0).
+    pub front_reaction_min_body_weights: f64,
+    /// The smallest vertical ground reaction on the rear toe in double support, body weights
+    /// (reported, not constrained).
+    pub rear_reaction_min_body_weights: f64,
+    /// Newton iterations of the push-off force.
+    pub push_off_iterations: usize,
+    /// The energies of the whole step and their balance.
+    pub energy: gait_model::energy::PeriodicLedger,
+}
+
+impl From<&PeriodicReport> for PeriodicRecord {
+    fn from(p: &PeriodicReport) -> Self {
+        PeriodicRecord {
+            step_period_s: p.step_period,
+            duty_factor: p.duty_factor,
+            speed_residual: p.speed_residual,
+            push_off_force: p.push_off_force,
+            landing_stance_rate_deg_s: p.landing_stance_rate * DEG,
+            toe_off_stance_rate_deg_s: p.toe_off_stance_rate * DEG,
+            continuity_residual_deg_s: p.continuity_residual * DEG,
+            front_reaction_min_body_weights: p.front_reaction_min,
+            rear_reaction_min_body_weights: p.rear_reaction_min,
+            push_off_iterations: p.push_off_iterations,
+            energy: p.energy,
         }
     }
 }

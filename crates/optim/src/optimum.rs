@@ -24,7 +24,6 @@ use crate::gait::{Evaluation, GaitProblem, GaitState, Margin, TOE_REACH};
 use crate::sqp::{multistart, run, ConstrainedProblem, Solution, SqpSettings, Status};
 use crate::status::OptimumStatus;
 use nalgebra::{DVector, Vector3};
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 pub use crate::evidence::InfeasibilityEvidence;
@@ -157,38 +156,36 @@ impl Optimum {
 }
 
 /// What the periodic step (MODEL.md section 9) adds to an optimum: its timing, push-off, both
-/// feet's reactions in double support and the energy balance of the whole step.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// feet's reactions in double support and the energy balance of the whole step (SI units,
+/// radians).
+#[derive(Clone, Debug, PartialEq)]
 pub struct PeriodicReport {
     /// The step's period `T + T_ds`, s (equal to `S / v`).
-    pub step_period_s: f64,
+    pub step_period: f64,
     /// The share of the stride a foot is on the ground, `(T + 2 T_ds) / (2 (T + T_ds))`.
     pub duty_factor: f64,
     /// `S / (T + T_ds) / v - 1`: the speed equality's relative residual.
     pub speed_residual: f64,
     /// The push-off generalised force `tau` along the stance angle, N m (negative pushes the hip
     /// forward).
-    #[serde(rename = "push_off_force_N_m")]
     pub push_off_force: f64,
-    /// The stance rate just after heel strike, `s'+`, deg/s.
-    pub landing_stance_rate_deg_s: f64,
-    /// The stance rate at toe-off, deg/s: the end of double support and the start of the swing.
-    pub toe_off_stance_rate_deg_s: f64,
-    /// `|s'(theta_i) - theta'_i|`, deg/s: the continuity equality's residual.
-    pub continuity_residual_deg_s: f64,
+    /// The stance rate just after heel strike, `s'+`, rad/s.
+    pub landing_stance_rate: f64,
+    /// The stance rate at toe-off, rad/s: the end of double support and the start of the swing.
+    pub toe_off_stance_rate: f64,
+    /// `|s'(theta_i) - theta'_i|`, rad/s: the continuity equality's residual.
+    pub continuity_residual: f64,
     /// The smallest vertical ground reaction on the new stance foot in double support, body
     /// weights (a constraint: >= 0).
-    pub front_reaction_min_body_weights: f64,
+    pub front_reaction_min: f64,
     /// The smallest vertical ground reaction on the rear toe in double support, body weights
     /// (reported, not constrained).
-    pub rear_reaction_min_body_weights: f64,
+    pub rear_reaction_min: f64,
     /// Newton iterations of the push-off force.
     pub push_off_iterations: usize,
     /// The energies of the whole step and their balance.
     pub energy: gait_model::energy::PeriodicLedger,
 }
-
-const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 /// The active constraints by name: sampled path constraints once each, bounds by what they bound.
 fn active_names(active: &[String]) -> Vec<String> {
@@ -504,15 +501,15 @@ fn periodic_report(problem: &GaitProblem, e: &Evaluation, end: &gait_model::step
     }
     let theta_rate = e.step.shot.initial_rates[gait_model::walker::STANCE];
     PeriodicReport {
-        step_period_s: period,
+        step_period: period,
         duty_factor: gait_model::double_support::duty_factor(t, t_ds),
         speed_residual: e.gait.step_length / period / problem.speed - 1.0,
         push_off_force: phase.push_off_force,
-        landing_stance_rate_deg_s: phase.landing.rate * DEG,
-        toe_off_stance_rate_deg_s: phase.end_rate * DEG,
-        continuity_residual_deg_s: (phase.end_rate - theta_rate).abs() * DEG,
-        front_reaction_min_body_weights: front,
-        rear_reaction_min_body_weights: rear,
+        landing_stance_rate: phase.landing.rate,
+        toe_off_stance_rate: phase.end_rate,
+        continuity_residual: (phase.end_rate - theta_rate).abs(),
+        front_reaction_min: front,
+        rear_reaction_min: rear,
         push_off_iterations: phase.iterations,
         energy: end.ledger,
     }

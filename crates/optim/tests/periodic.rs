@@ -46,8 +46,8 @@ fn check_periodic(o: &Optimum, speed: f64) -> Result<(), String> {
     if (v / speed - 1.0).abs() > 1e-9 {
         return Err(format!("S / (T + T_ds) = {v} m/s, not {speed}"));
     }
-    if p.continuity_residual_deg_s > 1e-6 {
-        return Err(format!("continuity residual {} deg/s", p.continuity_residual_deg_s));
+    if p.continuity_residual.to_degrees() > 1e-6 {
+        return Err(format!("continuity residual {} rad/s", p.continuity_residual));
     }
     let e = &p.energy;
     let scale = e.supplied.abs() + e.dissipated.abs() + o.gait.as_ref().unwrap().ledger.initial_energy.abs();
