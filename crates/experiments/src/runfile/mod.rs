@@ -10,6 +10,7 @@ pub mod linked;
 pub mod model;
 pub mod parse;
 pub mod schema;
+pub mod unique_keys;
 pub mod validate;
 
 pub use model::deg_vec;

@@ -3,6 +3,7 @@
 
 use super::field_path::{parse_assignment, set_path_with_defaults};
 use super::schema::{ExplicitBody, RunFile, ScaledBody};
+use super::unique_keys::first_duplicate_key;
 use crate::error::GaitError;
 use gait_optim::gait::{DoubleSupport, Timing};
 use serde_json::{Map, Value};
@@ -44,6 +45,12 @@ pub fn parse_with(path: &str, text: &str, assignments: &[String]) -> Result<Load
         path: path.into(),
         reason: format!("not valid JSON: {e}"),
     })?;
+    if let Some(key) = first_duplicate_key(text) {
+        return Err(GaitError::RunFile {
+            path: path.into(),
+            reason: format!("{key}: appears twice in one object (JSON would keep only the last); remove one"),
+        });
+    }
     if !assignments.is_empty() {
         // A list the file leaves out (`anti_gravity[2]=0.6`) starts from its default.
         let defaults = from_value(path, "", &source)

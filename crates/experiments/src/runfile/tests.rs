@@ -33,6 +33,11 @@ fn errors_name_the_field() {
     );
     assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "hip_friction": -1}"#).contains("hip_friction"));
     assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0, "legs": 2}}"#).contains("legs"));
+    // A key twice: serde_json would keep the last silently.
+    let e = err(
+        r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "variants": [{"name": "a", "cost": ["friction"], "cost": ["heel_strike"]}]}"#,
+    );
+    assert!(e.contains("variants[0].cost") && e.contains("twice"), "{e}");
     assert!(err(r#"{"body": {"thigh_length_m": 0.4}}"#).contains("explicit"));
     assert!(err(r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}, "speeds_m_s": [1.0, -1.0]}"#).contains("speeds_m_s"));
     assert!(
