@@ -129,8 +129,8 @@ impl From<&Optimum> for OptimumRecord {
 }
 
 /// The file form of [`PeriodicReport`], what the periodic step (MODEL.md section 9) adds to an
-/// optimum: its timing, push-off, both
-/// feet's reactions in double support and the energy balance of the whole step.
+/// optimum: its timing, push-off, both feet's reactions in double support and the energy
+/// balance of the whole step.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PeriodicRecord {
     /// The step's period `T + T_ds`, s (equal to `S / v`).

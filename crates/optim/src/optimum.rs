@@ -187,19 +187,26 @@ pub struct PeriodicReport {
     pub energy: gait_model::energy::PeriodicLedger,
 }
 
-/// The active constraints by name: sampled path constraints once each, bounds by what they bound.
-fn active_names(active: &[String]) -> Vec<String> {
+/// The active constraints by name: sampled path constraints once each, an active bound of the
+/// design (the SQP's `lower:i`, `upper:i`) by its variable's name (`step_length_min`).
+fn active_names(problem: &GaitProblem, active: &[String]) -> Vec<String> {
+    let design = problem
+        .timing
+        .closure()
+        .design_variables(problem.walker.body.leg_length());
     let mut out: Vec<String> = Vec::new();
     for a in active {
-        let name = match a.as_str() {
-            "lower:0" => "step_length_min",
-            "upper:0" => "step_length_max",
-            "lower:1" => "stance_angle_min",
-            "upper:1" => "stance_angle_max",
-            other => other.split('@').next().unwrap_or(other),
-        };
-        if !out.iter().any(|o| o == name) {
-            out.push(name.to_string());
+        let bound = a.split_once(':').and_then(|(side, i)| {
+            let end = match side {
+                "lower" => "min",
+                "upper" => "max",
+                _ => return None,
+            };
+            Some(format!("{}_{end}", design.get(i.parse::<usize>().ok()?)?.name))
+        });
+        let name = bound.unwrap_or_else(|| a.split('@').next().unwrap_or(a).to_string());
+        if !out.contains(&name) {
+            out.push(name);
         }
     }
     out
@@ -344,7 +351,7 @@ fn optimize_within(
                 None => at_reach_edge(&sol.status, &e).unwrap_or_else(|| of_solution(&sol.status)),
             };
             let mut o = report(problem, Some(&e), status, evaluations);
-            o.active_constraints = active_names(&sol.active);
+            o.active_constraints = active_names(problem, &sol.active);
             o.kkt_residual = Some(sol.kkt_residual);
             o.design = Some(sol.x.iter().copied().collect());
             o.sqp_iterations = sol.iterations;
@@ -512,5 +519,38 @@ fn periodic_report(problem: &GaitProblem, e: &Evaluation, end: &gait_model::step
         rear_reaction_min: rear,
         push_off_iterations: phase.iterations,
         energy: end.ledger,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::active_names;
+    use crate::cost::CostModel;
+    use crate::gait::{GaitProblem, HipTravel, MochonMcmahon, Timing};
+    use gait_model::body::Body;
+    use gait_model::impact::HeelStrike;
+    use gait_model::shooting::ShootingSettings;
+    use gait_model::walker::{SwingParameters, Walker};
+
+    #[test]
+    fn active_bounds_are_named_by_the_closures_design_variables() {
+        let problem = |timing| {
+            let walker = Walker::new(Body::wbds_young_adult().unwrap(), SwingParameters::free()).unwrap();
+            let (cost, shooting) = (CostModel::thesis(), ShootingSettings::default());
+            GaitProblem::new(walker, 1.2, timing, HeelStrike::Transfer, cost, shooting).unwrap()
+        };
+        let active: Vec<String> = ["lower:0", "clearance@3", "upper:1", "clearance@5"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(
+            active_names(&problem(Timing::HipTravel(HipTravel)), &active),
+            ["step_length_min", "clearance", "stance_angle_max"]
+        );
+        // A bound of no design variable keeps the SQP's label rather than borrowing a name.
+        assert_eq!(
+            active_names(&problem(Timing::MochonMcmahon(MochonMcmahon)), &active),
+            ["step_length_min", "clearance", "upper:1"]
+        );
     }
 }

@@ -7,7 +7,7 @@ use gait_model::scalar::Scalar;
 /// The step length `S`, m, between 0.15 and 1.6 leg lengths (`leg_length` m).
 pub fn step_length(leg_length: f64) -> DesignVariable {
     DesignVariable {
-        name: "step_length_m",
+        name: "step_length",
         lower: 0.15 * leg_length,
         upper: 1.6 * leg_length,
     }
@@ -19,7 +19,7 @@ pub fn step_and_stance(leg_length: f64) -> Vec<DesignVariable> {
     vec![
         step_length(leg_length),
         DesignVariable {
-            name: "toe_off_stance_rad",
+            name: "stance_angle",
             lower: -0.3,
             upper: 0.8,
         },

@@ -18,11 +18,11 @@ pub enum DoubleSupport {
     Dynamic,
 }
 
-/// One design variable of a closure: its name (with its unit, as output files spell it) and
-/// the box the optimiser searches.
+/// One design variable of a closure: its name and the box the optimiser searches.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DesignVariable {
-    /// Name with unit suffix, e.g. `step_length_m`.
+    /// Its name, e.g. `step_length`: an optimum on a bound reports `{name}_min` or
+    /// `{name}_max` among its active constraints.
     pub name: &'static str,
     /// Lower bound, in the variable's unit.
     pub lower: f64,
