@@ -30,11 +30,13 @@ fit: build
 	$(GAIT) fit experiments/fit-winter.json --out results/fit
 
 ## Kuo's swing-cost coefficient calibrated on the WBDS young adults' cadence, with fixed-fraction
-## and hip-travel timing and with the periodic step (results/calibration/*/).
+## and hip-travel timing and with the periodic step, its push-off after heel strike and split
+## (results/calibration/*/).
 calibrate: build
 	$(GAIT) calibrate experiments/calibrate-kuo-fixed-fraction.json --out results/calibration/fixed-fraction
 	$(GAIT) calibrate experiments/calibrate-kuo-hip-travel.json --out results/calibration/hip-travel
 	$(GAIT) calibrate experiments/calibrate-kuo-periodic.json --out results/calibration/periodic
+	$(GAIT) calibrate experiments/calibrate-kuo-split.json --out results/calibration/split
 
 ## Every test of the workspace (release build: the sweep tests run real optimisations), then
 ## the Python package's. The property tests draw their cases from a fixed seed here, so that a

@@ -153,8 +153,15 @@ pub struct PeriodicRecord {
     /// weights (a constraint: >= 0).
     pub front_reaction_min_body_weights: f64,
     /// The smallest vertical ground reaction on the rear toe in double support, body weights
-    /// (reported, not constrained).
+    /// (a constraint: >= 0).
     pub rear_reaction_min_body_weights: f64,
+    /// The pre-emptive push-off impulse `Pi` just before heel strike, N s (0 unless
+    /// `timing.push_off = "split"`; its work is `energy.pre_emptive_push_off_J`).
+    #[serde(rename = "push_off_impulse_N_s")]
+    pub push_off_impulse: f64,
+    /// The heel strike's vertical ground impulses on the front sole and the rear toe, N s (>= 0).
+    #[serde(rename = "heel_strike_impulses_N_s")]
+    pub heel_strike_impulses: [f64; 2],
     /// Newton iterations of the push-off force.
     pub push_off_iterations: usize,
     /// The energies of the whole step and their balance.
@@ -173,6 +180,8 @@ impl From<&PeriodicReport> for PeriodicRecord {
             continuity_residual_deg_s: p.continuity_residual * DEG,
             front_reaction_min_body_weights: p.front_reaction_min,
             rear_reaction_min_body_weights: p.rear_reaction_min,
+            push_off_impulse: p.push_off_impulse,
+            heel_strike_impulses: [p.heel_strike_impulses.0, p.heel_strike_impulses.1],
             push_off_iterations: p.push_off_iterations,
             energy: p.energy,
         }

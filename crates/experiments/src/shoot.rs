@@ -190,6 +190,7 @@ fn periodic_step(
         creep,
         step_m,
         0.0,
+        0.0,
         &settings.integrator,
     )?)
 }
@@ -258,6 +259,12 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
         warnings.push(format!(
             "the swing sole is {:.4} m above the ground at heel strike",
             sole.y
+        ));
+    }
+    if r.timing.closure().pre_emptive_impulse().is_some() {
+        return Err(GaitError::field(
+            "timing.push_off",
+            "`gait shoot` solves a given swing without a pre-emptive impulse: the split push-off's impulse is chosen by `gait optimize` and `gait sweep`",
         ));
     }
     let step = if r.timing.closure().double_support() == DoubleSupport::Dynamic {

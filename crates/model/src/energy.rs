@@ -105,7 +105,11 @@ impl Ledger {
 /// launch's kinetic-energy jump), so it tests them.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PeriodicLedger {
-    /// Push-off work `W_push = tau (theta_i - s+)`, signed (positive: the push accelerates the
+    /// Work of the pre-emptive push-off impulse just before heel strike, `W_pre` (>= 0; 0 under
+    /// `push_off = "after-heel-strike"`, MODEL.md section 11).
+    #[serde(rename = "pre_emptive_push_off_J")]
+    pub pre_emptive_push_off: f64,
+    /// Double support's push-off work `W_push = tau (theta_i - s+)`, signed (positive: the push accelerates the
     /// body forward).
     #[serde(rename = "push_off_J")]
     pub push_off: f64,
@@ -125,7 +129,7 @@ pub struct PeriodicLedger {
     /// Net work of the anti-gravity forces over the step, `W_k` (0 when every k is equal).
     #[serde(rename = "anti_gravity_step_J")]
     pub anti_gravity_step: f64,
-    /// `W_push + W_launch + W_k`.
+    /// `W_pre + W_push + W_launch + W_k`.
     #[serde(rename = "supplied_J")]
     pub supplied: f64,
     /// `E_heelstrike + E_kneelock + friction_swing + friction_ds`.
@@ -144,9 +148,11 @@ impl PeriodicLedger {
     /// included), followed by double support `phase` and a launch of `launch` J.
     pub fn of_step(swing: &Ledger, phase: &crate::double_support::DoubleSupportPhase, launch: f64) -> Self {
         let anti_gravity_step = swing.muscle_work + phase.anti_gravity_work;
-        let supplied = phase.push_off_work + launch + anti_gravity_step;
+        let pre = phase.landing.impulse_work;
+        let supplied = pre + phase.push_off_work + launch + anti_gravity_step;
         let dissipated = swing.heel_strike + swing.knee_lock + swing.friction + phase.friction;
         PeriodicLedger {
+            pre_emptive_push_off: pre,
             push_off: phase.push_off_work,
             toe_off_launch: launch,
             friction_double_support: phase.friction,

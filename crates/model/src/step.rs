@@ -94,7 +94,8 @@ fn swing_integrals(walker: &Walker, shot: &Shot<SWING_LINKS>) -> (f64, f64) {
 }
 
 /// Completes a converged swing of a step of length `step_m` (m) into a periodic step: the knee
-/// lock, the heel strike onto double support, and double support with the push-off force that
+/// lock, the pre-emptive impulse of `impulse_n_s` N s (0: none, MODEL.md section 11), the heel
+/// strike onto double support, and double support with the push-off force that
 /// makes it end at the swing's own stance rate at toe-off (integrated by `integrator`; its
 /// Newton iteration starts from the energy balance with `friction_guess` J of double-support
 /// friction, e.g. a neighbouring step's, or 0). The walker's stance leg must be its straight
@@ -104,6 +105,7 @@ pub fn complete_periodic_step(
     shot: Shot<SWING_LINKS>,
     creep: Vec<CreepStep<SWING_LINKS>>,
     step_m: f64,
+    impulse_n_s: f64,
     friction_guess: f64,
     integrator: &IntegratorSettings,
 ) -> Result<Step, ModelError> {
@@ -125,7 +127,7 @@ pub fn complete_periodic_step(
     let knee_lock = walker.knee_lock(&shot.end.q, &shot.end.v)?;
     let (end, ledger) = periodic_end(
         walker,
-        step_m,
+        (step_m, impulse_n_s),
         (&shot.boundary.start, &shot.initial_rates),
         (&shot.end.q, &shot.end.v),
         &knee_lock,
@@ -153,15 +155,15 @@ pub struct PushOffSolve<'a> {
     pub mesh: Option<&'a [f64]>,
 }
 
-/// The heel strike onto double support, double support and the ledgers of a periodic step of
-/// length `step_m` (m) whose swing runs from `start` to `end` (each `(q, v)`, rad and rad/s),
+/// The pre-emptive impulse, the heel strike onto double support, double support and the ledgers
+/// of a periodic step of length and impulse `(step_m, impulse_n_s)` (m, N s) whose swing runs from `start` to `end` (each `(q, v)`, rad and rad/s),
 /// ends in the knee lock `knee_lock`, and has friction and anti-gravity positive work
 /// `integrals` (J): the end of [`complete_periodic_step`] after the knee lock, also evaluated
 /// on its own along the design sensitivities' tangents. Returns the periodic end and the
 /// swing's ledger.
 pub fn periodic_end(
     walker: &Walker,
-    step_m: f64,
+    (step_m, impulse_n_s): (f64, f64),
     start: (&Vector3<f64>, &Vector3<f64>),
     end: (&Vector3<f64>, &Vector3<f64>),
     knee_lock: &ImpactEvent,
@@ -170,7 +172,7 @@ pub fn periodic_end(
 ) -> Result<(PeriodicEnd, Ledger), ModelError> {
     let (q0, v0) = start;
     let path = RearLegPath::new(&walker.body, step_m, q0)?;
-    let landing = double_support::land(walker, &path, &knee_lock.after)?;
+    let landing = double_support::land(walker, &path, &knee_lock.after, impulse_n_s)?;
     let phase = double_support::solve(
         walker,
         &path,

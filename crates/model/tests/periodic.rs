@@ -1,7 +1,10 @@
-//! The periodic step's physics (MODEL.md section 9) against independent truths: the path's end
-//! configurations, its derivatives against finite differences, the point-mass collision limit of
-//! the heel strike onto double support, energy conservation without friction or push-off,
-//! static equilibrium of the ground reactions, and the energy balance of whole steps.
+//! The periodic step's physics (MODEL.md sections 9 and 11) against independent truths: the
+//! path's end configurations, its derivatives against finite differences, the point-mass
+//! collision limit of the heel strike onto double support, energy conservation without friction
+//! or push-off, static equilibrium of the ground reactions, and the energy balance of whole
+//! steps; for the pre-emptive push-off both point-mass limits (Kuo 2002), converging as the legs
+//! lose mass, the impulse's work equal to the kinetic energy it adds, the energy balance of steps
+//! with an impulse, and no impulse, no change.
 
 use gait_model::body::Body;
 use gait_model::double_support::{land, simulate, solve, RearLegPath};
@@ -112,7 +115,7 @@ fn heel_strike_matches_the_point_mass_collision(upper: f64, tolerance: f64) {
         // The old stance leg at -alpha turning at `rate`: the hip moves perpendicular to it.
         let theta = -alpha;
         let before = Vector5::new(-l * theta.cos() * rate, -l * theta.sin() * rate, rate, 3.0, 3.0);
-        let landing = land(&w, &p, &before).unwrap();
+        let landing = land(&w, &p, &before, 0.0).unwrap();
         let v = l * rate.abs();
         let expected = 0.5 * w.body.total_mass() * v * v * (2.0 * alpha).sin().powi(2);
         assert!(
@@ -138,7 +141,7 @@ fn heel_strike_onto_double_support_never_creates_energy_and_lands_on_the_reduced
     {
         let v = Vector3::new(rates.0, rates.1, rates.2);
         let before = w.floating_velocity(&q, &v);
-        let landing = land(&w, &p, &before).unwrap();
+        let landing = land(&w, &p, &before, 0.0).unwrap();
         assert!(landing.loss >= -1e-12, "case {i}: loss {}", landing.loss);
         let kinetic = w.swing.kinetic_energy(&q, &v);
         assert!((landing.kinetic_before - kinetic).abs() < 1e-9 * kinetic, "case {i}");
@@ -181,6 +184,7 @@ fn without_friction_or_push_off_double_support_conserves_energy() {
             &Vector3::new(-p.landing_angle, p.landing_angle, p.landing_angle),
             &Vector3::new(-1.6, 1.0, 1.0),
         ),
+        0.0,
     )
     .unwrap();
     let ds = solve(&w, &p, landing, -1.2, 0.0, &integrator, None).unwrap();
@@ -201,7 +205,7 @@ fn periodic_steps_balance_their_energy() {
         let w = walker(parameters);
         for (step, theta, duration) in [(0.65, 0.1, 0.4), (0.75, 0.15, 0.38), (0.55, 0.05, 0.42)] {
             let (shot, creep) = swing(&w, step, theta, duration);
-            let s = complete_periodic_step(&w, shot, creep, step, 0.0, &integrator).unwrap();
+            let s = complete_periodic_step(&w, shot, creep, step, 0.0, 0.0, &integrator).unwrap();
             let end = s.periodic().unwrap();
             let l = &end.ledger;
             let scale = l.supplied.abs() + l.dissipated.abs() + s.ledger.initial_energy.abs();
@@ -231,7 +235,7 @@ fn double_support_replayed_on_its_own_mesh_is_the_same_phase_and_smooth_nearby()
     let w = walker(SwingParameters::thesis_improved());
     let (step, theta, duration) = (0.7, 0.12, 0.4);
     let (shot, creep) = swing(&w, step, theta, duration);
-    let s = complete_periodic_step(&w, shot, creep, step, 0.0, &integrator).unwrap();
+    let s = complete_periodic_step(&w, shot, creep, step, 0.0, 0.0, &integrator).unwrap();
     let phase = &s.periodic().unwrap().phase;
     let mesh = phase.mesh();
     assert!(mesh[0] == 0.0 && mesh[mesh.len() - 1] == 1.0 && mesh.windows(2).all(|m| m[1] > m[0]));
@@ -267,6 +271,156 @@ fn a_body_whose_stance_leg_is_not_its_thigh_and_shank_is_refused() {
     assert!(w.body.stance_leg_mismatch().is_some());
     let step = 0.7;
     let (shot, creep) = swing(&w, step, 0.1, 0.4);
-    let e = complete_periodic_step(&w, shot, creep, step, 0.0, &IntegratorSettings::default()).unwrap_err();
+    let e = complete_periodic_step(&w, shot, creep, step, 0.0, 0.0, &IntegratorSettings::default()).unwrap_err();
     assert!(e.to_string().contains("body.stance_leg"), "{e}");
+}
+
+/// The path of a step of `step` m (toe-off at 0.6 of the landing angle) and the floating-base
+/// velocity of the old stance leg at `-alpha` turning at `rate` rad/s, its ankle at rest.
+fn heel_strike_state(w: &Walker, step: f64, rate: f64) -> (RearLegPath, Vector5<f64>) {
+    let l = w.body.leg_length();
+    let toe_off = w.toe_off_angles(0.6 * (step / (2.0 * l)).asin(), step).unwrap();
+    let p = RearLegPath::new(&w.body, step, &toe_off).unwrap();
+    let theta = -p.landing_angle;
+    let before = Vector5::new(-l * theta.cos() * rate, -l * theta.sin() * rate, rate, 3.0, 3.0);
+    (p, before)
+}
+
+/// The largest relative errors over three steps of `W_pre` against `1/2 M v^2 tan^2 alpha` (the
+/// impulse that keeps the hip's speed through heel strike, Kuo's condition, found by bisection)
+/// and of `W_push` (no impulse, double support restoring the pendulum's energy) against
+/// `1/2 M v^2 sin^2 2 alpha`, of their ratio against `1 / (4 cos^4 alpha)`, and the rear toe's
+/// ground impulse at heel strike after Kuo's impulse over `M v` (0 for a point mass).
+fn point_mass_errors(upper: f64) -> (f64, f64, f64, f64) {
+    let w = Walker::new(point_mass_body(upper), SwingParameters::free()).unwrap();
+    let (m, l, g) = (w.body.total_mass(), w.body.leg_length(), w.parameters.gravity);
+    let mut worst: (f64, f64, f64, f64) = (0.0, 0.0, 0.0, 0.0);
+    for (step, rate) in [(0.5, -1.2), (0.7, -1.6), (0.9, -2.1)] {
+        let (p, before) = heel_strike_state(&w, step, rate);
+        let alpha = p.landing_angle;
+        let v = l * rate.abs();
+        let speed_after = |impulse: f64| land(&w, &p, &before, impulse).unwrap().hip_velocity_after.norm();
+        let (mut lo, mut hi) = (0.0, m * v);
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if speed_after(mid) < v {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let kuo = land(&w, &p, &before, 0.5 * (lo + hi)).unwrap();
+        let pre = 0.5 * m * v * v * alpha.tan().powi(2);
+        // Pi = 0: double support with tau restores the energy the pendulum had before the
+        // collision at the toe-off angle (massless legs: no launch, no knee-lock loss).
+        let landing = land(&w, &p, &before, 0.0).unwrap();
+        let energy_before = 0.5 * m * v * v + m * g * l * alpha.cos();
+        let toe_off_rate = -(2.0 * (energy_before - m * g * l * p.toe_off_angle.cos()) / (m * l * l)).sqrt();
+        let ds = solve(&w, &p, landing, toe_off_rate, 0.0, &IntegratorSettings::default(), None).unwrap();
+        let push = 0.5 * m * v * v * (2.0 * alpha).sin().powi(2);
+        let ratio = 1.0 / (4.0 * alpha.cos().powi(4));
+        worst.0 = worst.0.max((kuo.impulse_work - pre).abs() / pre);
+        worst.1 = worst.1.max((ds.push_off_work - push).abs() / push);
+        worst.2 = worst.2.max((kuo.impulse_work / ds.push_off_work - ratio).abs() / ratio);
+        // The impulse lifts the ankle and the ground pushes the front sole at heel strike, and
+        // the rear toe's share vanishes with the legs' mass.
+        assert!(kuo.rear_ankle_vertical_velocity > 0.0, "{kuo:?}");
+        assert!(kuo.front_impulse > 0.0, "{kuo:?}");
+        worst.3 = worst.3.max(kuo.rear_impulse.abs() / (m * v));
+    }
+    worst
+}
+
+#[test]
+fn both_point_mass_limits_hold_and_converge_as_the_legs_lose_mass() {
+    // Leg mass / total mass 8e-5, then 8e-6: every error falls tenfold with it.
+    let heavy = point_mass_errors(50.0);
+    let light = point_mass_errors(500.0);
+    for (name, a, b) in [
+        ("W_pre", heavy.0, light.0),
+        ("W_push", heavy.1, light.1),
+        ("ratio", heavy.2, light.2),
+        ("rear impulse", heavy.3, light.3),
+    ] {
+        assert!(a < 2e-3 && b < 2e-4, "{name}: {a:e} then {b:e}");
+        assert!(b < 0.5 * a.max(1e-12), "{name} does not converge: {a:e} then {b:e}");
+    }
+}
+
+#[test]
+fn the_impulses_work_is_the_kinetic_energy_it_adds_and_never_negative() {
+    let w = walker(SwingParameters::thesis_improved());
+    for (step, rate, impulse) in [(0.6, -1.3, 5.0), (0.75, -1.8, 20.0), (0.9, -2.2, 40.0)] {
+        let (p, before) = heel_strike_state(&w, step, rate);
+        let none = land(&w, &p, &before, 0.0).unwrap();
+        let pushed = land(&w, &p, &before, impulse).unwrap();
+        // `kinetic_before` is the energy just before heel strike, after the impulse.
+        let added = pushed.kinetic_before - none.kinetic_before;
+        assert!(pushed.impulse_work > 0.0);
+        assert!(
+            (added - pushed.impulse_work).abs() < 1e-10 * none.kinetic_before,
+            "{added} vs {}",
+            pushed.impulse_work
+        );
+        // Quadratic in the impulse: twice the impulse, four times the work.
+        let twice = land(&w, &p, &before, 2.0 * impulse).unwrap();
+        assert!((twice.impulse_work - 4.0 * pushed.impulse_work).abs() < 1e-10 * twice.impulse_work);
+        assert!(pushed.loss >= 0.0);
+    }
+    let (p, before) = heel_strike_state(&w, 0.7, -1.5);
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        let e = land(&w, &p, &before, bad).unwrap_err();
+        assert!(e.to_string().contains("push_off_impulse"), "{e}");
+    }
+}
+
+#[test]
+fn steps_with_an_impulse_balance_their_energy_and_without_one_are_unchanged() {
+    let integrator = IntegratorSettings::default();
+    // Pseudo-random steps: a fixed linear congruential sequence, so the test is reproducible.
+    let mut seed: u64 = 20261217;
+    let mut next = move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for parameters in [SwingParameters::free(), SwingParameters::thesis_improved()] {
+        let w = walker(parameters);
+        for _ in 0..4 {
+            let (step, theta, duration) = (0.55 + 0.2 * next(), 0.05 + 0.1 * next(), 0.38 + 0.05 * next());
+            let impulse = 30.0 * next();
+            let boundary = Boundary {
+                start: w.toe_off_angles(theta, step).unwrap(),
+                target: w.heel_strike_angles(step).unwrap(),
+                duration,
+            };
+            let solved = || {
+                shoot(
+                    &w.swing,
+                    &boundary,
+                    &boundary.straight_guess(),
+                    &ShootingSettings::default(),
+                    &CreepSettings::default(),
+                )
+                .unwrap()
+            };
+            let (shot, creep) = solved();
+            let s = complete_periodic_step(&w, shot, creep, step, impulse, 0.0, &integrator).unwrap();
+            let end = s.periodic().unwrap();
+            let l = &end.ledger;
+            let scale = l.supplied.abs() + l.dissipated.abs() + s.ledger.initial_energy.abs();
+            // W_pre + W_push + W_launch + W_k = E_kneelock + E_heelstrike + friction.
+            assert!(l.balance_residual.abs() < 1e-8 * scale, "{parameters:?} {step}: {l:?}");
+            assert!(l.pre_emptive_push_off > 0.0 && l.pre_emptive_push_off == end.phase.landing.impulse_work);
+            assert!((end.phase.end_rate - s.shot.initial_rates[STANCE]).abs() < 1e-9);
+            // No impulse: the after-heel-strike step, bit for bit.
+            let (shot, creep) = solved();
+            let zero = complete_periodic_step(&w, shot, creep, step, 0.0, 0.0, &integrator).unwrap();
+            let (shot, creep) = solved();
+            let same = complete_periodic_step(&w, shot, creep, step, 0.0, 0.0, &integrator).unwrap();
+            assert_eq!(zero, same);
+            let z = zero.periodic().unwrap();
+            assert_eq!(z.ledger.pre_emptive_push_off, 0.0);
+            assert_eq!(z.phase.landing.rear_ankle_vertical_velocity, 0.0);
+        }
+    }
 }

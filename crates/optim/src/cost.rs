@@ -38,10 +38,11 @@ pub enum CostTerm {
     /// swing leg's mass (thigh + shank), `L` the leg length and `c` dimensionless; no paper
     /// fixes `c` for this model, so it is calibrated (`gait calibrate`).
     KuoSwing,
-    /// Positive part of the push-off work over double support, `max(0, W_push)` ([`positive_part`],
-    /// smoothed within 35 mJ; periodic closure
-    /// only, MODEL.md section 9): the trailing leg's push that carries the body to toe-off, the
-    /// step-to-step transition work of Donelan, Kram & Kuo (2002, J Biomech 35:117) in this model.
+    /// The push-off's work: the pre-emptive impulse's `W_pre` (>= 0; MODEL.md section 11) plus
+    /// the positive part of double support's `max(0, W_push)` ([`positive_part`], smoothed within
+    /// 35 mJ; periodic closure only, section 9): the trailing leg's push that carries the body to
+    /// toe-off, the step-to-step transition work of Donelan, Kram & Kuo (2002, J Biomech 35:117)
+    /// in this model.
     PushOff,
     /// Positive part of the launch work at toe-off, `max(0, W_launch)` ([`positive_part`]; periodic
     /// closure only):
@@ -210,11 +211,26 @@ impl CostModel {
         periodic: Option<&PeriodicLedger>,
     ) -> Option<f64> {
         let w = self.term_work(t, walker, speed_m_s, step_m, ledger, periodic)?;
-        Some(if t.is_positive_part() { positive_part(w) } else { w })
+        Some(if t.is_positive_part() {
+            positive_part(w) + Self::term_offset(t, periodic)
+        } else {
+            w
+        })
+    }
+
+    /// What a [`CostTerm::is_positive_part`] term adds to the positive part of its work, J per
+    /// step: the pre-emptive push-off's `W_pre` for [`CostTerm::PushOff`] (never negative, so
+    /// not under the positive part), 0 otherwise.
+    pub fn term_offset(t: CostTerm, periodic: Option<&PeriodicLedger>) -> f64 {
+        match (t, periodic) {
+            (CostTerm::PushOff, Some(p)) => p.pre_emptive_push_off,
+            _ => 0.0,
+        }
     }
 
     /// The work behind term `t` (J per step, arguments as [`Self::term`]): the term itself, or
-    /// for a [`CostTerm::is_positive_part`] term the work whose positive part it is (so that
+    /// for a [`CostTerm::is_positive_part`] term the work whose positive part it is (for the
+    /// push-off, double support's; the term adds [`Self::term_offset`]) (so that
     /// its derivative can be taken before the strongly curved smoothing, which is then
     /// differentiated exactly by [`positive_part_slope`]).
     pub fn term_work(

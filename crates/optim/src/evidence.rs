@@ -64,7 +64,7 @@ fn grid_search(problem: &GaitProblem, state: &mut GaitState) -> (InfeasibilityEv
             designs.push(DVector::from_element(1, s));
         } else {
             for &af in &GRID_STANCE {
-                designs.push(DVector::from_vec(vec![s, af * (s / (2.0 * l)).min(1.0).asin()]));
+                designs.push(problem.design_at(s, af * (s / (2.0 * l)).min(1.0).asin()));
             }
         }
     }

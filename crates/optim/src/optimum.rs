@@ -76,7 +76,8 @@ pub struct Optimum {
     pub sqp_iterations: u64,
     /// KKT residual of the final point.
     pub kkt_residual: Option<f64>,
-    /// The design point: `[step length m]`, or `[step length m, stance angle at toe-off rad]`.
+    /// The design point: `[step length m]`, `[step length m, stance angle at toe-off rad]`, or
+    /// for the split push-off also the impulse in units of `M sqrt(g L)`.
     pub design: Option<Vec<f64>>,
     /// Constraints at their bound, and `step_length_min/max`, `stance_angle_min/max` bounds.
     pub active_constraints: Vec<String>,
@@ -179,8 +180,14 @@ pub struct PeriodicReport {
     /// weights (a constraint: >= 0).
     pub front_reaction_min: f64,
     /// The smallest vertical ground reaction on the rear toe in double support, body weights
-    /// (reported, not constrained).
+    /// (a constraint: >= 0, MODEL.md section 11).
     pub rear_reaction_min: f64,
+    /// The pre-emptive push-off impulse `Pi` at the rear ankle just before heel strike, N s (0
+    /// unless `push_off = "split"`; its work is `energy.pre_emptive_push_off`).
+    pub push_off_impulse: f64,
+    /// The heel strike's vertical ground impulses on the front sole and the rear toe, N s (>= 0:
+    /// compressive).
+    pub heel_strike_impulses: (f64, f64),
     /// Newton iterations of the push-off force.
     pub push_off_iterations: usize,
     /// The energies of the whole step and their balance.
@@ -223,7 +230,7 @@ pub fn candidates(problem: &GaitProblem, settings: &OptimizeSettings) -> Vec<DVe
             continue;
         }
         for &af in &settings.stance_fractions {
-            out.push(DVector::from_vec(vec![s, af * (s / (2.0 * l)).min(1.0).asin()]));
+            out.push(problem.design_at(s, af * (s / (2.0 * l)).min(1.0).asin()));
         }
     }
     out
@@ -517,6 +524,8 @@ fn periodic_report(problem: &GaitProblem, e: &Evaluation, end: &gait_model::step
         continuity_residual: (phase.end_rate - theta_rate).abs(),
         front_reaction_min: front,
         rear_reaction_min: rear,
+        push_off_impulse: phase.landing.impulse,
+        heel_strike_impulses: (phase.landing.front_impulse, phase.landing.rear_impulse),
         push_off_iterations: phase.iterations,
         energy: end.ledger,
     }

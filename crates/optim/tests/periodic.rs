@@ -17,7 +17,7 @@ fn problem(body: Body, parameters: SwingParameters, speed: f64, terms: Vec<CostT
     GaitProblem::new(
         walker,
         speed,
-        Timing::Periodic(Periodic),
+        Timing::Periodic(Periodic::default()),
         HeelStrike::Transfer,
         CostModel::new(terms, None).unwrap(),
         ShootingSettings::default(),
@@ -153,7 +153,7 @@ fn double_support_terms_need_the_periodic_closure_and_a_symmetric_body() {
     let e = GaitProblem::new(
         walker,
         1.0,
-        Timing::Periodic(Periodic),
+        Timing::Periodic(Periodic::default()),
         HeelStrike::Transfer,
         CostModel::thesis(),
         ShootingSettings::default(),

@@ -8,8 +8,8 @@ use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
 use gait_optim::gait::{
-    Evaluation, FixedFraction, GaitProblem, GaitState, Gradients, HipTravel, MochonMcmahon, Periodic, Timing,
-    DEFAULT_SAMPLES, PATH_CONSTRAINTS,
+    Evaluation, FixedFraction, GaitProblem, GaitState, Gradients, HipTravel, MochonMcmahon, Periodic, PushOff, Timing,
+    DEFAULT_SAMPLES, DOUBLE_SUPPORT_SCALARS, PATH_CONSTRAINTS,
 };
 use gait_optim::sqp::{ConstrainedProblem, Derivatives};
 use nalgebra::{DMatrix, DVector};
@@ -100,11 +100,12 @@ fn row_family(p: &GaitProblem, constraints: usize) -> impl Fn(usize) -> (usize, 
     let samples = DEFAULT_SAMPLES;
     let swing_end = 1 + PATH_CONSTRAINTS.len() * samples;
     // Periodic rows: double_support, toe_reach and the three end rates, then double support's
-    // sampled constraints, then its two scalars.
+    // sampled constraints, then its scalars (and the split push-off's rear-ankle constraint).
     let ds = gait_optim::gait::DOUBLE_SUPPORT_CONSTRAINTS.len();
+    let scalars = DOUBLE_SUPPORT_SCALARS.len() + usize::from(p.timing.closure().pre_emptive_impulse().is_some());
     let ds_start = swing_end + 5;
     let m = match p.timing {
-        Timing::Periodic(_) => (constraints - PATH_CONSTRAINTS.len() * samples - 5 - 2) / ds,
+        Timing::Periodic(_) => (constraints - PATH_CONSTRAINTS.len() * samples - 5 - scalars) / ds,
         _ => 0,
     };
     move |i| {
@@ -116,6 +117,12 @@ fn row_family(p: &GaitProblem, constraints: usize) -> impl Fn(usize) -> (usize, 
         } else if i >= ds_start && i < ds_start + ds * m {
             let c = (i - ds_start) / m;
             (2, ds_start + c * m..ds_start + (c + 1) * m)
+        } else if m > 0 && i == ds_start + ds * m {
+            // The slowest stance rate: a scalar, but read off double support's dense output.
+            (2, i..i + 1)
+        } else if m > 0 && (i == ds_start + ds * m + 2 || i == ds_start + ds * m + 3) {
+            // The heel strike's two ground impulses, one family: one of them is often near zero.
+            (3, ds_start + ds * m + 2..ds_start + ds * m + 4)
         } else {
             (3, i..i + 1)
         }
@@ -293,7 +300,7 @@ fn exact_gradients_find_the_same_optimum_as_central_differences() {
         Timing::MochonMcmahon(MochonMcmahon),
         Timing::HipTravel(HipTravel),
         Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
-        Timing::Periodic(Periodic),
+        Timing::Periodic(Periodic::default()),
     ];
     for timing in closures {
         // Both legs are the same leg in the periodic closure.
@@ -348,8 +355,17 @@ fn exact_gradients_find_the_same_optimum_as_central_differences() {
 }
 
 /// A random periodic case with `settings`: the problem for the differences, the same problem
-/// with exact gradients, and a design `(S, theta_i)`.
-fn periodic_case(cases: &mut Cases, settings: ShootingSettings) -> (GaitProblem, GaitProblem, DVector<f64>) {
+/// with exact gradients, and a design `(S, theta_i)`, under the split push-off with the
+/// pre-emptive impulse `impulse` (design units) as its third variable if one is given.
+fn periodic_case(
+    cases: &mut Cases,
+    settings: ShootingSettings,
+    impulse: Option<f64>,
+) -> (GaitProblem, GaitProblem, DVector<f64>) {
+    let push_off = match impulse {
+        Some(_) => PushOff::Split,
+        None => PushOff::AfterHeelStrike,
+    };
     let costs = [
         CostModel::new(vec![CostTerm::PushOff, CostTerm::ToeOffLaunch], None).unwrap(),
         CostModel::new(
@@ -369,7 +385,7 @@ fn periodic_case(cases: &mut Cases, settings: ShootingSettings) -> (GaitProblem,
         GaitProblem::new(
             walker.clone(),
             speed,
-            Timing::Periodic(Periodic),
+            Timing::Periodic(Periodic { push_off }),
             HeelStrike::Transfer,
             cost.clone(),
             settings,
@@ -377,7 +393,11 @@ fn periodic_case(cases: &mut Cases, settings: ShootingSettings) -> (GaitProblem,
         .unwrap()
     };
     let s = cases.within(0.6, 0.9) * l;
-    let x = DVector::from_vec(vec![s, cases.within(0.3, 0.9) * (s / (2.0 * l)).asin()]);
+    let mut x = vec![s, cases.within(0.3, 0.9) * (s / (2.0 * l)).asin()];
+    if let Some(impulse) = impulse {
+        x.push(impulse);
+    }
+    let x = DVector::from_vec(x);
     (new(), new().with_gradients(Gradients::Exact), x)
 }
 
@@ -388,21 +408,34 @@ fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
     // implicit functions. The differences are of whole evaluations (both root solves included),
     // central with steps h and h/2 Richardson-extrapolated, h = 1e-3 (design units, at least
     // 1e-4): large enough that the root solves' residuals do not show.
-    let mut cases = Cases(20261217);
+    let (mut cases, mut impulses) = (Cases(20261217), Cases(26));
     let (mut checked, mut entries, mut worst) = (0, 0usize, [0.0f64; 4]);
     for case in 0..16 {
         // The differences go through two root solves and double support's dense output: at
         // tolerance 1e-12 their errors reach 4e-5 of a derivative, and as the tolerance is
         // tightened the exact side moves least (the differences are the noisy side).
-        let (reference, p, x) = periodic_case(&mut cases, tight_to(1e-14));
+        // Every other case under the split push-off, with the impulse a third design variable
+        // drawn apart, so that every case's step is the same under either push-off.
+        let impulse = (case % 2 == 1).then(|| impulses.within(0.02, 0.2));
+        let (reference, p, x) = periodic_case(&mut cases, tight_to(1e-14), impulse);
         let (state, reference_state) = (&mut GaitState::default(), &mut GaitState::default());
         let Ok(e) = p.evaluate_gait(state, &x) else { continue };
         let rates = e.step.shot.initial_rates;
         let exact = p.design_derivatives(state, &x, &e).unwrap();
         let n = e.path.len();
         let family = row_family(&p, n);
-        for j in 0..2 {
-            let h = 1e-3 * x[j].abs().max(0.1);
+        for j in 0..x.len() {
+            // Along the pre-emptive impulse the landing rate, and with it double support's
+            // adaptive steps, move most: the interpolant's error jumps by up to 1e-6 body
+            // weights where a step is gained or lost, which a step of 1e-4 (the others') turns
+            // into slope errors of 4e-4. Its unit `M sqrt(g L)` is large, so 2e-3 is still a
+            // small step; a much longer one crosses the kink of the slowest stance rate (a
+            // minimum over samples).
+            let h = if p.timing.closure().pre_emptive_impulse() == Some(j) {
+                2e-3
+            } else {
+                1e-3 * x[j].abs().max(0.1)
+            };
             let Some(fd) = richardson(&reference, reference_state, &x, j, h, rates) else {
                 continue;
             };
@@ -418,8 +451,21 @@ fn periodic_exact_gradients_match_richardson_differences_at_random_designs() {
                 worst[class] = worst[class].max(err);
                 entries += 1;
                 // Double support's samples come from its cubic Hermite dense output, less
-                // accurate than the swing's quintic one: held to 1e-5, the rest to 1e-6.
-                let bound = if class == 2 { 1e-5 } else { 1e-6 };
+                // accurate than the swing's quintic one: held to 1e-5, the rest to 1e-6. Along
+                // the impulse the differences themselves carry the step jumps above (their
+                // spread over steps 1e-2 to 1e-5 reaches 7e-4 at mid-phase samples), so here
+                // they are held to 1e-3 only; the fixed-mesh test below, free of those jumps,
+                // holds the same exact derivatives to 1e-6.
+                // Under the split push-off every difference goes through a double support whose
+                // landing the impulse has moved: the rest is held to 5e-5 and 1e-5.
+                let split = p.timing.closure().pre_emptive_impulse();
+                let bound = match (class, split, split == Some(j)) {
+                    (2, _, true) => 1e-3,
+                    (2, Some(_), false) => 5e-5,
+                    (2, None, _) => 1e-5,
+                    (_, Some(_), _) => 1e-5,
+                    _ => 1e-6,
+                };
                 assert!(
                     err <= bound,
                     "case {case} (x {x}), row {i} of {n}, d/dx{j}: exact {exact_ij} vs differences {} (relative {err:.2e})",
@@ -458,7 +504,13 @@ fn compare_on_fixed_mesh<T: PartialEq>(
     let reference_state = &mut GaitState::default();
     let (mut entries, mut worst) = (0, 0.0f64);
     for j in 0..x.len() {
-        let h = 1e-4 * x[j].abs().max(0.1);
+        // The impulse's unit `M sqrt(g L)` is large: its differences need a longer step to stay
+        // above the root solves' noise.
+        let h = if p.timing.closure().pre_emptive_impulse() == Some(j) {
+            4e-4
+        } else {
+            1e-4
+        } * x[j].abs().max(0.1);
         if !same_mesh_around(x, j, h, mesh) {
             continue;
         }
@@ -544,17 +596,19 @@ fn on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map()
     );
 }
 
-/// The periodic closure on a fixed mesh (RK4, 1 ms, swing and double support): its swing time a
-/// root, double support solved for its push-off force, and every derivative held to 1e-6 of its
+/// The periodic closure on a fixed mesh (RK4, 1 ms, swing and double support), every other case
+/// under the split push-off: its swing time a root, double support solved for its push-off
+/// force, and every derivative held to 1e-6 of its
 /// family's largest, double support's samples included (the adaptive periodic test's floor,
 /// 2.6e-6 there, is its meshes').
 #[test]
 fn periodic_on_a_fixed_mesh_the_exact_gradients_are_the_derivatives_of_the_discrete_map() {
-    let mut cases = Cases(20261218);
+    let (mut cases, mut impulses) = (Cases(20261218), Cases(26));
     let settings = fixed_mesh();
     let (mut checked, mut entries, mut worst) = (0, 0usize, 0.0f64);
     for case in 0..12 {
-        let (reference, p, x) = periodic_case(&mut cases, settings);
+        let impulse = (case % 2 == 1).then(|| impulses.within(0.02, 0.2));
+        let (reference, p, x) = periodic_case(&mut cases, settings, impulse);
         let state = &mut GaitState::default();
         let Ok(e) = p.evaluate_gait(state, &x) else { continue };
         let rates = e.step.shot.initial_rates;

@@ -11,6 +11,7 @@ pub mod figures;
 pub mod finalise;
 pub mod merge;
 pub mod report;
+pub mod timing;
 
 pub use merge::merge;
 

@@ -3,8 +3,8 @@
 
 use super::evaluation::{Gait, Margin};
 use super::names::{
-    DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, DOUBLE_SUPPORT_UNITS, END_CONSTRAINTS, PATH_CONSTRAINTS,
-    PATH_UNITS, RELEASED_FOOT, TOE_REACH,
+    DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, DOUBLE_SUPPORT_SCALAR_UNITS, DOUBLE_SUPPORT_UNITS,
+    END_CONSTRAINTS, PATH_CONSTRAINTS, PATH_UNITS, PRE_EMPTIVE_ANKLE, RELEASED_FOOT, TOE_REACH,
 };
 use super::problem::GaitProblem;
 use super::state::double_support_samples;
@@ -108,11 +108,13 @@ impl GaitProblem {
         (nodes, centres)
     }
 
-    /// Double support's constraints (the periodic step, MODEL.md section 9) as the SQP sees them:
-    /// B's vertical ground reaction (body weights) at `m` nodes spanning `u = s+ - s` ends
-    /// included, A's heel height (m, scaled near heel strike) at the `m` cell centres, then the
-    /// slowest stance rate (rad/s) and the loop closure's smallest margin over the centres and
-    /// both ends.
+    /// Double support's constraints (the periodic step, MODEL.md sections 9 and 11) as the SQP
+    /// sees them: B's vertical ground reaction (body weights) at `m` nodes spanning `u = s+ - s`
+    /// ends included, A's heel height (m, scaled near heel strike) at the `m` cell centres, A's
+    /// toe's vertical ground reaction (body weights) at the nodes, then the slowest stance rate
+    /// (rad/s), the loop closure's smallest margin over the centres and both ends, the heel
+    /// strike's vertical ground impulses on B's sole and A's toe (in `M sqrt(g L)`), and under
+    /// the split push-off A's ankle's vertical velocity after the impulse (m/s).
     pub(super) fn double_support_values(
         &self,
         phase: &DoubleSupportPhase,
@@ -121,15 +123,18 @@ impl GaitProblem {
         let w = &self.walker;
         let span = phase_span(phase);
         let (nodes, centres) = self.double_support_points(span, samples);
-        let mut values = Vec::with_capacity(nodes.len() + centres.len() + 2);
-        for &u in &nodes {
-            values.push(reaction_of(w, &phase.sample(w, u)?));
-        }
+        let mut values = Vec::with_capacity(2 * nodes.len() + centres.len() + 5);
+        let nodes = nodes
+            .into_iter()
+            .map(|u| phase.sample(w, u))
+            .collect::<Result<Vec<_>, _>>()?;
+        values.extend(nodes.iter().map(|s| reaction_of(w, s)));
         let centres = centres
             .into_iter()
             .map(|u| Ok((u, phase.sample(w, u)?)))
             .collect::<Result<Vec<_>, OptimError>>()?;
         values.extend(centres.iter().map(|(u, s)| heel_of(s, *u, span)));
+        values.extend(nodes.iter().map(|s| rear_reaction_of(w, s)));
         let mut slowest = (-phase.landing.rate).min(-phase.end_rate);
         let mut closure = f64::INFINITY;
         for (_, s) in &centres {
@@ -139,7 +144,16 @@ impl GaitProblem {
         for angle in [phase.path.landing_angle, phase.path.toe_off_angle] {
             closure = closure.min(phase.path.at(angle)?.closure_margin);
         }
-        values.extend([slowest, closure]);
+        let scale = self.impulse_scale();
+        values.extend([
+            slowest,
+            closure,
+            phase.landing.front_impulse / scale,
+            phase.landing.rear_impulse / scale,
+        ]);
+        if self.timing.closure().pre_emptive_impulse().is_some() {
+            values.push(phase.landing.rear_ankle_vertical_velocity);
+        }
         Ok(values)
     }
 
@@ -159,11 +173,12 @@ impl GaitProblem {
         let (nodes, centres) = self.double_support_points(span, samples);
         let reaction = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| reaction_of(w, &s));
         let heel = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| heel_of(&s, u, span));
+        let rear = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| rear_reaction_of(w, &s));
         let h = span / m as f64;
-        // The reaction does not vanish at either end, so its samples include both; the heel is on
-        // the ground at heel strike, so its samples are the cell centres.
-        let functions: [&dyn Fn(f64) -> f64; 2] = [&reaction, &heel];
-        let points = [(&nodes, 0.0), (&centres, 1e-3 * h)];
+        // The reactions do not vanish at either end, so their samples include both; the heel is
+        // on the ground at heel strike, so its samples are the cell centres.
+        let functions: [&dyn Fn(f64) -> f64; 3] = [&reaction, &heel, &rear];
+        let points = [(&nodes, 0.0), (&centres, 1e-3 * h), (&nodes, 0.0)];
         for (c, (f, (us, end))) in functions.into_iter().zip(points).enumerate() {
             let (value, u) = refine_minimum(f, us, &values[c * m..(c + 1) * m], end, span - end);
             margins.push(Margin {
@@ -173,10 +188,13 @@ impl GaitProblem {
                 units: Cow::Borrowed(DOUBLE_SUPPORT_UNITS[c]),
             });
         }
-        for (i, units) in ["rad/s", "1"].into_iter().enumerate() {
+        let scalars = DOUBLE_SUPPORT_SCALARS.iter().zip(DOUBLE_SUPPORT_SCALAR_UNITS);
+        let pre_emptive = std::iter::once((&PRE_EMPTIVE_ANKLE, "m/s"));
+        let k = DOUBLE_SUPPORT_CONSTRAINTS.len() * m;
+        for (i, (name, units)) in scalars.chain(pre_emptive).take(values.len() - k).enumerate() {
             margins.push(Margin {
-                name: Cow::Borrowed(DOUBLE_SUPPORT_SCALARS[i]),
-                value: values[2 * m + i],
+                name: Cow::Borrowed(name),
+                value: values[k + i],
                 time_s: None,
                 units: Cow::Borrowed(units),
             });
@@ -194,6 +212,11 @@ fn phase_span(phase: &DoubleSupportPhase) -> f64 {
 /// B's vertical ground reaction at a double-support sample, body weights.
 fn reaction_of(w: &Walker, s: &Sample) -> f64 {
     s.front_reaction / (w.chain.total_mass() * w.parameters.gravity)
+}
+
+/// A's toe's vertical ground reaction at a double-support sample, body weights.
+fn rear_reaction_of(w: &Walker, s: &Sample) -> f64 {
+    s.rear_reaction / (w.chain.total_mass() * w.parameters.gravity)
 }
 
 /// A's heel height at the sample at `u` of a phase spanning `span` (rad), m: the heel is on the

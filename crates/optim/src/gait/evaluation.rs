@@ -20,6 +20,9 @@ pub struct Gait {
     pub double_support_time: f64,
     /// Hip travel in double support `D_ds = S/2 - L sin theta_i`, m.
     pub double_support_travel: f64,
+    /// The pre-emptive push-off impulse `Pi` just before heel strike, N s (0 unless the
+    /// periodic closure's push-off is `split`).
+    pub push_off_impulse: f64,
     /// Toe-off and heel-strike angles and the swing time.
     pub boundary: Boundary<SWING_LINKS>,
 }

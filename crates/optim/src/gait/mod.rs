@@ -16,11 +16,12 @@ pub mod sensitivity;
 pub mod state;
 pub mod warm_start;
 
-pub use closure::{Closure, DoubleSupport, FixedFraction, HipTravel, MochonMcmahon, Periodic, Timing};
+pub use closure::{Closure, DoubleSupport, FixedFraction, HipTravel, MochonMcmahon, Periodic, PushOff, Timing};
 pub use evaluation::{Evaluation, Gait, Margin};
 pub use gradients::Gradients;
 pub use names::{
-    DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT, TOE_REACH,
+    DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, PRE_EMPTIVE_ANKLE,
+    RELEASED_FOOT, TOE_REACH,
 };
 pub use problem::{check_speed, GaitProblem};
 pub use state::{Accuracy, GaitState, DEFAULT_SAMPLES, SCREENING_TOLERANCE};

@@ -8,7 +8,7 @@ use super::warm_start::PeriodicWarmStart;
 use crate::error::OptimError;
 use gait_model::shooting::{Boundary, ShootingSettings};
 use gait_model::step::{complete_periodic_step, Step};
-use gait_model::walker::STANCE;
+use nalgebra::DVector;
 use std::cell::Cell;
 
 impl GaitProblem {
@@ -20,6 +20,7 @@ impl GaitProblem {
         &self,
         state: &mut GaitState,
         gait: &mut Gait,
+        design: &DVector<f64>,
         shooting: &ShootingSettings,
     ) -> Result<Step, OptimError> {
         let period = gait.step_length / self.speed;
@@ -40,6 +41,7 @@ impl GaitProblem {
                 shot,
                 creep,
                 gait.step_length,
+                gait.push_off_impulse,
                 friction.get(),
                 &shooting.integrator,
             )?;
@@ -88,12 +90,12 @@ impl GaitProblem {
                 ),
             });
         }
-        let x = [gait.step_length, gait.boundary.start[STANCE]];
+        let x = PeriodicWarmStart::design_of(design);
         let t_ds = step.periodic().map_or(f64::NAN, |p| p.phase.duration);
         let first = PeriodicWarmStart {
             x,
             time: t0,
-            gradient: [0.0; 2],
+            gradient: [0.0; 3],
             slope,
             friction: friction.get(),
         };

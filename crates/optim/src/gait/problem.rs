@@ -4,7 +4,8 @@ use super::closure::{Closure, DoubleSupport, Kinematics, SwingTime, Timing};
 use super::evaluation::{Evaluation, Gait};
 use super::gradients::Gradients;
 use super::names::{
-    DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, RELEASED_FOOT, TOE_REACH,
+    DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, PRE_EMPTIVE_ANKLE,
+    RELEASED_FOOT, TOE_REACH,
 };
 use super::state::{double_support_samples, Accuracy, GaitState};
 use crate::cost::CostModel;
@@ -92,9 +93,37 @@ impl GaitProblem {
         self.timing.closure().design_variables(1.0).len()
     }
 
+    /// The design of step length `step` m and stance angle at toe-off `stance` rad (ignored by a
+    /// closure that fixes it), every further variable at its screening start.
+    pub fn design_at(&self, step: f64, stance: f64) -> DVector<f64> {
+        let design = self.timing.closure().design_variables(self.walker.body.leg_length());
+        let values = design.iter().enumerate().map(|(i, d)| match i {
+            0 => step,
+            1 => stance,
+            _ => d.start.unwrap_or(d.lower),
+        });
+        DVector::from_iterator(design.len(), values)
+    }
+
     /// What follows the swing under this problem's closure.
     pub fn double_support(&self) -> DoubleSupport {
         self.timing.closure().double_support()
+    }
+
+    /// The pre-emptive push-off impulse of design `x`, N s (MODEL.md section 11; 0 unless the
+    /// closure has one): its design variable is in units of `M sqrt(g L)`.
+    pub fn push_off_impulse(&self, x: &[f64]) -> f64 {
+        match self.timing.closure().pre_emptive_impulse() {
+            Some(i) => x[i] * self.impulse_scale(),
+            None => 0.0,
+        }
+    }
+
+    /// `M sqrt(g L)`, N s: the unit of the pre-emptive impulse's design variable and of the
+    /// heel strike's ground impulses in the constraints.
+    pub fn impulse_scale(&self) -> f64 {
+        let b = &self.walker.body;
+        b.total_mass() * (self.walker.parameters.gravity * b.leg_length()).sqrt()
     }
 
     /// The stance angle at toe-off (rad) and the hip's travel in double support (m) at design
@@ -158,6 +187,7 @@ impl GaitProblem {
             swing_time,
             double_support_time,
             double_support_travel: travel,
+            push_off_impulse: self.push_off_impulse(x.as_slice()),
             boundary: Boundary {
                 start,
                 target,
@@ -183,7 +213,7 @@ impl GaitProblem {
         let shooting = accuracy.shooting(&self.shooting);
         let mut gait = self.gait(state, x)?;
         let step = match self.double_support() {
-            DoubleSupport::Dynamic => self.periodic_step(state, &mut gait, &shooting)?,
+            DoubleSupport::Dynamic => self.periodic_step(state, &mut gait, x, &shooting)?,
             DoubleSupport::Imposed => {
                 let (shot, creep) = self.swing(state, &gait.boundary, &shooting)?;
                 complete_step(&self.walker, shot, creep, self.heel_strike)?
@@ -258,6 +288,9 @@ impl ConstrainedProblem for GaitProblem {
                     .flat_map(|c| (0..m).map(move |k| format!("{c}@{k}"))),
             );
             names.extend(DOUBLE_SUPPORT_SCALARS.iter().map(|c| c.to_string()));
+            if self.timing.closure().pre_emptive_impulse().is_some() {
+                names.push(PRE_EMPTIVE_ANKLE.into());
+            }
         }
         names
     }

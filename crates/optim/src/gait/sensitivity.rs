@@ -41,7 +41,8 @@ use super::gradients::Gradients;
 use super::names::PATH_CONSTRAINTS;
 use super::problem::GaitProblem;
 use super::state::GaitState;
-use crate::cost::{positive_part_slope, CostTerm};
+use super::warm_start::MAX_DESIGN;
+use crate::cost::{positive_part_slope, CostModel, CostTerm};
 use crate::error::OptimError;
 use crate::sqp::Derivatives;
 use gait_model::dynamics::Tangent;
@@ -228,8 +229,7 @@ impl GaitProblem {
                     what: format!("d(T + T_ds)/dT = {slope:e}: the period does not depend on the swing time"),
                 });
             }
-            // The periodic closure's design is always `(S, theta_i)`.
-            let mut gradient_t = [0.0; 2];
+            let mut gradient_t = [0.0; MAX_DESIGN];
             for (column, dt_dx) in columns.iter_mut().zip(gradient_t.iter_mut()) {
                 *dt_dx = -column[1 + m] / slope;
                 *column += &along_t * *dt_dx;
@@ -259,17 +259,20 @@ impl GaitProblem {
     }
 
     /// The cost's rate of change (J/m per unit of the direction) along a direction in which the
-    /// works behind its terms (the values `works`, J) change at the rates ending `column`, and
+    /// works behind its terms (the values `works`, J) and then the terms' offsets
+    /// ([`CostModel::term_offset`]) change at the rates ending `column`, and
     /// the step length `step_m` at `d_step` m: each term's exact slope (the positive part's
     /// included) times its work's rate, over `S`, less the cost `cost` (J/m) times `dS / S`.
     fn cost_slope(&self, step_m: f64, cost: f64, works: &[(CostTerm, f64)], column: &DVector<f64>, d_step: f64) -> f64 {
-        let rates = column.rows(column.len() - works.len(), works.len());
+        let k = works.len();
+        let rates = column.rows(column.len() - 2 * k, k);
+        let offsets = column.rows(column.len() - k, k);
         let per_step: f64 = works
             .iter()
-            .zip(rates.iter())
-            .map(|(&(t, w), dw)| {
+            .zip(rates.iter().zip(offsets.iter()))
+            .map(|(&(t, w), (dw, doffset))| {
                 if t.is_positive_part() {
-                    positive_part_slope(w) * dw
+                    positive_part_slope(w) * dw + doffset
                 } else {
                     *dw
                 }
@@ -467,7 +470,8 @@ impl GaitProblem {
                     integrator: &self.shooting.integrator,
                     mesh: Some(&base.mesh),
                 };
-                let (periodic, ledger) = periodic_end(w, step_length, start, end, &l.knee_lock, integrals, &solve)?;
+                let design = (step_length, self.push_off_impulse(l.design.as_slice()));
+                let (periodic, ledger) = periodic_end(w, design, start, end, &l.knee_lock, integrals, &solve)?;
                 out.extend(self.double_support_values(&periodic.phase, samples)?);
                 (ledger, Some(periodic))
             }
@@ -495,12 +499,12 @@ impl GaitProblem {
         if let Some(p) = &periodic {
             out.push(l.duration + p.phase.duration - step_length / self.speed);
         }
-        // The works behind the terms, last: the cost's derivative is composed from theirs.
-        out.extend(
-            self.term_works(step_length, &ledger, periodic.as_ref().map(|p| &p.ledger))
-                .into_iter()
-                .map(|(_, w)| w),
-        );
+        // The works behind the terms and the terms' offsets, last: the cost's derivative is
+        // composed from theirs.
+        let whole_step = periodic.as_ref().map(|p| &p.ledger);
+        let works = self.term_works(step_length, &ledger, whole_step);
+        out.extend(works.iter().map(|(_, w)| *w));
+        out.extend(works.iter().map(|(t, _)| CostModel::term_offset(*t, whole_step)));
         Ok(DVector::from_vec(out))
     }
 }

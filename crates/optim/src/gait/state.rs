@@ -4,7 +4,7 @@
 //! pinocchio keeps a `Model` apart from its `Data`.
 
 use super::evaluation::Evaluation;
-use super::warm_start::PeriodicWarmStart;
+use super::warm_start::{PeriodicWarmStart, MAX_DESIGN};
 use crate::error::OptimError;
 use gait_model::integrate::Method;
 use gait_model::shooting::ShootingSettings;
@@ -110,9 +110,9 @@ impl GaitState {
 
     /// Hands the exact `dT/dx` and `d(T + T_ds)/dT` of the periodic solve at `x` (swing time
     /// `time` s) to the next root solve's warm start, if it is still the one that solve left.
-    pub(super) fn learn_periodic(&mut self, x: &DVector<f64>, time: f64, gradient: [f64; 2], slope: f64) {
+    pub(super) fn learn_periodic(&mut self, x: &DVector<f64>, time: f64, gradient: [f64; MAX_DESIGN], slope: f64) {
         if let Some(w) = self.warm_periodic {
-            if w.x == [x[0], x[1]] && w.time == time {
+            if w.x == PeriodicWarmStart::design_of(x) && w.time == time {
                 self.warm_periodic = Some(w.with_derivatives(gradient, slope));
             }
         }

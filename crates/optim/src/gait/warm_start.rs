@@ -2,6 +2,10 @@
 
 use nalgebra::DVector;
 
+/// The most design variables a periodic closure has: `(S, theta_i)`, and the pre-emptive
+/// impulse under the split push-off.
+pub(super) const MAX_DESIGN: usize = 3;
+
 /// What the last periodic root solve leaves for the next: the swing time near the last solved
 /// design as `T(x) = T0 + g . (x - x0)`, with the gradient learnt by Broyden's rank-one update
 /// from one solve to the next (the optimiser's finite differences step one coordinate at a time,
@@ -10,12 +14,12 @@ use nalgebra::DVector;
 /// `d(T + T_ds)/dT`; and the double-support friction (J, the push-off solve's guess).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct PeriodicWarmStart {
-    /// Design `(S m, theta_i rad)` of the last solve.
-    pub(super) x: [f64; 2],
+    /// Design of the last solve (design units; unused trailing entries 0).
+    pub(super) x: [f64; MAX_DESIGN],
     /// Its swing time, s.
     pub(super) time: f64,
     /// `dT/dx` estimate, s per design unit.
-    pub(super) gradient: [f64; 2],
+    pub(super) gradient: [f64; MAX_DESIGN],
     /// The last secant slope of `T + T_ds - S/v` in `T`.
     pub(super) slope: f64,
     /// The last double support's friction, J.
@@ -27,14 +31,20 @@ pub(super) struct PeriodicWarmStart {
 const LOCAL: f64 = 0.02;
 
 impl PeriodicWarmStart {
+    /// Design `x` as the fixed-size array the warm start keeps (trailing entries 0).
+    pub(super) fn design_of(x: &DVector<f64>) -> [f64; MAX_DESIGN] {
+        std::array::from_fn(|i| x.get(i).copied().unwrap_or(0.0))
+    }
+
     /// The swing time the model predicts at design `x`, s.
     pub(super) fn predict(&self, x: &DVector<f64>) -> f64 {
-        self.time + self.gradient[0] * (x[0] - self.x[0]) + self.gradient[1] * (x[1] - self.x[1])
+        let x = Self::design_of(x);
+        (0..MAX_DESIGN).fold(self.time, |t, i| t + self.gradient[i] * (x[i] - self.x[i]))
     }
 
     /// The same solve with its exact `dT/dx` (s per design unit) and `d(T + T_ds)/dT` (from the
     /// design sensitivities) in place of the learnt ones.
-    pub(super) fn with_derivatives(self, gradient: [f64; 2], slope: f64) -> Self {
+    pub(super) fn with_derivatives(self, gradient: [f64; MAX_DESIGN], slope: f64) -> Self {
         PeriodicWarmStart {
             gradient,
             slope,
@@ -43,16 +53,18 @@ impl PeriodicWarmStart {
     }
 
     /// The state after a solve at `x` that found swing time `time`.
-    pub(super) fn after(self, x: [f64; 2], time: f64, slope: f64, friction: f64) -> Self {
-        let dx = [x[0] - self.x[0], x[1] - self.x[1]];
-        let n2 = dx[0] * dx[0] + dx[1] * dx[1];
+    pub(super) fn after(self, x: [f64; MAX_DESIGN], time: f64, slope: f64, friction: f64) -> Self {
+        let dx: [f64; MAX_DESIGN] = std::array::from_fn(|i| x[i] - self.x[i]);
+        let n2: f64 = dx.iter().map(|d| d * d).sum();
         let mut gradient = self.gradient;
         if n2 > LOCAL * LOCAL {
-            gradient = [0.0; 2];
+            gradient = [0.0; MAX_DESIGN];
         } else if n2 > 0.0 {
-            let miss = time - (self.time + gradient[0] * dx[0] + gradient[1] * dx[1]);
-            gradient[0] += miss * dx[0] / n2;
-            gradient[1] += miss * dx[1] / n2;
+            let predicted = (0..MAX_DESIGN).fold(self.time, |t, i| t + gradient[i] * dx[i]);
+            let miss = time - predicted;
+            for i in 0..MAX_DESIGN {
+                gradient[i] += miss * dx[i] / n2;
+            }
         }
         PeriodicWarmStart {
             x,

@@ -10,6 +10,7 @@ pub fn step_length(leg_length: f64) -> DesignVariable {
         name: "step_length",
         lower: 0.15 * leg_length,
         upper: 1.6 * leg_length,
+        start: None,
     }
 }
 
@@ -22,6 +23,7 @@ pub fn step_and_stance(leg_length: f64) -> Vec<DesignVariable> {
             name: "stance_angle",
             lower: -0.3,
             upper: 0.8,
+            start: None,
         },
     ]
 }

@@ -28,6 +28,9 @@ pub struct DesignVariable {
     pub lower: f64,
     /// Upper bound, in the variable's unit.
     pub upper: f64,
+    /// Where the screening starts it when the screening grid does not span it (every variable
+    /// after the step length and the stance angle), in the variable's unit; `None` for those two.
+    pub start: Option<f64>,
 }
 
 /// How a closure's swing time follows from the design, in scalar `T`.
@@ -85,5 +88,11 @@ pub trait Closure: Kinematics<f64> + Kinematics<Dual64> + Debug + Send + Sync {
     /// What follows the swing.
     fn double_support(&self) -> DoubleSupport {
         DoubleSupport::Imposed
+    }
+
+    /// The index in the design of the pre-emptive push-off impulse (MODEL.md section 11), a
+    /// variable in units of `M sqrt(g L)` (N s); `None` when the closure has no such impulse.
+    fn pre_emptive_impulse(&self) -> Option<usize> {
+        None
     }
 }

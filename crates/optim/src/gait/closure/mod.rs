@@ -14,5 +14,5 @@ pub use fixed_fraction::FixedFraction;
 pub use hip_travel::HipTravel;
 pub use interface::{Closure, DesignVariable, DoubleSupport, Kinematics, SwingTime};
 pub use mochon_mcmahon::MochonMcmahon;
-pub use periodic::Periodic;
+pub use periodic::{Periodic, PushOff};
 pub use registry::Timing;

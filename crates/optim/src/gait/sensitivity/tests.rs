@@ -50,7 +50,7 @@ fn the_periodic_local_map_replays_double_support_and_closes_the_period() {
     let p = GaitProblem::new(
         walker,
         1.2,
-        Timing::Periodic(Periodic),
+        Timing::Periodic(Periodic::default()),
         HeelStrike::Transfer,
         CostModel::new(terms, None).unwrap(),
         ShootingSettings::default(),
