@@ -100,7 +100,7 @@ fn committed_kuo_calibrations_are_reproduced_and_the_sweep_agrees_with_them() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(repo.join("results/optimal-gait/summary.json")).unwrap())
             .unwrap();
-    for closure in ["fixed-fraction", "hip-travel", "periodic"] {
+    for closure in ["fixed-fraction", "hip-travel", "periodic", "split"] {
         let run = format!("experiments/calibrate-kuo-{closure}.json");
         let out = run_gait("calibrate", &run, &format!("calibration-{closure}"));
         let committed_path = format!("results/calibration/{closure}/kuo.json");
@@ -182,8 +182,54 @@ fn every_committed_periodic_optimum_repeats_at_its_speed_and_balances_its_energy
         assert!((p["periodic"]["duty_factor"].as_f64().unwrap() - duty).abs() < 1e-12);
         checked += 1;
     }
-    // Five periodic variants, each optimal over most of 0.6-1.35 m/s at least.
-    assert!(checked >= 5 * 14, "only {checked} periodic optima");
+    // Ten periodic variants, each optimal over most of 0.6-1.35 m/s at least.
+    assert!(checked >= 10 * 14, "only {checked} periodic optima");
+}
+
+#[test]
+fn no_committed_periodic_optimum_has_a_foot_that_pulls_on_the_ground() {
+    // MODEL.md section 11: both feet only push, in double support and at heel strike, and the
+    // pre-emptive impulse is a push (>= 0) whose work is never negative. The bounds are the
+    // SQP's constraint tolerance: the committed optima reach -6e-8 body weights and -3e-6 N s.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(repo().join("results/optimal-gait/summary.json")).unwrap())
+            .unwrap();
+    let (mut checked, mut split) = (0, 0);
+    for p in summary["points"].as_array().unwrap() {
+        let r = &p["periodic"];
+        if p["status"] != "optimal" || r.is_null() {
+            continue;
+        }
+        let label = format!("{} at {}", p["variant"], p["speed_m_s"]);
+        for k in ["front_reaction_min_body_weights", "rear_reaction_min_body_weights"] {
+            assert!(r[k].as_f64().unwrap() >= -1e-7, "{label}: {k} = {}", r[k]);
+        }
+        for i in r["heel_strike_impulses_N_s"].as_array().unwrap() {
+            assert!(i.as_f64().unwrap() >= -1e-5, "{label}: heel-strike impulse {i} N s");
+        }
+        let (impulse, work) = (
+            r["push_off_impulse_N_s"].as_f64().unwrap(),
+            r["energy"]["pre_emptive_push_off_J"].as_f64().unwrap(),
+        );
+        assert!(
+            impulse >= 0.0 && work >= 0.0,
+            "{label}: impulse {impulse} N s, work {work} J"
+        );
+        if p["variant"].as_str().unwrap().ends_with(".split") {
+            split += 1;
+        } else {
+            assert_eq!(
+                (impulse, work),
+                (0.0, 0.0),
+                "{label}: an impulse after heel strike only"
+            );
+        }
+        checked += 1;
+    }
+    assert!(
+        checked > 150 && split > 80,
+        "only {checked} periodic optima, {split} split"
+    );
 }
 
 #[test]

@@ -56,7 +56,7 @@ pub fn render(summary: &Summary) -> String {
         speeds.last().copied().unwrap_or(f64::NAN),
     );
     s += &ranking(summary);
-    s += &super::timing::render(summary);
+    s += &super::timing::render(summary, RANKED_AGAINST);
     s += &figures(summary);
     s += &active_constraints(summary);
     s += &unsolved(summary);

@@ -1,10 +1,10 @@
 //! The periodic step's timing against people (MODEL.md sections 9 and 11): for every periodic
 //! variant of a sweep, the swing's share of the stride against Kirtley, Whittle & Jefferson
 //! (1985), double support per step, the duty factor, the cadence's slope in speed and the step
-//! length's exponent, and the cadence error against the WBDS trials at the speeds *every*
-//! periodic variant covers, so that the variants are ranked on the same observations.
+//! length's exponent, and the cadence error against a data set (the report's, the WBDS trials)
+//! at the speeds *every* periodic variant covers, so that the variants are ranked on the same
+//! observations.
 
-use super::report::RANKED_AGAINST;
 use crate::observed::{compare, data_sets};
 use crate::results::{curve_of, Point, Summary};
 
@@ -31,8 +31,8 @@ pub struct PeriodicTiming {
     pub cadence_slope: Option<f64>,
     /// The least-squares exponent `b` of `S ~ v^b`.
     pub step_length_exponent: Option<f64>,
-    /// The cadence relative RMSE against [`RANKED_AGAINST`] at the speeds every periodic variant
-    /// covers.
+    /// The cadence relative RMSE against the compared data set at the speeds every periodic
+    /// variant covers.
     pub cadence_rel_rmse_common: Option<f64>,
 }
 
@@ -67,10 +67,11 @@ fn periodic_variants(summary: &Summary) -> (Vec<&str>, Vec<f64>) {
     (names, common)
 }
 
-/// The timing of every periodic variant of `summary`, and the speeds common to them (m/s).
-pub fn periodic_timing(summary: &Summary) -> (Vec<PeriodicTiming>, Vec<f64>) {
+/// The timing of every periodic variant of `summary`, its cadence compared with the data set
+/// named `against`, and the speeds common to them (m/s).
+pub fn periodic_timing(summary: &Summary, against: &str) -> (Vec<PeriodicTiming>, Vec<f64>) {
     let (names, common) = periodic_variants(summary);
-    let wbds = data_sets().into_iter().find(|d| d.name == RANKED_AGAINST);
+    let wbds = data_sets().into_iter().find(|d| d.name == against);
     let rows = names
         .iter()
         .map(|&name| {
@@ -114,10 +115,10 @@ pub fn periodic_timing(summary: &Summary) -> (Vec<PeriodicTiming>, Vec<f64>) {
     (rows, common)
 }
 
-/// The observed cadence slope (steps/min per m/s) and step-length exponent of
-/// [`RANKED_AGAINST`], for comparison.
-pub fn observed_trends() -> Option<(f64, f64)> {
-    let d = data_sets().into_iter().find(|d| d.name == RANKED_AGAINST)?;
+/// The observed cadence slope (steps/min per m/s) and step-length exponent of the data set
+/// named `against`, for comparison.
+pub fn observed_trends(against: &str) -> Option<(f64, f64)> {
+    let d = data_sets().into_iter().find(|d| d.name == against)?;
     let cadence: Vec<(f64, f64)> = d
         .observations
         .iter()
@@ -135,19 +136,20 @@ fn number(x: Option<f64>, digits: usize) -> String {
     x.map_or("-".to_string(), |v| format!("{v:.digits$}"))
 }
 
-/// The report's section on the periodic step's timing (empty without periodic variants).
-pub fn render(summary: &Summary) -> String {
-    let (rows, common) = periodic_timing(summary);
+/// The report's section on the periodic step's timing, cadence compared with the data set named
+/// `against` (empty without periodic variants).
+pub fn render(summary: &Summary, against: &str) -> String {
+    let (rows, common) = periodic_timing(summary, against);
     if rows.is_empty() {
         return String::new();
     }
     let mut s = String::from("## The periodic step's timing against people\n\n");
     s += &format!(
-        "For every periodic variant: its optimal speeds; the largest error of the swing's share of the stride, `T / (2 (T + T_ds))`, against Kirtley et al. (1985), `0.358 + 0.035 v`; double support per step at 1.2 m/s (people: 0.10-0.12 s); the duty factor's range; the least-squares cadence slope (steps/min per m/s) and step-length exponent (`S ~ v^b`) over its optimal speeds; and the cadence relative RMSE against `{RANKED_AGAINST}` at the {} speed(s) every periodic variant covers ({}).",
+        "For every periodic variant: its optimal speeds; the largest error of the swing's share of the stride, `T / (2 (T + T_ds))`, against Kirtley et al. (1985), `0.358 + 0.035 v`; double support per step at 1.2 m/s (people: 0.10-0.12 s); the duty factor's range; the least-squares cadence slope (steps/min per m/s) and step-length exponent (`S ~ v^b`) over its optimal speeds; and the cadence relative RMSE against `{against}` at the {} speed(s) every periodic variant covers ({}).",
         common.len(),
         common.iter().map(|v| format!("{v:.2}")).collect::<Vec<_>>().join(", ")
     );
-    if let Some((c, b)) = observed_trends() {
+    if let Some((c, b)) = observed_trends(against) {
         s += &format!(" The trials themselves: cadence slope {c:.1}, step-length exponent {b:.2}.");
     }
     s += "\n\n| variant | optimal speeds (m/s) | swing fraction error, max | double support at 1.2 m/s (s) | duty factor | cadence slope | step-length exponent | cadence rel. RMSE, common speeds |\n|---|---|---|---|---|---|---|---|\n";
