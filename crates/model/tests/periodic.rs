@@ -388,21 +388,7 @@ fn steps_with_an_impulse_balance_their_energy_and_without_one_are_unchanged() {
         for _ in 0..4 {
             let (step, theta, duration) = (0.55 + 0.2 * next(), 0.05 + 0.1 * next(), 0.38 + 0.05 * next());
             let impulse = 30.0 * next();
-            let boundary = Boundary {
-                start: w.toe_off_angles(theta, step).unwrap(),
-                target: w.heel_strike_angles(step).unwrap(),
-                duration,
-            };
-            let solved = || {
-                shoot(
-                    &w.swing,
-                    &boundary,
-                    &boundary.straight_guess(),
-                    &ShootingSettings::default(),
-                    &CreepSettings::default(),
-                )
-                .unwrap()
-            };
+            let solved = || swing(&w, step, theta, duration);
             let (shot, creep) = solved();
             let s = complete_periodic_step(&w, shot, creep, step, impulse, 0.0, &integrator).unwrap();
             let end = s.periodic().unwrap();
