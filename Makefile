@@ -30,13 +30,16 @@ fit: build
 	$(GAIT) fit experiments/fit-winter.json --out results/fit
 
 ## Kuo's swing-cost coefficient calibrated on the WBDS young adults' cadence, with fixed-fraction
-## and hip-travel timing and with the periodic step, its push-off after heel strike and split
-## (results/calibration/*/).
+## and hip-travel timing and with the periodic step, its push-off after heel strike and split;
+## then the hip spring's cost coefficient, with the split periodic step and with hip-travel
+## timing (results/calibration/*/).
 calibrate: build
 	$(GAIT) calibrate experiments/calibrate-kuo-fixed-fraction.json --out results/calibration/fixed-fraction
 	$(GAIT) calibrate experiments/calibrate-kuo-hip-travel.json --out results/calibration/hip-travel
 	$(GAIT) calibrate experiments/calibrate-kuo-periodic.json --out results/calibration/periodic
 	$(GAIT) calibrate experiments/calibrate-kuo-split.json --out results/calibration/split
+	$(GAIT) calibrate experiments/calibrate-hip-spring-split.json --out results/calibration/split-hip-spring
+	$(GAIT) calibrate experiments/calibrate-hip-spring-hip-travel.json --out results/calibration/hip-travel-hip-spring
 
 ## Every test of the workspace (release build: the sweep tests run real optimisations), then
 ## the Python package's. The property tests draw their cases from a fixed seed here, so that a
@@ -63,10 +66,12 @@ cluster-test:
 	bash experiments/slurm/cluster-test.sh
 
 ## The property tests and the run-file fuzzer with many more cases than `make test` runs
-## (GAIT_CASES: 20000 run files x 4 generators, 2000 swings, 250 optimisations, 100 periodic ones).
+## (GAIT_CASES: 20000 run files x 4 generators, 2000 swings, 250 optimisations, 100 periodic ones),
+## then the checks too long for `make test` (the hip spring's calibrations reproduced).
 fuzz:
 	GAIT_CASES=20000 $(CARGO) test --workspace --release --locked --test runfile_fuzz
 	GAIT_CASES=2000 $(CARGO) test --workspace --release --locked --test properties --test periodic
+	$(CARGO) test --workspace --release --locked --test canonical -- --ignored
 
 ## Benchmarks, before and after exact gradients in one run: criterion's shooting solve of the
 ## thesis example and one optimisation at 1.3 m/s (exact and central differences), then the

@@ -1,12 +1,14 @@
-//! `gait calibrate`: the coefficient of Kuo's swing cost that no paper fixes, chosen so that the
+//! `gait calibrate`: the coefficient that no paper fixes of Kuo's swing cost (`kuo_swing`) or
+//! of the hip spring's force-rate cost (`hip_spring`, MODEL.md section 12), chosen so that the
 //! model's optimal cadence best matches an observed data set (by default, and in `make
 //! calibrate`, the WBDS young adults only).
 //!
 //! The objective of a coefficient `c` is the cadence relative RMSE of the run's optimal-gait
 //! curve (the full two-pass sweep over its `speeds_m_s`) against the data set, exactly the
 //! figure a sweep's summary reports. A log-spaced scan brackets the best coefficient, argmin's
-//! golden-section search refines it. The result is a file (`kuo.json`) that run files read with
-//! `kuo_calibration`, so no calibrated number is ever written into code or a run file by hand.
+//! golden-section search refines it. The result is a file (`kuo.json`, or `hip_spring.json`) that
+//! run files read with `kuo_calibration` (`hip_spring_calibration`), so no calibrated number is
+//! ever written into code or a run file by hand.
 
 use crate::error::GaitError;
 use crate::observed::{compare, data_sets, CurvePoint, DataSet};
@@ -23,13 +25,73 @@ use plotters::style::RGBColor;
 use serde::Serialize;
 use serde_json::json;
 use std::cell::RefCell;
+use std::collections::BTreeMap;
 use std::path::Path;
+
+/// The cost term whose coefficient a calibration chooses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Calibrated {
+    /// Kuo's swing cost, `kuo_coefficient`.
+    KuoSwing,
+    /// The hip spring's force-rate cost, `hip_spring_coefficient`.
+    HipSpring,
+}
+
+impl Calibrated {
+    /// The run-file field of the coefficient (and the calibration file's key for it).
+    pub fn field(self) -> &'static str {
+        match self {
+            Calibrated::KuoSwing => "kuo_coefficient",
+            Calibrated::HipSpring => "hip_spring_coefficient",
+        }
+    }
+
+    /// The run-file field that links a calibration file.
+    pub fn link(self) -> &'static str {
+        match self {
+            Calibrated::KuoSwing => "kuo_calibration",
+            Calibrated::HipSpring => "hip_spring_calibration",
+        }
+    }
+
+    /// The calibration file's name.
+    pub fn file(self) -> &'static str {
+        match self {
+            Calibrated::KuoSwing => "kuo.json",
+            Calibrated::HipSpring => "hip_spring.json",
+        }
+    }
+
+    /// The cost term.
+    pub fn term(self) -> CostTerm {
+        match self {
+            Calibrated::KuoSwing => CostTerm::KuoSwing,
+            Calibrated::HipSpring => CostTerm::HipSpring,
+        }
+    }
+
+    /// The coefficient as the figure names it.
+    fn label(self) -> &'static str {
+        match self {
+            Calibrated::KuoSwing => "Kuo's coefficient c",
+            Calibrated::HipSpring => "the hip spring's coefficient c_h",
+        }
+    }
+
+    /// The coefficient set by the run (`None` where it is to be calibrated).
+    fn given(self, r: &RunFile) -> Option<f64> {
+        match self {
+            Calibrated::KuoSwing => r.kuo_coefficient,
+            Calibrated::HipSpring => r.hip_spring_coefficient,
+        }
+    }
+}
 
 /// One coefficient tried: the objective and how many observations it was measured on.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Trial {
-    /// Kuo coefficient (dimensionless).
-    pub kuo_coefficient: f64,
+    /// The calibrated term's coefficient (dimensionless).
+    pub coefficient: f64,
     /// Cadence relative RMSE against the data set (`null`: no observation within the curve).
     pub cadence_rel_rmse: Option<f64>,
     /// Observations within the curve's speeds.
@@ -46,22 +108,29 @@ pub struct Fold {
     /// The other half.
     pub judged_on: String,
     /// The coefficient calibrated on `calibrated_on` (dimensionless).
-    pub kuo_coefficient: f64,
+    pub coefficient: f64,
     /// Whether it is at an end of the searched range.
     pub at_bound: bool,
     /// Its cadence relative RMSE on the subjects it was calibrated on.
     pub calibration_cadence_rel_rmse: Option<f64>,
     /// Its trial on the held-out subjects.
     pub held_out: Trial,
-    /// The held-out subjects without the Kuo term (coefficient 0).
-    pub held_out_without_kuo_term: Trial,
+    /// The held-out subjects without the term (coefficient 0).
+    pub held_out_without_term: Trial,
 }
 
-/// `kuo.json`: the calibrated coefficient, how well it does, and what produced it.
+/// `kuo.json` or `hip_spring.json`: the calibrated coefficient, how well it does, and what
+/// produced it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Calibration {
-    /// The calibrated Kuo coefficient (dimensionless): what `kuo_calibration` reads.
-    pub kuo_coefficient: f64,
+    /// The calibrated term's name (`kuo_swing`, `hip_spring`).
+    pub term: String,
+    /// The calibrated coefficient (dimensionless).
+    pub coefficient: f64,
+    /// The coefficient again under its run-file name (`kuo_coefficient`,
+    /// `hip_spring_coefficient`): what `kuo_calibration` or `hip_spring_calibration` reads.
+    #[serde(flatten)]
+    pub linked: BTreeMap<&'static str, f64>,
     /// Whether it is at an end of the searched range.
     pub at_bound: bool,
     /// Its cadence relative RMSE against the data set.
@@ -74,8 +143,8 @@ pub struct Calibration {
     pub data: String,
     /// The data set's citation.
     pub citation: String,
-    /// The same model without the Kuo term.
-    pub without_kuo_term: Trial,
+    /// The same model without the term (coefficient 0).
+    pub without_term: Trial,
     /// The two folds, for a data set with numbered subjects (`null` otherwise).
     pub cross_validation: Option<Vec<Fold>>,
     /// Every coefficient tried, ascending.
@@ -91,22 +160,23 @@ impl Calibration {
     pub fn render(&self) -> String {
         let rel = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4}"));
         let mut text = format!(
-            "kuo_coefficient {} (cadence relative RMSE {} on {} observations of {}; without the term {}{})\n",
-            self.kuo_coefficient,
+            "{} coefficient {} (cadence relative RMSE {} on {} observations of {}; without the term {}{})\n",
+            self.term,
+            self.coefficient,
             rel(self.cadence_rel_rmse),
             self.compared,
             self.data,
-            rel(self.without_kuo_term.cadence_rel_rmse),
+            rel(self.without_term.cadence_rel_rmse),
             if self.at_bound { "; at the end of the range" } else { "" }
         );
         for fold in self.cross_validation.iter().flatten() {
             text += &format!(
                 "  calibrated on the {}: c = {}, held-out error {} on the {} (without the term {})\n",
                 fold.calibrated_on,
-                fold.kuo_coefficient,
+                fold.coefficient,
                 rel(fold.held_out.cadence_rel_rmse),
                 fold.judged_on,
-                rel(fold.held_out_without_kuo_term.cadence_rel_rmse),
+                rel(fold.held_out_without_term.cadence_rel_rmse),
             );
         }
         text
@@ -117,6 +187,7 @@ impl Calibration {
 /// coefficient (cached on disk under `work/` and here), whatever data set it is measured on.
 struct Sweeps<'a> {
     loaded: &'a Loaded,
+    calibrated: Calibrated,
     work: &'a Path,
     curves: RefCell<Vec<(f64, Vec<CurvePoint>, usize)>>,
 }
@@ -130,10 +201,11 @@ impl Sweeps<'_> {
         let mut source = self.loaded.source.clone();
         if let Some(obj) = source.as_object_mut() {
             obj.remove("calibrate");
-            obj.insert("kuo_coefficient".into(), json!(c));
+            obj.insert(self.calibrated.field().into(), json!(c));
         }
         let text = serde_json::to_string(&source).map_err(|e| GaitError::field("calibrate", e.to_string()))?;
-        let run = runfile::parse(&format!("{} (kuo_coefficient {c:.6e})", self.loaded.path), &text)?;
+        let field = self.calibrated.field();
+        let run = runfile::parse(&format!("{} ({field} {c:.6e})", self.loaded.path), &text)?;
         let options = SweepOptions {
             skip_figures: true,
             ..Default::default()
@@ -151,7 +223,7 @@ impl Sweeps<'_> {
         let (curve, optimal_points) = self.curve(c)?;
         let e = compare(&curve, data);
         Ok(Trial {
-            kuo_coefficient: c,
+            coefficient: c,
             cadence_rel_rmse: e.cadence_rel_rmse,
             compared: e.compared,
             optimal_points,
@@ -237,8 +309,9 @@ fn subset(data: &DataSet, keep: impl Fn(u32) -> bool) -> DataSet {
     }
 }
 
-/// Checks the `calibrate` block `spec` of run `r`; returns the data set it names.
-fn check(r: &RunFile, spec: &CalibrateSpec) -> Result<DataSet, GaitError> {
+/// Checks the `calibrate` block `spec` of run `r`; returns the data set it names and the term
+/// calibrated.
+fn check(r: &RunFile, spec: &CalibrateSpec) -> Result<(DataSet, Calibrated), GaitError> {
     let [lo, hi] = spec.coefficient_range;
     if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi && hi <= 1e6) {
         return Err(GaitError::field(
@@ -259,25 +332,34 @@ fn check(r: &RunFile, spec: &CalibrateSpec) -> Result<DataSet, GaitError> {
             format!("unknown data set `{}`: use one of {}", spec.data, names.join(", ")),
         )
     })?;
-    if !r.cost.contains(&CostTerm::KuoSwing) {
-        return Err(GaitError::field(
-            "cost",
-            "calibrate needs the kuo_swing term in the cost",
-        ));
-    }
-    if r.kuo_coefficient.is_some() || r.kuo_calibration.is_some() {
-        return Err(GaitError::field(
-            "kuo_coefficient",
-            "calibrate chooses it: remove kuo_coefficient and kuo_calibration",
-        ));
-    }
+    // The term calibrated is the one of the two whose coefficient the run does not give.
+    let open: Vec<Calibrated> = [Calibrated::KuoSwing, Calibrated::HipSpring]
+        .into_iter()
+        .filter(|c| r.cost.contains(&c.term()) && c.given(r).is_none())
+        .collect();
+    let calibrated = match open[..] {
+        [c] => c,
+        [] => {
+            return Err(GaitError::field(
+                "cost",
+                "calibrate needs the kuo_swing or the hip_spring term in the cost, its coefficient not set (remove kuo_coefficient / kuo_calibration, hip_spring_coefficient / hip_spring_calibration)",
+            ))
+        }
+        _ => {
+            return Err(GaitError::field(
+                "cost",
+                "calibrate chooses one coefficient: set either kuo_coefficient or hip_spring_coefficient",
+            ))
+        }
+    };
     if !r.variants.is_empty() || r.grid.is_some() {
         return Err(GaitError::field("variants", "calibrate one model: no variants or grid"));
     }
-    Ok(data)
+    Ok((data, calibrated))
 }
 
-/// Calibrates the run's Kuo coefficient and writes `kuo.json` and `calibration.svg` into `out`
+/// Calibrates the run's coefficient and writes `kuo.json` (`hip_spring.json`) and
+/// `calibration.svg` into `out`
 /// (sweeps cached under `out/work/`). Returns the calibration file's content.
 pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
     let r = &loaded.run;
@@ -285,10 +367,11 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         .calibrate
         .clone()
         .ok_or_else(|| GaitError::field("calibrate", "required by `gait calibrate`"))?;
-    let data = check(r, &spec)?;
+    let (data, calibrated) = check(r, &spec)?;
     let work = out.join("work");
     let sweeps = Sweeps {
         loaded,
+        calibrated,
         work: &work,
         curves: RefCell::new(Vec::new()),
     };
@@ -306,11 +389,11 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
             folds.push(Fold {
                 calibrated_on: format!("{train}-numbered subjects"),
                 judged_on: format!("{test}-numbered subjects"),
-                kuo_coefficient: c,
+                coefficient: c,
                 at_bound,
                 calibration_cadence_rel_rmse: sweeps.trial(c, &on)?.cadence_rel_rmse,
                 held_out: sweeps.trial(c, &off)?,
-                held_out_without_kuo_term: sweeps.trial(0.0, &off)?,
+                held_out_without_term: sweeps.trial(0.0, &off)?,
             });
         }
         Some(folds)
@@ -322,17 +405,17 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         .into_iter()
         .map(|c| sweeps.trial(c, &data))
         .collect::<Result<_, _>>()?;
-    trials.sort_by(|a, b| a.kuo_coefficient.total_cmp(&b.kuo_coefficient));
+    trials.sort_by(|a, b| a.coefficient.total_cmp(&b.coefficient));
     std::fs::create_dir_all(out).map_err(|e| GaitError::io(out, e))?;
     let tried: Vec<(f64, f64)> = trials
         .iter()
-        .filter(|t| t.kuo_coefficient > 0.0)
-        .filter_map(|t| Some((t.kuo_coefficient.log10(), t.cadence_rel_rmse?)))
+        .filter(|t| t.coefficient > 0.0)
+        .filter_map(|t| Some((t.coefficient.log10(), t.cadence_rel_rmse?)))
         .collect();
     plot::line_chart(
         &out.join("calibration.svg"),
-        &format!("Cadence error against {} as Kuo's coefficient varies", data.name),
-        "log10 Kuo coefficient c",
+        &format!("Cadence error against {} as {} varies", data.name, calibrated.label()),
+        &format!("log10 of {}", calibrated.label()),
         "cadence relative RMSE",
         &[Curve {
             label: "optimal gait of the model".into(),
@@ -345,21 +428,26 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         }],
     )?;
     let mut model_run = r.clone();
-    model_run.kuo_coefficient = Some(coefficient);
+    match calibrated {
+        Calibrated::KuoSwing => model_run.kuo_coefficient = Some(coefficient),
+        Calibrated::HipSpring => model_run.hip_spring_coefficient = Some(coefficient),
+    }
     let report = Calibration {
-        kuo_coefficient: coefficient,
+        term: calibrated.term().name().into(),
+        coefficient,
+        linked: BTreeMap::from([(calibrated.field(), coefficient)]),
         at_bound,
         cadence_rel_rmse: chosen.cadence_rel_rmse,
         compared: chosen.compared,
         observations: data.observations.len(),
         data: data.name.into(),
         citation: data.citation.into(),
-        without_kuo_term: without,
+        without_term: without,
         cross_validation: folds,
         trials,
         model: ModelRecord::of(&model_run)?,
         provenance: Provenance::new("calibrate", loaded),
     };
-    write_json(&out.join("kuo.json"), &sorted(&report)?)?;
+    write_json(&out.join(calibrated.file()), &sorted(&report)?)?;
     Ok(report)
 }

@@ -226,6 +226,7 @@ pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<FitReport
         hip_friction: 0.0,
         knee_friction: 0.0,
         gravity: r.gravity_m_s2,
+        hip_spring: 0.0,
     };
     let body = r.body()?;
     let problem = SwingFit::new(

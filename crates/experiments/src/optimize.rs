@@ -33,10 +33,11 @@ pub fn problem(run: &RunFile, speed: f64) -> Result<GaitProblem, GaitError> {
         speed,
         run.timing,
         run.heel_strike,
-        CostModel::new(run.cost.clone(), run.kuo_coefficient)?,
+        CostModel::with_coefficients(run.cost.clone(), run.kuo_coefficient, run.hip_spring_coefficient)?,
         run.shooting_settings()?,
     )?
-    .with_gradients(run.gradients))
+    .with_gradients(run.gradients)
+    .with_actuation(run.swing_actuation))
 }
 
 /// Optimises the run file's gait at `speed` (or its `speed_m_s`).
@@ -113,9 +114,16 @@ pub fn render(o: &OptimumRecord) -> String {
             p.landing_stance_rate_deg_s,
             p.toe_off_stance_rate_deg_s
         );
+        let spring = o.ledger.map_or(0.0, |l| l.hip_spring_work);
         s += &format!(
-            "  energy per step: W_push {:.4} J + W_launch {:.4} J + W_k {:.4} J = {:.4} J supplied, {:.4} J dissipated (residual {:.1e} J)\n",
-            e.push_off, e.toe_off_launch, e.anti_gravity_step, e.supplied, e.dissipated, e.balance_residual
+            "  energy per step: W_pre {:.4} J + W_push {:.4} J + W_launch {:.4} J + W_k {:.4} J + W_h {:.4} J = {:.4} J supplied, {:.4} J dissipated (residual {:.1e} J)\n",
+            e.pre_emptive_push_off, e.push_off, e.toe_off_launch, e.anti_gravity_step, spring, e.supplied, e.dissipated, e.balance_residual
+        );
+    }
+    if let (Some(k), Some(l)) = (o.hip_spring_n_m_per_rad, &o.ledger) {
+        s += &format!(
+            "  hip spring: {k:.3} N m/rad, peak torque {:.3} N m, work {:.4} J over the swing\n",
+            l.hip_spring_peak_torque, l.hip_spring_work
         );
     }
     for m in &o.margins {

@@ -3,6 +3,7 @@
 
 use crate::runfile::{Loaded, RunFile};
 use gait_model::body::Body;
+use gait_optim::gait::SwingActuation;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
@@ -66,6 +67,28 @@ pub struct ModelRecord {
     /// The fit file the muscle and friction parameters were read from.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub parameters_from_fit: Option<String>,
+    /// The swing's actuation, when it is not passive.
+    #[serde(default, skip_serializing_if = "is_passive")]
+    pub swing_actuation: SwingActuation,
+    /// The given hip-spring stiffness, N m/rad, when it is not 0.
+    #[serde(default, rename = "hip_spring_N_m_per_rad", skip_serializing_if = "is_zero")]
+    pub hip_spring_n_m_per_rad: f64,
+    /// The hip spring's cost coefficient, if set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hip_spring_coefficient: Option<f64>,
+    /// The calibration file it was read from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hip_spring_calibration: Option<String>,
+}
+
+/// Whether `a` is the passive swing (omitted from records, which predate the hip spring).
+fn is_passive(a: &SwingActuation) -> bool {
+    *a == SwingActuation::Passive
+}
+
+/// Whether `x` is exactly 0.
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl ModelRecord {
@@ -87,6 +110,10 @@ impl ModelRecord {
             kuo_coefficient: run.kuo_coefficient,
             kuo_calibration: run.kuo_calibration.clone(),
             parameters_from_fit: run.parameters_from_fit.clone(),
+            swing_actuation: run.swing_actuation,
+            hip_spring_n_m_per_rad: run.hip_spring_n_m_per_rad,
+            hip_spring_coefficient: run.hip_spring_coefficient,
+            hip_spring_calibration: run.hip_spring_calibration.clone(),
         })
     }
 }

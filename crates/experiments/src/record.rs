@@ -78,6 +78,10 @@ pub struct OptimumRecord {
     /// The periodic step's own quantities (`timing.closure = "periodic"` only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub periodic: Option<PeriodicRecord>,
+    /// The hip spring's stiffness `kappa`, N m/rad (MODEL.md section 12; only for a swing with
+    /// a hip spring).
+    #[serde(default, rename = "hip_spring_N_m_per_rad", skip_serializing_if = "Option::is_none")]
+    pub hip_spring_n_m_per_rad: Option<f64>,
 }
 
 impl OptimumRecord {
@@ -124,6 +128,7 @@ impl From<&Optimum> for OptimumRecord {
             ledger: g.map(|g| g.ledger),
             infeasibility: o.infeasibility.clone(),
             periodic: g.and_then(|g| g.periodic.as_ref()).map(PeriodicRecord::from),
+            hip_spring_n_m_per_rad: g.and_then(|g| g.hip_spring),
         }
     }
 }

@@ -267,6 +267,12 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
             "`gait shoot` solves a given swing without a pre-emptive impulse: the split push-off's impulse is chosen by `gait optimize` and `gait sweep`",
         ));
     }
+    if r.swing_actuation != gait_optim::gait::SwingActuation::Passive {
+        return Err(GaitError::field(
+            "swing_actuation",
+            "`gait shoot` solves a given swing: give its stiffness as hip_spring_N_m_per_rad (`gait optimize` and `gait sweep` choose it under \"hip-spring\")",
+        ));
+    }
     let step = if r.timing.closure().double_support() == DoubleSupport::Dynamic {
         periodic_step(&walker, &settings, &boundary, &guess)?
     } else {

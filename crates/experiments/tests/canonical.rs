@@ -96,57 +96,84 @@ fn exact_gradients_give_every_canonical_point_the_same_status_and_optimum_as_cen
 
 #[test]
 fn committed_kuo_calibrations_are_reproduced_and_the_sweep_agrees_with_them() {
+    for closure in ["fixed-fraction", "hip-travel", "periodic", "split"] {
+        check_calibration(
+            &format!("experiments/calibrate-kuo-{closure}.json"),
+            &format!("results/calibration/{closure}/kuo.json"),
+            ("kuo_calibration", "kuo_coefficient"),
+        );
+    }
+}
+
+/// The hip spring's calibrations (MODEL.md section 12) take a few minutes: `make fuzz` runs them.
+#[test]
+#[ignore = "minutes: run by `make fuzz`"]
+fn committed_hip_spring_calibrations_are_reproduced_and_the_sweep_agrees_with_them() {
+    for closure in ["split", "hip-travel"] {
+        check_calibration(
+            &format!("experiments/calibrate-hip-spring-{closure}.json"),
+            &format!("results/calibration/{closure}-hip-spring/hip_spring.json"),
+            ("hip_spring_calibration", "hip_spring_coefficient"),
+        );
+    }
+}
+
+/// Runs the calibration `run` and checks that it reproduces the committed file `committed_path`
+/// byte for byte, that its coefficient is the best it tried, and that the canonical sweep's
+/// variant which links it (run-file field `link`) uses its coefficient (`field`) and measures
+/// the same error.
+fn check_calibration(run: &str, committed_path: &str, (link, field): (&str, &str)) {
     let repo = repo();
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(repo.join("results/optimal-gait/summary.json")).unwrap())
             .unwrap();
-    for closure in ["fixed-fraction", "hip-travel", "periodic", "split"] {
-        let run = format!("experiments/calibrate-kuo-{closure}.json");
-        let out = run_gait("calibrate", &run, &format!("calibration-{closure}"));
-        let committed_path = format!("results/calibration/{closure}/kuo.json");
-        let fresh = std::fs::read_to_string(out.join("kuo.json")).unwrap();
-        let committed = std::fs::read_to_string(repo.join(&committed_path)).unwrap();
-        assert!(
-            fresh == committed,
-            "{committed_path} is stale: run `make calibrate` (then `make optimal-gait`) and commit"
-        );
-        let calibration: serde_json::Value = serde_json::from_str(&fresh).unwrap();
-        // The chosen coefficient is the best of every coefficient tried.
-        let best = calibration["cadence_rel_rmse"].as_f64().unwrap();
-        for t in calibration["trials"].as_array().unwrap() {
-            if let Some(r) = t["cadence_rel_rmse"].as_f64() {
-                assert!(best <= r, "trial {t} beats the chosen coefficient's {best}");
-            }
+    let file = Path::new(committed_path).file_name().unwrap();
+    let label = committed_path.replace('/', "-");
+    let out = run_gait("calibrate", run, &label);
+    let fresh = std::fs::read_to_string(out.join(file)).unwrap();
+    let committed = std::fs::read_to_string(repo.join(committed_path)).unwrap();
+    assert!(
+        fresh == committed,
+        "{committed_path} is stale: run `make calibrate` (then `make optimal-gait`) and commit"
+    );
+    let calibration: serde_json::Value = serde_json::from_str(&fresh).unwrap();
+    // The chosen coefficient is the best of every coefficient tried.
+    let best = calibration["cadence_rel_rmse"].as_f64().unwrap();
+    for t in calibration["trials"].as_array().unwrap() {
+        if let Some(r) = t["cadence_rel_rmse"].as_f64() {
+            assert!(best <= r, "trial {t} beats the chosen coefficient's {best}");
         }
-        // The canonical sweep's variant that is the calibrated model reads this file and
-        // measures the same error.
-        let variant = summary["variants"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|v| {
-                let (m, c) = (&v["model"], &calibration["model"]);
-                m["kuo_calibration"] == committed_path.as_str()
-                    && [
-                        "body",
-                        "anti_gravity",
-                        "hip_friction",
-                        "knee_friction",
-                        "timing",
-                        "cost",
-                        "heel_strike",
-                    ]
-                    .iter()
-                    .all(|k| m[k] == c[k])
-            })
-            .unwrap_or_else(|| panic!("a canonical variant is the model calibrated in {committed_path}"));
-        assert_eq!(variant["model"]["kuo_coefficient"], calibration["kuo_coefficient"]);
-        assert_eq!(
-            variant["against"]["wbds_young_treadmill"]["cadence_rel_rmse"],
-            calibration["cadence_rel_rmse"]
-        );
-        let _ = std::fs::remove_dir_all(&out);
     }
+    // The canonical sweep's variant that is the calibrated model reads this file and measures
+    // the same error.
+    let variant = summary["variants"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|v| {
+            let (m, c) = (&v["model"], &calibration["model"]);
+            m[link] == committed_path
+                && [
+                    "body",
+                    "anti_gravity",
+                    "hip_friction",
+                    "knee_friction",
+                    "timing",
+                    "cost",
+                    "heel_strike",
+                    "swing_actuation",
+                ]
+                .iter()
+                .all(|k| m[k] == c[k])
+        })
+        .unwrap_or_else(|| panic!("a canonical variant is the model calibrated in {committed_path}"));
+    assert_eq!(variant["model"][field], calibration[field]);
+    assert_eq!(calibration[field], calibration["coefficient"]);
+    assert_eq!(
+        variant["against"]["wbds_young_treadmill"]["cadence_rel_rmse"],
+        calibration["cadence_rel_rmse"]
+    );
+    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]

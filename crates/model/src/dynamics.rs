@@ -2,8 +2,10 @@
 //!
 //! `M(q) q'' + C(q) (q')^2 = (1 - k) .* w .* sin q + Q_f(q')`, with
 //! `M_ij = cb_ij cos(q_i - q_j)`, `C_ij = cb_ij sin(q_i - q_j)`, per-link anti-gravity factors `k`
-//! (muscle activity) and viscous joint dampers `Q_f`. Also the exact Jacobian of the right-hand
-//! side, for the variational equations that give the shooting method its exact Jacobian.
+//! (muscle activity), viscous joint dampers `Q_f` and, when the swing is actuated, a torsional
+//! spring between two links (MODEL.md section 12's hip spring). Also the exact Jacobian of the
+//! right-hand side, for the variational equations that give the shooting method its exact
+//! Jacobian.
 
 use crate::chain::Chain;
 use crate::error::{check_range, ModelError};
@@ -22,8 +24,43 @@ pub struct Damper {
     pub coefficient: f64,
 }
 
-/// The swing phase of a chain: its mass and gravity coefficients, anti-gravity factors and
-/// dampers. Built once; evaluating it allocates nothing.
+/// A torsional spring between two links: torque `-stiffness * (q_to - q_from)` on link `to` and
+/// its reaction on link `from` (an internal torque). Its potential is
+/// `1/2 stiffness (q_to - q_from)^2`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spring {
+    /// The link the reaction acts on.
+    pub from: usize,
+    /// The link the torque acts on.
+    pub to: usize,
+    /// Stiffness, N m/rad (>= 0; 0 is no spring, bit for bit).
+    pub stiffness: f64,
+}
+
+impl Spring {
+    /// The spring's deflection `q_to - q_from`, rad.
+    pub fn deflection<const N: usize>(&self, q: &SVector<f64, N>) -> f64 {
+        q[self.to] - q[self.from]
+    }
+
+    /// The generalised forces per unit stiffness at angles `q`, N m per (N m/rad): `-deflection`
+    /// on `to`, `+deflection` on `from`. The forces are this times the stiffness.
+    pub fn unit_forces<const N: usize>(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut f = SVector::zeros();
+        let d = self.deflection(q);
+        f[self.to] -= d;
+        f[self.from] += d;
+        f
+    }
+
+    /// The spring's potential energy at angles `q`, J.
+    pub fn energy<const N: usize>(&self, q: &SVector<f64, N>) -> f64 {
+        0.5 * self.stiffness * self.deflection(q).powi(2)
+    }
+}
+
+/// The swing phase of a chain: its mass and gravity coefficients, anti-gravity factors,
+/// dampers and spring. Built once; evaluating it allocates nothing.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Swing<const N: usize> {
     /// Mass-matrix coefficients `cb`, kg m^2.
@@ -35,6 +72,9 @@ pub struct Swing<const N: usize> {
     pub k: SVector<f64, N>,
     /// Joint dampers.
     pub dampers: Vec<Damper>,
+    /// The torsional spring, if the swing has one (its stiffness may be 0: the design
+    /// sensitivities in the stiffness still need its geometry).
+    pub spring: Option<Spring>,
     /// Rate bound (rad/s) above which a trajectory is declared blown up.
     pub rate_limit: f64,
 }
@@ -108,6 +148,12 @@ pub struct TangentState<const N: usize> {
     pub dfriction_q0: SVector<f64, N>,
     /// `d friction / d v(0)`, J s/rad.
     pub dfriction_v0: SVector<f64, N>,
+    /// `d q / d stiffness` of the swing's spring, rad per (N m/rad) (zero without a spring).
+    pub dq_k: SVector<f64, N>,
+    /// `d v / d stiffness`, rad/s per (N m/rad).
+    pub dv_k: SVector<f64, N>,
+    /// `d friction / d stiffness`, J per (N m/rad).
+    pub dfriction_k: f64,
 }
 
 impl<const N: usize> TangentState<N> {
@@ -119,16 +165,21 @@ impl<const N: usize> TangentState<N> {
             dv_q0: SMatrix::zeros(),
             dfriction_q0: SVector::zeros(),
             dfriction_v0: SVector::zeros(),
+            dq_k: SVector::zeros(),
+            dv_k: SVector::zeros(),
+            dfriction_k: 0.0,
         }
     }
 
-    /// The sensitivities of angles and rates to the initial state.
+    /// The sensitivities of angles and rates to the initial state and the spring's stiffness.
     pub fn tangent(&self) -> Tangent<N> {
         Tangent {
             q_q0: self.dq_q0,
             q_v0: self.swing.dq,
             v_q0: self.dv_q0,
             v_v0: self.swing.dv,
+            q_k: self.dq_k,
+            v_k: self.dv_k,
         }
     }
 }
@@ -146,6 +197,9 @@ impl<const N: usize> OdeState for TangentState<N> {
         self.dv_q0 += a * x.dv_q0;
         self.dfriction_q0 += a * x.dfriction_q0;
         self.dfriction_v0 += a * x.dfriction_v0;
+        self.dq_k += a * x.dq_k;
+        self.dv_k += a * x.dv_k;
+        self.dfriction_k += a * x.dfriction_k;
     }
     fn zero() -> Self {
         TangentState {
@@ -154,11 +208,15 @@ impl<const N: usize> OdeState for TangentState<N> {
             dv_q0: SMatrix::zeros(),
             dfriction_q0: SVector::zeros(),
             dfriction_v0: SVector::zeros(),
+            dq_k: SVector::zeros(),
+            dv_k: SVector::zeros(),
+            dfriction_k: 0.0,
         }
     }
 }
 
-/// The sensitivities of angles and rates at one time to the initial angles and rates.
+/// The sensitivities of angles and rates at one time to the initial angles and rates and to the
+/// spring's stiffness.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tangent<const N: usize> {
     /// `d q / d q(0)`, dimensionless.
@@ -169,12 +227,20 @@ pub struct Tangent<const N: usize> {
     pub v_q0: SMatrix<f64, N, N>,
     /// `d v / d v(0)`, dimensionless.
     pub v_v0: SMatrix<f64, N, N>,
+    /// `d q / d stiffness`, rad per (N m/rad).
+    pub q_k: SVector<f64, N>,
+    /// `d v / d stiffness`, rad/s per (N m/rad).
+    pub v_k: SVector<f64, N>,
 }
 
 impl<const N: usize> Tangent<N> {
-    /// The change of `(q, v)` (rad, rad/s) caused by a change `(dq0, dv0)` of the initial state.
-    pub fn apply(&self, dq0: &SVector<f64, N>, dv0: &SVector<f64, N>) -> (SVector<f64, N>, SVector<f64, N>) {
-        (self.q_q0 * dq0 + self.q_v0 * dv0, self.v_q0 * dq0 + self.v_v0 * dv0)
+    /// The change of `(q, v)` (rad, rad/s) caused by a change `(dq0, dv0)` of the initial state
+    /// and `dk` (N m/rad) of the spring's stiffness.
+    pub fn apply(&self, dq0: &SVector<f64, N>, dv0: &SVector<f64, N>, dk: f64) -> (SVector<f64, N>, SVector<f64, N>) {
+        (
+            self.q_q0 * dq0 + self.q_v0 * dv0 + self.q_k * dk,
+            self.v_q0 * dq0 + self.v_v0 * dv0 + self.v_k * dk,
+        )
     }
 }
 
@@ -207,12 +273,15 @@ pub const MAX_FRICTION: f64 = 100.0;
 pub const MIN_GRAVITY: f64 = 0.1;
 /// The largest gravity accepted, m/s^2.
 pub const MAX_GRAVITY: f64 = 100.0;
+/// The largest spring stiffness accepted, N m/rad: a hundred times the stiffness that swings a
+/// human leg in a tenth of a second (about 4e3 N m/rad).
+pub const MAX_STIFFNESS: f64 = 1e5;
 
 impl<const N: usize> Swing<N> {
     /// The swing of `chain` under gravity `gravity` (m/s^2), anti-gravity factors `k` (each in
     /// [0, 1)) and `dampers` (coefficients in [0, `MAX_FRICTION`]), with the bounds of
     /// [`crate::walker::SwingParameters::validate`] (which names each parameter; this guards a
-    /// chain built without a walker).
+    /// chain built without a walker), and no spring ([`Swing::with_spring`] adds one).
     pub fn new(chain: &Chain<N>, gravity: f64, k: SVector<f64, N>, dampers: Vec<Damper>) -> Result<Self, ModelError> {
         check_range("gravity_m_s2", gravity, MIN_GRAVITY, MAX_GRAVITY)?;
         for &ki in k.iter() {
@@ -232,8 +301,37 @@ impl<const N: usize> Swing<N> {
             w: chain.gravity_coefficients(gravity),
             k,
             dampers,
+            spring: None,
             rate_limit: 1e3,
         })
+    }
+
+    /// The swing with `spring` (its stiffness in [0, [`MAX_STIFFNESS`]] N m/rad, its links in
+    /// the chain).
+    pub fn with_spring(mut self, spring: Spring) -> Result<Self, ModelError> {
+        check_range("hip_spring_N_m_per_rad", spring.stiffness, 0.0, MAX_STIFFNESS)?;
+        if spring.from >= N || spring.to >= N || spring.from == spring.to {
+            return Err(ModelError::InvalidInput {
+                field: "spring",
+                value: spring.to as f64,
+                reason: format!("a spring joins two different links of the {N}-link chain"),
+            });
+        }
+        self.spring = Some(spring);
+        Ok(self)
+    }
+
+    /// The spring's generalised forces at angles `q`, N m (zero without a spring).
+    pub fn spring_forces(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
+        match self.spring {
+            Some(s) => s.unit_forces(q) * s.stiffness,
+            None => SVector::zeros(),
+        }
+    }
+
+    /// The spring's potential energy at angles `q`, J (0 without a spring).
+    pub fn spring_energy(&self, q: &SVector<f64, N>) -> f64 {
+        self.spring.map_or(0.0, |s| s.energy(q))
     }
 
     /// `M(q)`, kg m^2.
@@ -304,13 +402,18 @@ impl<const N: usize> Swing<N> {
     pub fn accelerations(&self, q: &SVector<f64, N>, v: &SVector<f64, N>) -> Option<SVector<f64, N>> {
         let d = Differences::of(q);
         let chol = self.cb.component_mul(&d.cos).cholesky()?;
-        Some(chol.solve(&self.forces(&d, v)))
+        Some(chol.solve(&self.forces(q, &d, v)))
     }
 
-    /// Right-hand side of `M q'' = forces`: gravity, friction and the centripetal terms, N m.
-    fn forces(&self, d: &Differences<N>, v: &SVector<f64, N>) -> SVector<f64, N> {
+    /// Right-hand side of `M q'' = forces`: gravity, friction, the spring and the centripetal
+    /// terms, N m. A spring of stiffness 0 adds nothing, so that the passive swing is the same
+    /// bit for bit.
+    fn forces(&self, q: &SVector<f64, N>, d: &Differences<N>, v: &SVector<f64, N>) -> SVector<f64, N> {
         let centripetal = self.cb.component_mul(&d.sin) * v.component_mul(v);
-        let f = self.friction_forces(v);
+        let mut f = self.friction_forces(v);
+        if let Some(s) = self.spring.filter(|s| s.stiffness != 0.0) {
+            f += s.unit_forces(q) * s.stiffness;
+        }
         SVector::from_fn(|i, _| (1.0 - self.k[i]) * self.w[i] * d.angle[i].0 + f[i] - centripetal[i])
     }
 
@@ -349,6 +452,13 @@ impl<const N: usize> Swing<N> {
                 gv[(f, f)] -= d.coefficient;
             }
         }
+        if let Some(s) = self.spring.filter(|s| s.stiffness != 0.0) {
+            let k = s.stiffness;
+            gq[(s.to, s.to)] -= k;
+            gq[(s.to, s.from)] += k;
+            gq[(s.from, s.to)] += k;
+            gq[(s.from, s.from)] -= k;
+        }
         (inverse * gq, inverse * gv)
     }
 
@@ -358,12 +468,13 @@ impl<const N: usize> Swing<N> {
         self.derivative_and_jacobians(x, variational).0
     }
 
-    /// The derivative and, with `variational`, the acceleration Jacobians `(d q''/d q, d q''/d v)`.
+    /// The derivative and, with `variational`, the acceleration Jacobians `(d q''/d q, d q''/d v)`
+    /// and `d q''/d stiffness` at fixed state (zero without a spring).
     fn derivative_and_jacobians(
         &self,
         x: &SwingState<N>,
         variational: bool,
-    ) -> (SwingState<N>, Option<AccelerationJacobians<N>>) {
+    ) -> (SwingState<N>, Option<(AccelerationJacobians<N>, SVector<f64, N>)>) {
         let d = Differences::of(&x.q);
         // The explicit inverse (closed form for small N) is cheaper than a factorisation here,
         // where it multiplies the forces and both Jacobian blocks.
@@ -372,7 +483,7 @@ impl<const N: usize> Swing<N> {
             bad.friction = f64::NAN;
             return (bad, None);
         };
-        let a = inverse * self.forces(&d, &x.v);
+        let a = inverse * self.forces(&x.q, &d, &x.v);
         let mut dx = SwingState {
             q: x.v,
             v: a,
@@ -386,7 +497,11 @@ impl<const N: usize> Swing<N> {
         let (aq, av) = self.acceleration_jacobians(&inverse, &d, &x.v, &a);
         dx.dq = x.dv;
         dx.dv = aq * x.dq + av * x.dv;
-        (dx, Some((aq, av)))
+        let ak = match self.spring {
+            Some(s) => inverse * s.unit_forces(&x.q),
+            None => SVector::zeros(),
+        };
+        (dx, Some(((aq, av), ak)))
     }
 
     /// Time derivative of the state with the whole initial state's sensitivities.
@@ -394,12 +509,15 @@ impl<const N: usize> Swing<N> {
         let (swing, jacobians) = self.derivative_and_jacobians(&x.swing, true);
         let mut dx = TangentState::zero();
         dx.swing = swing;
-        if let Some((aq, av)) = jacobians {
+        if let Some(((aq, av), ak)) = jacobians {
             dx.dq_q0 = x.dv_q0;
             dx.dv_q0 = aq * x.dq_q0 + av * x.dv_q0;
             let g = self.dissipated_power_gradient(&x.swing.v);
             dx.dfriction_q0 = x.dv_q0.tr_mul(&g);
             dx.dfriction_v0 = x.swing.dv.tr_mul(&g);
+            dx.dq_k = x.dv_k;
+            dx.dv_k = aq * x.dq_k + av * x.dv_k + ak;
+            dx.dfriction_k = g.dot(&x.dv_k);
         }
         dx
     }

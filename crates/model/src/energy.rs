@@ -4,7 +4,7 @@
 use crate::dynamics::{Swing, SwingState, TangentState};
 use crate::impact::ImpactEvent;
 use crate::shooting::Trajectory;
-use crate::walker::{Walker, SHANK, THIGH};
+use crate::walker::{Angles, Walker, SHANK, SWING_LINKS, THIGH};
 use nalgebra::{SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -20,15 +20,28 @@ pub struct Ledger {
     /// Kinetic energy lost at heel strike (negative if the model created energy).
     #[serde(rename = "heel_strike_J")]
     pub heel_strike: f64,
-    /// Work of the anti-gravity (muscle) forces over the swing, `E(T) - E(0) + friction`.
+    /// Work of the anti-gravity (muscle) forces over the swing, `E(T) - E(0) + friction - W_h`.
     #[serde(rename = "muscle_work_J")]
     pub muscle_work: f64,
+    /// Work of the hip spring on the swing, `W_h = integral of tau_h (phi' - theta') dt`, the
+    /// drop of its potential `1/2 kappa (phi - theta)^2` over the swing (MODEL.md section 12);
+    /// signed, positive when the spring drives the legs. 0 for a passive swing.
+    #[serde(rename = "hip_spring_work_J")]
+    pub hip_spring_work: f64,
+    /// The largest hip-spring torque over the swing, `kappa max |phi - theta|`, N m (the
+    /// angle's largest magnitude over the swing's ends and [`HIP_PEAK_SAMPLES`] - 1 evenly spaced
+    /// interior times).
+    #[serde(rename = "hip_spring_peak_torque_N_m")]
+    pub hip_spring_peak_torque: f64,
+    /// The swing time, s.
+    #[serde(rename = "swing_time_s")]
+    pub swing_time: f64,
     /// Positive work of the anti-gravity forces over the swing, summed per link (each link's
     /// muscle delivers `-k_i w_i sin q_i q_i'`; only its positive part counts): the mechanical
     /// work the muscles must supply, which negative work elsewhere cannot refund. `>= muscle_work`.
     #[serde(rename = "anti_gravity_positive_work_J")]
     pub anti_gravity_positive_work: f64,
-    /// `|E_k(0) - E_k(T) - friction|`: must sit at the integrator's tolerance.
+    /// `|E_k(0) - E_k(T) + W_h - friction|`: must sit at the integrator's tolerance.
     #[serde(rename = "closure_J")]
     pub closure: f64,
     /// Whole-body mechanical energy (kinetic + potential, true gravity) at toe-off.
@@ -58,32 +71,87 @@ pub struct Ledger {
     pub total_loss: f64,
 }
 
+/// Intervals of the swing over which [`hip_angle_peak`] samples the hip angle: its ends and the
+/// `HIP_PEAK_SAMPLES - 1` times between.
+pub const HIP_PEAK_SAMPLES: usize = 32;
+
+/// The interior times (s) of a swing of `duration` s at which [`hip_angle_peak`] samples the
+/// hip angle: `k T / HIP_PEAK_SAMPLES` for `k = 1 .. HIP_PEAK_SAMPLES - 1`.
+pub fn hip_peak_times(duration: f64) -> impl Iterator<Item = f64> {
+    (1..HIP_PEAK_SAMPLES).map(move |k| duration * k as f64 / HIP_PEAK_SAMPLES as f64)
+}
+
+/// The largest `|phi - theta|` (rad) over the swing `trajectory` that starts at angles `q0` and
+/// ends at `q1`: its ends and the [`hip_peak_times`] (NaN if a time lies outside it).
+pub fn hip_angle_peak<S: AsRef<SwingState<SWING_LINKS>>>(
+    trajectory: &Trajectory<SWING_LINKS, S>,
+    q0: &Angles<f64>,
+    q1: &Angles<f64>,
+) -> f64 {
+    let interior = hip_peak_times(trajectory.duration())
+        .map(|t| trajectory.at(t).map_or(f64::NAN, |(q, _, _)| Walker::hip_angle(&q)));
+    largest_magnitude(
+        [Walker::hip_angle(q0), Walker::hip_angle(q1)]
+            .into_iter()
+            .chain(interior),
+    )
+}
+
+/// The largest magnitude of `angles` (NaN if any is NaN).
+pub fn largest_magnitude(angles: impl Iterator<Item = f64>) -> f64 {
+    angles.fold(0.0, |m: f64, a| {
+        if a.is_nan() || m.is_nan() {
+            f64::NAN
+        } else {
+            m.max(a.abs())
+        }
+    })
+}
+
+/// What a swing's ledger takes from its whole path besides its ends.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SwingIntegrals {
+    /// Friction over the swing, J.
+    pub friction: f64,
+    /// Positive work of the anti-gravity muscles over the swing, J.
+    pub anti_gravity_positive_work: f64,
+    /// The largest `|phi - theta|` over the swing, rad ([`hip_angle_peak`]).
+    pub hip_angle_peak: f64,
+    /// The swing time, s.
+    pub duration: f64,
+}
+
 impl Ledger {
-    /// The ledger of a swing from `(q0, v0)` to `(q1, v1)` with friction integral `friction`
-    /// and anti-gravity positive work `positive_work` (both J), followed by the knee-lock event
-    /// and a heel strike that loses `heel_strike_loss` J.
+    /// The ledger of a swing from `(q0, v0)` to `(q1, v1)` with the path's `integrals`,
+    /// followed by the knee-lock event and a heel strike that loses `heel_strike_loss` J.
     pub fn of_step(
         walker: &Walker,
         start: (&Vector3<f64>, &Vector3<f64>),
         end: (&Vector3<f64>, &Vector3<f64>),
-        (friction, positive_work): (f64, f64),
+        integrals: SwingIntegrals,
         knee_lock: &ImpactEvent,
         heel_strike_loss: f64,
     ) -> Ledger {
         let s = &walker.swing;
         let (q0, v0) = start;
         let (q1, v1) = end;
+        let friction = integrals.friction;
         let leg = [THIGH, SHANK];
         let hip = walker.hip_point();
         let e0 = s.mechanical_energy(q0, v0);
         let e1 = s.mechanical_energy(q1, v1);
-        let closure = (s.effective_energy(q0, v0) - s.effective_energy(q1, v1) - friction).abs();
+        // The spring is conservative: its work is its potential's drop, in closed form.
+        let spring_work = s.spring_energy(q0) - s.spring_energy(q1);
+        let closure = (s.effective_energy(q0, v0) - s.effective_energy(q1, v1) + spring_work - friction).abs();
         Ledger {
             friction,
             knee_lock: knee_lock.loss,
             heel_strike: heel_strike_loss,
-            muscle_work: e1 - e0 + friction,
-            anti_gravity_positive_work: positive_work,
+            muscle_work: e1 - e0 + friction - spring_work,
+            hip_spring_work: spring_work,
+            hip_spring_peak_torque: walker.hip_spring() * integrals.hip_angle_peak,
+            swing_time: integrals.duration,
+            anti_gravity_positive_work: integrals.anti_gravity_positive_work,
             closure,
             initial_energy: e0,
             initial_kinetic: s.kinetic_energy(q0, v0),
@@ -99,8 +167,8 @@ impl Ledger {
 
 /// The energies of a whole periodic step (MODEL.md section 9), J, beyond the swing's [`Ledger`]
 /// (whose `heel_strike_J` is then the heel strike onto double support). Over one period, with
-/// true gravity, `W_push + W_launch + W_k = E_heelstrike + E_kneelock + friction_swing +
-/// friction_ds`: `balance_residual_J` is the difference, computed from independently obtained
+/// true gravity, `W_pre + W_push + W_launch + W_k + W_h = E_heelstrike + E_kneelock +
+/// friction_swing + friction_ds`: `balance_residual_J` is the difference, computed from independently obtained
 /// parts (the impact projection, the integrated double-support friction and muscle work, the
 /// launch's kinetic-energy jump), so it tests them.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -129,7 +197,7 @@ pub struct PeriodicLedger {
     /// Net work of the anti-gravity forces over the step, `W_k` (0 when every k is equal).
     #[serde(rename = "anti_gravity_step_J")]
     pub anti_gravity_step: f64,
-    /// `W_pre + W_push + W_launch + W_k`.
+    /// `W_pre + W_push + W_launch + W_k + W_h` (`W_h` the hip spring's work over the swing).
     #[serde(rename = "supplied_J")]
     pub supplied: f64,
     /// `E_heelstrike + E_kneelock + friction_swing + friction_ds`.
@@ -149,7 +217,7 @@ impl PeriodicLedger {
     pub fn of_step(swing: &Ledger, phase: &crate::double_support::DoubleSupportPhase, launch: f64) -> Self {
         let anti_gravity_step = swing.muscle_work + phase.anti_gravity_work;
         let pre = phase.landing.impulse_work;
-        let supplied = pre + phase.push_off_work + launch + anti_gravity_step;
+        let supplied = pre + phase.push_off_work + launch + anti_gravity_step + swing.hip_spring_work;
         let dissipated = swing.heel_strike + swing.knee_lock + swing.friction + phase.friction;
         PeriodicLedger {
             pre_emptive_push_off: pre,
@@ -189,33 +257,36 @@ pub fn anti_gravity_positive_work<const N: usize, S: AsRef<SwingState<N>>>(
         .fold(0.0, |total, piece| total + piece)
 }
 
-/// Sensitivities of [`anti_gravity_positive_work`] to the swing's initial angles and rates at a
-/// fixed swing time, `(d W / d q(0), d W / d v(0))` in J/rad and J s/rad, along a swing
-/// replayed with its tangents ([`crate::shooting::replay_with_tangents`]). The pieces'
+/// Sensitivities of [`anti_gravity_positive_work`] to the swing's initial angles and rates and
+/// to its spring's stiffness at a fixed swing time, `(d W / d q(0), d W / d v(0), d W / d kappa)`
+/// in J/rad, J s/rad and J per (N m/rad), along a swing replayed with its tangents
+/// ([`crate::shooting::replay_with_tangents`]). The pieces'
 /// ends where a power changes sign add nothing (the integrand vanishes there); a change of the
 /// swing time `T` adds `sum_i max(0, P_i(T))` per second, which the caller applies.
 pub fn anti_gravity_positive_work_tangent<const N: usize>(
     swing: &Swing<N>,
     trajectory: &Trajectory<N, TangentState<N>>,
-) -> (SVector<f64, N>, SVector<f64, N>) {
-    // Row 0: d P_i / d q(0); row 1: d P_i / d v(0), along the exact tangent of the swing.
-    let gradient = |i: usize, t: f64| -> SMatrix<f64, 2, N> {
+) -> (SVector<f64, N>, SVector<f64, N>, f64) {
+    // Row 0: d P_i / d q(0); row 1: d P_i / d v(0); row 2, column 0: d P_i / d kappa, along the
+    // exact tangent of the swing.
+    let gradient = |i: usize, t: f64| -> SMatrix<f64, 3, N> {
         let (Some((q, v, _)), Some(tangent)) = (trajectory.at(t), trajectory.tangent_at(t)) else {
             return SMatrix::repeat(f64::NAN);
         };
         let c = -swing.k[i] * swing.w[i];
         let (dp_dq, dp_dv) = (c * q[i].cos() * v[i], c * q[i].sin());
-        let mut g = SMatrix::<f64, 2, N>::zeros();
+        let mut g = SMatrix::<f64, 3, N>::zeros();
         g.set_row(0, &(tangent.q_q0.row(i) * dp_dq + tangent.v_q0.row(i) * dp_dv));
         g.set_row(1, &(tangent.q_v0.row(i) * dp_dq + tangent.v_v0.row(i) * dp_dv));
+        g[(2, 0)] = tangent.q_k[i] * dp_dq + tangent.v_k[i] * dp_dv;
         g
     };
     let total = positive_pieces(swing, trajectory)
         .into_iter()
-        .fold(SMatrix::<f64, 2, N>::zeros(), |acc, (i, from, to)| {
+        .fold(SMatrix::<f64, 3, N>::zeros(), |acc, (i, from, to)| {
             acc + gauss_legendre(|t| gradient(i, t), from, to)
         });
-    (total.row(0).transpose(), total.row(1).transpose())
+    (total.row(0).transpose(), total.row(1).transpose(), total[(2, 0)])
 }
 
 /// The link powers at time `t` of the dense swing (NaN outside it: every time asked lies inside).

@@ -497,26 +497,47 @@ impl<const N: usize> Trajectory<N, TangentState<N>> {
         let (t, a, b) = self.step_at(t)?;
         let (w, dw) = hermite5_weights(a.t, b.t, t);
         // Value and rate of one block from its values, derivatives and second derivatives.
-        let block = |p: [&SMatrix<f64, N, N>; 2], d: [&SMatrix<f64, N, N>; 2], acc: [&SMatrix<f64, N, N>; 2]| {
+        fn block<const R: usize, const C: usize>(
+            (w, dw): (&[f64; 6], &[f64; 6]),
+            p: [&SMatrix<f64, R, C>; 2],
+            d: [&SMatrix<f64, R, C>; 2],
+            acc: [&SMatrix<f64, R, C>; 2],
+        ) -> (SMatrix<f64, R, C>, SMatrix<f64, R, C>) {
             let terms = [p[0], d[0], acc[0], p[1], d[1], acc[1]];
-            let mut value = SMatrix::<f64, N, N>::zeros();
-            let mut rate = SMatrix::<f64, N, N>::zeros();
+            let mut value = SMatrix::<f64, R, C>::zeros();
+            let mut rate = SMatrix::<f64, R, C>::zeros();
             for (k, m) in terms.iter().enumerate() {
                 value += *m * w[k];
                 rate += *m * dw[k];
             }
             (value, rate)
-        };
+        }
+        let weights = (&w, &dw);
         let (q_v0, v_v0) = block(
+            weights,
             [&a.x.swing.dq, &b.x.swing.dq],
             [&a.x.swing.dv, &b.x.swing.dv],
             [&a.dx.swing.dv, &b.dx.swing.dv],
         );
         let (q_q0, v_q0) = block(
+            weights,
             [&a.x.dq_q0, &b.x.dq_q0],
             [&a.x.dv_q0, &b.x.dv_q0],
             [&a.dx.dv_q0, &b.dx.dv_q0],
         );
-        Some(Tangent { q_q0, q_v0, v_q0, v_v0 })
+        let (q_k, v_k) = block(
+            weights,
+            [&a.x.dq_k, &b.x.dq_k],
+            [&a.x.dv_k, &b.x.dv_k],
+            [&a.dx.dv_k, &b.dx.dv_k],
+        );
+        Some(Tangent {
+            q_q0,
+            q_v0,
+            v_q0,
+            v_v0,
+            q_k,
+            v_k,
+        })
     }
 }

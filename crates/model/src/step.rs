@@ -4,7 +4,7 @@
 //! ledger.
 
 use crate::double_support::{self, DoubleSupportPhase, RearLegPath};
-use crate::energy::{anti_gravity_positive_work, Ledger, PeriodicLedger};
+use crate::energy::{anti_gravity_positive_work, hip_angle_peak, Ledger, PeriodicLedger, SwingIntegrals};
 use crate::error::ModelError;
 use crate::impact::{HeelStrike, ImpactEvent};
 use crate::integrate::IntegratorSettings;
@@ -84,13 +84,15 @@ pub fn complete_step(
     })
 }
 
-/// The swing's friction and its anti-gravity muscles' positive work, J: the two integrals the
-/// ledger takes from the shot.
-fn swing_integrals(walker: &Walker, shot: &Shot<SWING_LINKS>) -> (f64, f64) {
-    (
-        shot.end.friction,
-        anti_gravity_positive_work(&walker.swing, &shot.trajectory),
-    )
+/// What the ledger takes from the shot's path: the swing's friction and its anti-gravity
+/// muscles' positive work (J), the hip angle's peak (rad) and the swing time (s).
+fn swing_integrals(walker: &Walker, shot: &Shot<SWING_LINKS>) -> SwingIntegrals {
+    SwingIntegrals {
+        friction: shot.end.friction,
+        anti_gravity_positive_work: anti_gravity_positive_work(&walker.swing, &shot.trajectory),
+        hip_angle_peak: hip_angle_peak(&shot.trajectory, &shot.boundary.start, &shot.end.q),
+        duration: shot.boundary.duration,
+    }
 }
 
 /// Completes a converged swing of a step of length `step_m` (m) into a periodic step: the knee
@@ -157,8 +159,7 @@ pub struct PushOffSolve<'a> {
 
 /// The pre-emptive impulse, the heel strike onto double support, double support and the ledgers
 /// of a periodic step of length and impulse `(step_m, impulse_n_s)` (m, N s) whose swing runs from `start` to `end` (each `(q, v)`, rad and rad/s),
-/// ends in the knee lock `knee_lock`, and has friction and anti-gravity positive work
-/// `integrals` (J): the end of [`complete_periodic_step`] after the knee lock, also evaluated
+/// ends in the knee lock `knee_lock`, and has the path's `integrals`: the end of [`complete_periodic_step`] after the knee lock, also evaluated
 /// on its own along the design sensitivities' tangents. Returns the periodic end and the
 /// swing's ledger.
 pub fn periodic_end(
@@ -167,7 +168,7 @@ pub fn periodic_end(
     start: (&Vector3<f64>, &Vector3<f64>),
     end: (&Vector3<f64>, &Vector3<f64>),
     knee_lock: &ImpactEvent,
-    integrals: (f64, f64),
+    integrals: SwingIntegrals,
     solve: &PushOffSolve,
 ) -> Result<(PeriodicEnd, Ledger), ModelError> {
     let (q0, v0) = start;

@@ -4,7 +4,7 @@
 
 use crate::body::{Body, Segment};
 use crate::chain::{link_direction, link_direction_rate, position, Chain};
-use crate::dynamics::{Damper, Swing, MAX_FRICTION, MAX_GRAVITY, MIN_GRAVITY};
+use crate::dynamics::{Damper, Spring, Swing, MAX_FRICTION, MAX_GRAVITY, MAX_STIFFNESS, MIN_GRAVITY};
 use crate::error::{check_range, ModelError};
 use crate::scalar::Scalar;
 use nalgebra::{SVector, Vector2, Vector3};
@@ -36,6 +36,10 @@ pub struct SwingParameters {
     pub knee_friction: f64,
     /// Gravity, m/s^2 (`gravity_m_s2`).
     pub gravity: f64,
+    /// The hip spring's stiffness `kappa`, N m/rad (`hip_spring_N_m_per_rad`; MODEL.md section
+    /// 12): torque `-kappa (phi - theta)` on the swing thigh, its reaction on the stance leg,
+    /// during the swing only. 0 is the passive swing.
+    pub hip_spring: f64,
 }
 
 impl SwingParameters {
@@ -46,12 +50,13 @@ impl SwingParameters {
             hip_friction: 0.0,
             knee_friction: 0.0,
             gravity: 9.81,
+            hip_spring: 0.0,
         }
     }
 
     /// The one range check of each parameter, naming its run-file field: each anti-gravity
     /// factor in [0, 1), each friction in [0, [`MAX_FRICTION`]] N m s/rad, gravity in
-    /// [[`MIN_GRAVITY`], [`MAX_GRAVITY`]] m/s^2.
+    /// [[`MIN_GRAVITY`], [`MAX_GRAVITY`]] m/s^2, the hip spring in [0, [`MAX_STIFFNESS`]] N m/rad.
     pub fn validate(&self) -> Result<(), ModelError> {
         const K: [&str; 3] = ["anti_gravity[0]", "anti_gravity[1]", "anti_gravity[2]"];
         for (field, &k) in K.iter().zip(&self.anti_gravity) {
@@ -65,7 +70,8 @@ impl SwingParameters {
         }
         check_range("hip_friction", self.hip_friction, 0.0, MAX_FRICTION)?;
         check_range("knee_friction", self.knee_friction, 0.0, MAX_FRICTION)?;
-        check_range("gravity_m_s2", self.gravity, MIN_GRAVITY, MAX_GRAVITY)
+        check_range("gravity_m_s2", self.gravity, MIN_GRAVITY, MAX_GRAVITY)?;
+        check_range("hip_spring_N_m_per_rad", self.hip_spring, 0.0, MAX_STIFFNESS)
     }
 
     /// The thesis's improved model of its Figure 14: k_thigh 0.2, k_shank 0.7, b 0.02, c 0.015.
@@ -75,6 +81,7 @@ impl SwingParameters {
             hip_friction: 0.02,
             knee_friction: 0.015,
             gravity: 9.81,
+            hip_spring: 0.0,
         }
     }
 }
@@ -134,13 +141,48 @@ impl Walker {
             parameters.gravity,
             Angles::from(parameters.anti_gravity),
             dampers,
-        )?;
+        )?
+        .with_spring(Spring {
+            from: STANCE,
+            to: THIGH,
+            stiffness: parameters.hip_spring,
+        })?;
         Ok(Walker {
             body,
             parameters,
             chain,
             swing,
         })
+    }
+
+    /// The walker with hip-spring stiffness `kappa` N m/rad (in [0, [`MAX_STIFFNESS`]]), all else
+    /// the same.
+    pub fn with_hip_spring(&self, kappa: f64) -> Result<Walker, ModelError> {
+        check_range("hip_spring_N_m_per_rad", kappa, 0.0, MAX_STIFFNESS)?;
+        let mut w = self.clone();
+        w.parameters.hip_spring = kappa;
+        if let Some(s) = w.swing.spring.as_mut() {
+            s.stiffness = kappa;
+        }
+        Ok(w)
+    }
+
+    /// The hip spring's stiffness, N m/rad.
+    pub fn hip_spring(&self) -> f64 {
+        self.parameters.hip_spring
+    }
+
+    /// The hip angle `phi - theta` (rad) at angles `q`: the spring's deflection, positive with
+    /// the swing thigh ahead of the stance leg.
+    pub fn hip_angle(q: &Angles<f64>) -> f64 {
+        q[THIGH] - q[STANCE]
+    }
+
+    /// `M_leg g L`, N m: the unit of the hip spring's stiffness (per rad) in the design, with
+    /// `M_leg` the swing leg's mass (thigh + shank) and `L` the leg length.
+    pub fn hip_spring_scale(&self) -> f64 {
+        let b = &self.body;
+        (b.thigh_mass + b.shank_mass) * self.parameters.gravity * b.leg_length()
     }
 
     /// Position coefficients of the hip.

@@ -38,7 +38,7 @@ proptest! {
         model in 0usize..3,
     ) {
         let Ok(body) = Body::from_height_mass(height, mass) else { return Ok(()) };
-        let params = SwingParameters { anti_gravity: k, hip_friction: b, knee_friction: c, gravity: 9.81 };
+        let params = SwingParameters { anti_gravity: k, hip_friction: b, knee_friction: c, gravity: 9.81, hip_spring: 0.0 };
         let Ok(walker) = Walker::new(body, params) else {
             // Rejected only for a parameter out of range.
             prop_assert!(k.iter().any(|x| *x >= 1.0) || b < 0.0 || c < 0.0);

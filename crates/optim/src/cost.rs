@@ -48,11 +48,20 @@ pub enum CostTerm {
     /// closure only):
     /// the kinetic energy the swing leg must be given beyond what double support leaves it.
     ToeOffLaunch,
+    /// The hip spring's force-rate cost (MODEL.md section 12; Kuo 2001, Doke, Donelan & Kuo 2005):
+    /// per step `c_h |tau_h|max T_ref / T`, with `|tau_h|max` the largest hip-spring torque over
+    /// the swing (N m), `T_ref = sqrt(L/g)`, `T` the swing time and `c_h` dimensionless
+    /// (`hip_spring_coefficient`, calibrated by `gait calibrate`): the muscles pay for the
+    /// torque they build and for building it fast.
+    HipSpring,
+    /// Positive part of the hip spring's work over the swing, `max(0, W_h)` ([`positive_part`]):
+    /// the spring's share of the muscles' positive work under the `positive-work` cost.
+    HipSpringWork,
 }
 
 impl CostTerm {
     /// Every term, in report order.
-    pub const ALL: [CostTerm; 8] = [
+    pub const ALL: [CostTerm; 10] = [
         CostTerm::HeelStrike,
         CostTerm::KneeLock,
         CostTerm::Friction,
@@ -61,15 +70,20 @@ impl CostTerm {
         CostTerm::KuoSwing,
         CostTerm::PushOff,
         CostTerm::ToeOffLaunch,
+        CostTerm::HipSpring,
+        CostTerm::HipSpringWork,
     ];
 
     /// The thesis's cost: heel strike, knee lock and friction.
     pub const THESIS: [CostTerm; 3] = [CostTerm::HeelStrike, CostTerm::KneeLock, CostTerm::Friction];
 
     /// Whether the term is the smoothed positive part ([`positive_part`]) of a work that can
-    /// change sign: the push-off and the toe-off launch.
+    /// change sign: the push-off, the toe-off launch and the hip spring's work.
     pub fn is_positive_part(self) -> bool {
-        matches!(self, CostTerm::PushOff | CostTerm::ToeOffLaunch)
+        matches!(
+            self,
+            CostTerm::PushOff | CostTerm::ToeOffLaunch | CostTerm::HipSpringWork
+        )
     }
 
     /// The run-file name.
@@ -83,6 +97,8 @@ impl CostTerm {
             CostTerm::KuoSwing => "kuo_swing",
             CostTerm::PushOff => "push_off",
             CostTerm::ToeOffLaunch => "toe_off_launch",
+            CostTerm::HipSpring => "hip_spring",
+            CostTerm::HipSpringWork => "hip_spring_work",
         }
     }
 
@@ -90,6 +106,24 @@ impl CostTerm {
     pub fn needs_double_support(self) -> bool {
         matches!(self, CostTerm::PushOff | CostTerm::ToeOffLaunch)
     }
+
+    /// Whether the term exists only for a swing with a hip spring.
+    pub fn needs_hip_spring(self) -> bool {
+        matches!(self, CostTerm::HipSpring | CostTerm::HipSpringWork)
+    }
+}
+
+/// The hip spring's force-rate cost of one step, J ([`CostTerm::HipSpring`]): `c_h tau_max
+/// sqrt(L/g) / T` for dimensionless coefficient `c_h`, largest hip torque `tau_max` (N m), leg
+/// length `leg_length_m`, gravity `gravity_m_s2` and swing time `swing_time_s`.
+pub fn hip_spring_per_step(
+    coefficient: f64,
+    peak_torque_n_m: f64,
+    leg_length_m: f64,
+    gravity_m_s2: f64,
+    swing_time_s: f64,
+) -> f64 {
+    coefficient * peak_torque_n_m * (leg_length_m / gravity_m_s2).sqrt() / swing_time_s
 }
 
 /// Kuo's swing-leg cost of one step, J ([`CostTerm::KuoSwing`]): `c M_leg g L (f sqrt(L/g))^3`
@@ -140,20 +174,46 @@ pub fn positive_part_slope(w: f64) -> f64 {
     }
 }
 
-/// A cost model: the terms summed and the coefficient Kuo's term needs.
+/// A cost model: the terms summed and the coefficients Kuo's and the hip spring's terms need.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CostModel {
     /// The terms summed, each at most once.
     pub terms: Vec<CostTerm>,
     /// Kuo's dimensionless coefficient `c` (>= 0), needed when `terms` has [`CostTerm::KuoSwing`].
     pub kuo_coefficient: Option<f64>,
+    /// The hip spring's dimensionless coefficient `c_h` (>= 0), needed when `terms` has
+    /// [`CostTerm::HipSpring`].
+    pub hip_spring_coefficient: Option<f64>,
+}
+
+/// The one range check of a cost coefficient (dimensionless, in [0, 1e6]), naming `field`.
+fn check_coefficient(field: &'static str, c: Option<f64>) -> Result<(), OptimError> {
+    match c {
+        Some(c) if !(c.is_finite() && (0.0..=1e6).contains(&c)) => Err(OptimError::InvalidInput {
+            field,
+            value: c,
+            reason: "must lie in [0, 1e6] (dimensionless)".into(),
+        }),
+        _ => Ok(()),
+    }
 }
 
 impl CostModel {
-    /// The model summing `terms` with Kuo coefficient `kuo_coefficient`. Fails, naming the field,
-    /// on no terms, a repeated term, a negative or non-finite coefficient, or a `kuo_swing` term
-    /// without one.
+    /// The model summing `terms` with Kuo coefficient `kuo_coefficient` and no hip-spring
+    /// coefficient ([`CostModel::with_coefficients`]).
     pub fn new(terms: Vec<CostTerm>, kuo_coefficient: Option<f64>) -> Result<Self, OptimError> {
+        Self::with_coefficients(terms, kuo_coefficient, None)
+    }
+
+    /// The model summing `terms` with Kuo coefficient `kuo_coefficient` and hip-spring
+    /// coefficient `hip_spring_coefficient`. Fails, naming the field, on no terms, a repeated
+    /// term, a negative or non-finite coefficient, or a `kuo_swing` or `hip_spring` term without
+    /// its coefficient.
+    pub fn with_coefficients(
+        terms: Vec<CostTerm>,
+        kuo_coefficient: Option<f64>,
+        hip_spring_coefficient: Option<f64>,
+    ) -> Result<Self, OptimError> {
         if terms.is_empty() {
             return Err(OptimError::InvalidInput {
                 field: "cost",
@@ -170,15 +230,8 @@ impl CostModel {
                 });
             }
         }
-        if let Some(c) = kuo_coefficient {
-            if !(c.is_finite() && (0.0..=1e6).contains(&c)) {
-                return Err(OptimError::InvalidInput {
-                    field: "kuo_coefficient",
-                    value: c,
-                    reason: "must lie in [0, 1e6] (dimensionless)".into(),
-                });
-            }
-        }
+        check_coefficient("kuo_coefficient", kuo_coefficient)?;
+        check_coefficient("hip_spring_coefficient", hip_spring_coefficient)?;
         if terms.contains(&CostTerm::KuoSwing) && kuo_coefficient.is_none() {
             return Err(OptimError::InvalidInput {
                 field: "kuo_coefficient",
@@ -186,7 +239,19 @@ impl CostModel {
                 reason: "the kuo_swing term needs a coefficient: set kuo_coefficient or kuo_calibration".into(),
             });
         }
-        Ok(CostModel { terms, kuo_coefficient })
+        if terms.contains(&CostTerm::HipSpring) && hip_spring_coefficient.is_none() {
+            return Err(OptimError::InvalidInput {
+                field: "hip_spring_coefficient",
+                value: f64::NAN,
+                reason: "the hip_spring term needs a coefficient: set hip_spring_coefficient or hip_spring_calibration"
+                    .into(),
+            });
+        }
+        Ok(CostModel {
+            terms,
+            kuo_coefficient,
+            hip_spring_coefficient,
+        })
     }
 
     /// The thesis's cost ([`CostTerm::THESIS`]).
@@ -194,6 +259,7 @@ impl CostModel {
         CostModel {
             terms: CostTerm::THESIS.to_vec(),
             kuo_coefficient: None,
+            hip_spring_coefficient: None,
         }
     }
 
@@ -250,6 +316,14 @@ impl CostModel {
             CostTerm::ToeOffLaunch => periodic?.toe_off_launch,
             CostTerm::SwingLaunch => ledger.swing_launch,
             CostTerm::AntiGravityWork => ledger.anti_gravity_positive_work,
+            CostTerm::HipSpringWork => ledger.hip_spring_work,
+            CostTerm::HipSpring => hip_spring_per_step(
+                self.hip_spring_coefficient?,
+                ledger.hip_spring_peak_torque,
+                walker.body.leg_length(),
+                walker.parameters.gravity,
+                ledger.swing_time,
+            ),
             CostTerm::KuoSwing => {
                 let b = &walker.body;
                 kuo_swing_per_step(

@@ -395,6 +395,7 @@ mod tests {
             hip_friction: 0.0,
             knee_friction: truth[2],
             gravity: 9.81,
+            hip_spring: 0.0,
         };
         let walker = Walker::new(body.clone(), params).unwrap();
         let b = Boundary {

@@ -129,6 +129,8 @@ pub struct OptimalGait {
     pub ledger: gait_model::energy::Ledger,
     /// The periodic step's own quantities (`timing.closure = "periodic"` only).
     pub periodic: Option<PeriodicReport>,
+    /// The hip spring's stiffness, N m/rad (`None` for a swing without one).
+    pub hip_spring: Option<f64>,
 }
 
 impl Optimum {
@@ -197,10 +199,7 @@ pub struct PeriodicReport {
 /// The active constraints by name: sampled path constraints once each, an active bound of the
 /// design (the SQP's `lower:i`, `upper:i`) by its variable's name (`step_length_min`).
 fn active_names(problem: &GaitProblem, active: &[String]) -> Vec<String> {
-    let design = problem
-        .timing
-        .closure()
-        .design_variables(problem.walker.body.leg_length());
+    let design = problem.design_variables();
     let mut out: Vec<String> = Vec::new();
     for a in active {
         let bound = a.split_once(':').and_then(|(side, i)| {
@@ -465,7 +464,9 @@ fn optimal_gait(problem: &GaitProblem, e: &Evaluation) -> OptimalGait {
     let s = e.gait.step_length;
     let weight = problem.walker.chain.total_mass() * problem.walker.parameters.gravity;
     let (mut terms, mut terms_per_m) = (BTreeMap::new(), BTreeMap::new());
-    for t in CostTerm::ALL {
+    let sprung = problem.hip_spring_index().is_some() || problem.walker.hip_spring() > 0.0;
+    // A swing without a spring has no spring terms to report.
+    for t in CostTerm::ALL.into_iter().filter(|t| sprung || !t.needs_hip_spring()) {
         if let Some(v) = problem.cost.term(
             t,
             &problem.walker,
@@ -495,6 +496,7 @@ fn optimal_gait(problem: &GaitProblem, e: &Evaluation) -> OptimalGait {
         released_foot_vertical_velocity: e.step.heel_strike().map(|h| h.released_foot_vertical_velocity),
         ledger: e.step.ledger,
         periodic: e.step.periodic().map(|p| periodic_report(problem, e, p)),
+        hip_spring: sprung.then_some(e.gait.hip_spring),
     }
 }
 

@@ -197,6 +197,7 @@ fn a_transfer_optimum_never_drives_the_released_foot_into_the_ground() {
                 hip_friction: 7.0606,
                 knee_friction: 1.5955,
                 gravity: 9.81,
+                hip_spring: 0.0,
             },
         )
         .unwrap();

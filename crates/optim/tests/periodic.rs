@@ -186,7 +186,7 @@ proptest! {
         speed in 0.6f64..1.3,
         work in proptest::bool::ANY,
     ) {
-        let parameters = SwingParameters { anti_gravity: [0.0, k_thigh, k_shank], hip_friction: hip, knee_friction: knee, gravity: 9.81 };
+        let parameters = SwingParameters { anti_gravity: [0.0, k_thigh, k_shank], hip_friction: hip, knee_friction: knee, gravity: 9.81, hip_spring: 0.0 };
         let terms = if work { positive_work() } else { CostTerm::THESIS.to_vec() };
         let p = problem(Body::from_height_mass(height, mass).unwrap(), parameters, speed, terms);
         let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);

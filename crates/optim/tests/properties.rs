@@ -33,7 +33,7 @@ proptest! {
         kuo in 0.0f64..2.0,
     ) {
         let body = Body::from_height_mass(height, mass).unwrap();
-        let params = SwingParameters { anti_gravity: [0.0, k_thigh, k_shank], hip_friction: friction, knee_friction: friction, gravity: 9.81 };
+        let params = SwingParameters { anti_gravity: [0.0, k_thigh, k_shank], hip_friction: friction, knee_friction: friction, gravity: 9.81, hip_spring: 0.0 };
         let walker = Walker::new(body, params).unwrap();
         let timing = [Timing::MochonMcmahon(MochonMcmahon), Timing::HipTravel(HipTravel), Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 })][closure];
         // The thesis's cost, alone or with one further term of the library.

@@ -38,6 +38,7 @@ impl Cases {
             hip_friction: self.within(0.0, 0.2),
             knee_friction: self.within(0.0, 0.2),
             gravity: 9.81,
+            hip_spring: 0.0,
         }
     }
 }

@@ -1,4 +1,5 @@
-//! The files a run file links to: `kuo_calibration` (a `gait calibrate` result) and
+//! The files a run file links to: `kuo_calibration` and `hip_spring_calibration` (`gait
+//! calibrate` results) and
 //! `parameters_from_fit` (a `gait fit` result), read into the fields they set.
 
 use super::schema::RunFile;
@@ -12,25 +13,37 @@ fn read_linked(field: &str, file: &str) -> Result<Value, GaitError> {
     serde_json::from_str(&text).map_err(|e| GaitError::field(field, format!("{file} is not valid JSON: {e}")))
 }
 
+/// The non-negative number `coefficient` of the calibration `file` that run-file field `link`
+/// names; refused if the run also sets `coefficient` itself (`obj` is the run as written).
+fn read_coefficient(obj: &Map<String, Value>, link: &str, coefficient: &str, file: &str) -> Result<f64, GaitError> {
+    if obj.contains_key(coefficient) {
+        return Err(GaitError::field(
+            coefficient,
+            format!("set either {coefficient} or {link}, not both"),
+        ));
+    }
+    let c = read_linked(link, file)?;
+    c[coefficient]
+        .as_f64()
+        .filter(|x| *x >= 0.0)
+        .ok_or_else(|| GaitError::field(link, format!("{file} has no non-negative number `{coefficient}`")))
+}
+
 impl RunFile {
-    /// Sets the fields that `kuo_calibration` and `parameters_from_fit` link to; `obj` is the run
+    /// Sets the fields that `kuo_calibration`, `hip_spring_calibration` and `parameters_from_fit`
+    /// link to; `obj` is the run
     /// as written, to refuse fields set both ways.
     pub(crate) fn read_linked_files(&mut self, obj: &Map<String, Value>) -> Result<(), GaitError> {
         if let Some(file) = &self.kuo_calibration {
-            if obj.contains_key("kuo_coefficient") {
-                return Err(GaitError::field(
-                    "kuo_coefficient",
-                    "set either kuo_coefficient or kuo_calibration, not both",
-                ));
-            }
-            let c = read_linked("kuo_calibration", file)?;
-            let value = c["kuo_coefficient"].as_f64().filter(|x| *x >= 0.0).ok_or_else(|| {
-                GaitError::field(
-                    "kuo_calibration",
-                    format!("{file} has no non-negative number `kuo_coefficient`"),
-                )
-            })?;
-            self.kuo_coefficient = Some(value);
+            self.kuo_coefficient = Some(read_coefficient(obj, "kuo_calibration", "kuo_coefficient", file)?);
+        }
+        if let Some(file) = &self.hip_spring_calibration {
+            self.hip_spring_coefficient = Some(read_coefficient(
+                obj,
+                "hip_spring_calibration",
+                "hip_spring_coefficient",
+                file,
+            )?);
         }
         if let Some(file) = self.parameters_from_fit.clone() {
             let fit = read_linked("parameters_from_fit", &file)?;

@@ -47,6 +47,7 @@ impl RunFile {
             hip_friction: self.hip_friction,
             knee_friction: self.knee_friction,
             gravity: self.gravity_m_s2,
+            hip_spring: self.hip_spring_n_m_per_rad,
         }
     }
 

@@ -3,7 +3,7 @@
 
 use gait_model::impact::HeelStrike;
 use gait_optim::cost::CostTerm;
-use gait_optim::gait::{Gradients, Timing};
+use gait_optim::gait::{Gradients, SwingActuation, Timing};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
@@ -157,6 +157,22 @@ pub struct RunFile {
     /// sets `kuo_coefficient` to its `kuo_coefficient`.
     #[serde(default)]
     pub kuo_calibration: Option<String>,
+    /// How the swing is actuated: `passive` (the default) or `hip-spring` (MODEL.md section 12:
+    /// `optimize` and `sweep` choose the hip spring's stiffness as a design variable).
+    #[serde(default)]
+    pub swing_actuation: SwingActuation,
+    /// The hip spring's stiffness `kappa`, N m/rad, for `gait shoot` (>= 0; default 0). The
+    /// optimiser chooses it under `swing_actuation = "hip-spring"` and refuses it otherwise.
+    #[serde(default, rename = "hip_spring_N_m_per_rad")]
+    pub hip_spring_n_m_per_rad: f64,
+    /// The hip spring's dimensionless force-rate cost coefficient `c_h` for the `hip_spring`
+    /// term (>= 0); or read from `hip_spring_calibration`.
+    #[serde(default)]
+    pub hip_spring_coefficient: Option<f64>,
+    /// A calibration file written by `gait calibrate` for the `hip_spring` term (path relative
+    /// to the working folder): sets `hip_spring_coefficient` to its `hip_spring_coefficient`.
+    #[serde(default)]
+    pub hip_spring_calibration: Option<String>,
     /// A fit file written by `gait fit` (path relative to the working folder): sets the fitted
     /// parameters (`anti_gravity[i]`, `hip_friction`, `knee_friction`) to its values, the
     /// frictions scaled to this body by dynamic similarity (`b M^-1 L^-1.5 g^-0.5` is kept, with
@@ -177,7 +193,7 @@ pub struct RunFile {
     /// Parameter identification from a measured swing (`gait fit`).
     #[serde(default)]
     pub fit: Option<FitSpec>,
-    /// Calibration of the Kuo coefficient on observed cadence (`gait calibrate`).
+    /// Calibration of the Kuo or hip-spring cost coefficient on observed cadence (`gait calibrate`).
     #[serde(default)]
     pub calibrate: Option<CalibrateSpec>,
 }

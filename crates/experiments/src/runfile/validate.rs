@@ -5,7 +5,7 @@ use super::schema::{RunFile, SpeedsSpec};
 use crate::error::GaitError;
 use gait_optim::cost::CostModel;
 use gait_optim::error::OptimError;
-use gait_optim::gait::check_speed;
+use gait_optim::gait::{check_speed, SwingActuation};
 
 pub(crate) fn check(field: &str, value: f64, ok: bool, reason: &str) -> Result<(), GaitError> {
     if value.is_finite() && ok {
@@ -81,13 +81,34 @@ impl RunFile {
         if self.cost.is_empty() {
             return Err(GaitError::field(f("cost"), "name at least one term"));
         }
-        // `gait calibrate` supplies the Kuo coefficient itself.
-        let coefficient = self.kuo_coefficient.or(self.calibrate.as_ref().map(|_| 0.0));
+        // `gait calibrate` supplies the coefficient it calibrates itself.
+        let calibrating = self.calibrate.as_ref().map(|_| 0.0);
         let named = |e: OptimError| match e {
             OptimError::InvalidInput { field, reason, .. } => GaitError::field(f(field), reason),
             other => GaitError::field(f("cost"), other.to_string()),
         };
-        let cost = CostModel::new(self.cost.clone(), coefficient).map_err(named)?;
+        let cost = CostModel::with_coefficients(
+            self.cost.clone(),
+            self.kuo_coefficient.or(calibrating),
+            self.hip_spring_coefficient.or(calibrating),
+        )
+        .map_err(named)?;
+        if self.swing_actuation == SwingActuation::HipSpring && self.hip_spring_n_m_per_rad != 0.0 {
+            return Err(GaitError::field(
+                f("hip_spring_N_m_per_rad"),
+                "swing_actuation = \"hip-spring\" chooses the stiffness: remove hip_spring_N_m_per_rad",
+            ));
+        }
+        let has_spring = self.swing_actuation == SwingActuation::HipSpring || self.hip_spring_n_m_per_rad > 0.0;
+        if let Some(t) = self.cost.iter().find(|t| t.needs_hip_spring() && !has_spring) {
+            return Err(GaitError::field(
+                f("cost"),
+                format!(
+                    "the term `{}` needs a hip spring: set swing_actuation = \"hip-spring\" or hip_spring_N_m_per_rad",
+                    t.name()
+                ),
+            ));
+        }
         if let Ok(body) = self.body() {
             self.timing.check(&body, &cost).map_err(named)?;
         }

@@ -23,6 +23,8 @@ pub struct Gait {
     /// The pre-emptive push-off impulse `Pi` just before heel strike, N s (0 unless the
     /// periodic closure's push-off is `split`).
     pub push_off_impulse: f64,
+    /// The hip spring's stiffness `kappa`, N m/rad (0 for a passive swing; MODEL.md section 12).
+    pub hip_spring: f64,
     /// Toe-off and heel-strike angles and the swing time.
     pub boundary: Boundary<SWING_LINKS>,
 }

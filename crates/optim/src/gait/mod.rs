@@ -5,6 +5,7 @@
 //! the periodic closure's swing time and push-off; [`constraints`] samples the constraints along
 //! the swing and double support; [`sensitivity`] differentiates cost and constraints exactly.
 
+pub mod actuation;
 pub mod closure;
 pub mod constraints;
 pub mod evaluation;
@@ -16,6 +17,7 @@ pub mod sensitivity;
 pub mod state;
 pub mod warm_start;
 
+pub use actuation::{SwingActuation, HIP_SPRING};
 pub use closure::{Closure, DoubleSupport, FixedFraction, HipTravel, MochonMcmahon, Periodic, PushOff, Timing};
 pub use evaluation::{Evaluation, Gait, Margin};
 pub use gradients::Gradients;

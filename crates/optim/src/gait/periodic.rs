@@ -4,7 +4,7 @@
 use super::evaluation::Gait;
 use super::problem::GaitProblem;
 use super::state::GaitState;
-use super::warm_start::PeriodicWarmStart;
+use super::warm_start::{PeriodicWarmStart, MAX_DESIGN};
 use crate::error::OptimError;
 use gait_model::shooting::{Boundary, ShootingSettings};
 use gait_model::step::{complete_periodic_step, Step};
@@ -95,7 +95,7 @@ impl GaitProblem {
         let first = PeriodicWarmStart {
             x,
             time: t0,
-            gradient: [0.0; 3],
+            gradient: [0.0; MAX_DESIGN],
             slope,
             friction: friction.get(),
         };

@@ -1,6 +1,7 @@
 //! The gait problem: a design point to its gait, step, cost and constraints, for the SQP.
 
-use super::closure::{Closure, DoubleSupport, Kinematics, SwingTime, Timing};
+use super::actuation::SwingActuation;
+use super::closure::{Closure, DesignVariable, DoubleSupport, Kinematics, SwingTime, Timing};
 use super::evaluation::{Evaluation, Gait};
 use super::gradients::Gradients;
 use super::names::{
@@ -17,6 +18,7 @@ use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, CreepStep, Sho
 use gait_model::step::complete_step;
 use gait_model::walker::{Walker, SWING_LINKS};
 use nalgebra::DVector;
+use std::borrow::Cow;
 
 /// The one range check of a walking speed (m/s, field `speed_m_s`): positive, finite and below
 /// 10 m/s (no walking gait of this model is faster).
@@ -50,6 +52,9 @@ pub struct GaitProblem {
     pub shooting: ShootingSettings,
     /// Creeping settings when Newton fails from the guess.
     pub creep: CreepSettings,
+    /// The swing's actuation (default passive); the hip spring's stiffness is then a design
+    /// variable and the walker's own stiffness is not used.
+    pub actuation: SwingActuation,
     gradients: Gradients,
 }
 
@@ -73,7 +78,69 @@ impl GaitProblem {
             cost,
             shooting,
             creep: CreepSettings::default(),
+            actuation: SwingActuation::Passive,
             gradients: Gradients::Exact,
+        })
+    }
+
+    /// The problem with the swing actuated by `actuation`.
+    pub fn with_actuation(mut self, actuation: SwingActuation) -> Self {
+        self.actuation = actuation;
+        self
+    }
+
+    /// The design variables in order: the closure's, then the actuation's.
+    pub fn design_variables(&self) -> Vec<DesignVariable> {
+        let mut design = self.timing.closure().design_variables(self.walker.body.leg_length());
+        design.extend_from_slice(self.actuation.design_variables());
+        design
+    }
+
+    /// The index of the hip spring's stiffness in the design (in units of
+    /// [`Walker::hip_spring_scale`]), `None` for a passive swing.
+    pub fn hip_spring_index(&self) -> Option<usize> {
+        (self.actuation == SwingActuation::HipSpring).then(|| self.timing.closure().design_variables(1.0).len())
+    }
+
+    /// The hip spring's stiffness of design `x`, N m/rad (the walker's own for a passive swing).
+    pub fn hip_spring(&self, x: &[f64]) -> f64 {
+        match self.hip_spring_index() {
+            Some(i) => x[i] * self.walker.hip_spring_scale(),
+            None => self.walker.hip_spring(),
+        }
+    }
+
+    /// Refuses a design `x` of the wrong dimension.
+    fn check_dimension(&self, x: &[f64]) -> Result<(), OptimError> {
+        if x.len() != self.dimension() {
+            return Err(OptimError::InvalidInput {
+                field: "design",
+                value: x.len() as f64,
+                reason: format!(
+                    "the `{}` closure with a {} swing has {} design variables",
+                    self.timing.closure().name(),
+                    self.actuation.name(),
+                    self.dimension()
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The walker of design `x`: this problem's, with the design's hip spring.
+    pub fn walker_at(&self, x: &[f64]) -> Result<Cow<'_, Walker>, OptimError> {
+        self.check_dimension(x)?;
+        Ok(match self.hip_spring_index() {
+            Some(_) => Cow::Owned(self.walker.with_hip_spring(self.hip_spring(x))?),
+            None => Cow::Borrowed(&self.walker),
+        })
+    }
+
+    /// This problem with the walker of design `x` ([`GaitProblem::walker_at`]).
+    pub(super) fn at_design(&self, x: &[f64]) -> Result<Cow<'_, GaitProblem>, OptimError> {
+        Ok(match self.walker_at(x)? {
+            Cow::Borrowed(_) => Cow::Borrowed(self),
+            Cow::Owned(walker) => Cow::Owned(GaitProblem { walker, ..self.clone() }),
         })
     }
 
@@ -88,15 +155,15 @@ impl GaitProblem {
         self.gradients
     }
 
-    /// Number of design variables (the closure's; the step length first).
+    /// Number of design variables (the closure's and the actuation's; the step length first).
     pub fn dimension(&self) -> usize {
-        self.timing.closure().design_variables(1.0).len()
+        self.timing.closure().design_variables(1.0).len() + self.actuation.design_variables().len()
     }
 
     /// The design of step length `step` m and stance angle at toe-off `stance` rad (ignored by a
     /// closure that fixes it), every further variable at its screening start.
     pub fn design_at(&self, step: f64, stance: f64) -> DVector<f64> {
-        let design = self.timing.closure().design_variables(self.walker.body.leg_length());
+        let design = self.design_variables();
         let values = design.iter().enumerate().map(|(i, d)| match i {
             0 => step,
             1 => stance,
@@ -149,17 +216,7 @@ impl GaitProblem {
     /// The gait of design point `x`; a periodic closure's swing time is a first guess there,
     /// predicted from the last periodic solve in `state` where there is one.
     pub fn gait(&self, state: &GaitState, x: &DVector<f64>) -> Result<Gait, OptimError> {
-        if x.len() != self.dimension() {
-            return Err(OptimError::InvalidInput {
-                field: "design",
-                value: x.len() as f64,
-                reason: format!(
-                    "the `{}` closure has {} design variables",
-                    self.timing.closure().name(),
-                    self.dimension()
-                ),
-            });
-        }
+        self.check_dimension(x.as_slice())?;
         let v = self.speed;
         let step = x[0];
         let (theta, travel) = self.stance_and_travel(x.as_slice())?;
@@ -188,6 +245,7 @@ impl GaitProblem {
             double_support_time,
             double_support_travel: travel,
             push_off_impulse: self.push_off_impulse(x.as_slice()),
+            hip_spring: self.hip_spring(x.as_slice()),
             boundary: Boundary {
                 start,
                 target,
@@ -204,6 +262,19 @@ impl GaitProblem {
 
     /// [`GaitProblem::evaluate_gait`] at `accuracy`.
     pub fn evaluate_gait_at(
+        &self,
+        state: &mut GaitState,
+        x: &DVector<f64>,
+        accuracy: Accuracy,
+    ) -> Result<Evaluation, OptimError> {
+        match self.at_design(x.as_slice())? {
+            Cow::Borrowed(p) => p.evaluate_with_own_walker(state, x, accuracy),
+            Cow::Owned(p) => p.evaluate_with_own_walker(state, x, accuracy),
+        }
+    }
+
+    /// [`GaitProblem::evaluate_gait_at`] with `self.walker` as the design's walker.
+    fn evaluate_with_own_walker(
         &self,
         state: &mut GaitState,
         x: &DVector<f64>,
@@ -258,7 +329,7 @@ impl ConstrainedProblem for GaitProblem {
     type State = GaitState;
 
     fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
-        let design = self.timing.closure().design_variables(self.walker.body.leg_length());
+        let design = self.design_variables();
         (
             DVector::from_iterator(design.len(), design.iter().map(|d| d.lower)),
             DVector::from_iterator(design.len(), design.iter().map(|d| d.upper)),

@@ -46,14 +46,15 @@ use crate::cost::{positive_part_slope, CostModel, CostTerm};
 use crate::error::OptimError;
 use crate::sqp::Derivatives;
 use gait_model::dynamics::Tangent;
-use gait_model::energy::anti_gravity_positive_work_tangent;
-use gait_model::energy::{Ledger, PeriodicLedger};
+use gait_model::energy::{anti_gravity_positive_work_tangent, hip_peak_times, largest_magnitude, HIP_PEAK_SAMPLES};
+use gait_model::energy::{Ledger, PeriodicLedger, SwingIntegrals};
 use gait_model::impact::{HeelStrike, ImpactEvent};
 use gait_model::scalar::{Dual64, Scalar};
 use gait_model::shooting::{replay_with_tangents, TangentSwing};
 use gait_model::step::{periodic_end, PushOffSolve};
-use gait_model::walker::{STANCE, SWING_LINKS};
+use gait_model::walker::{Walker, STANCE, SWING_LINKS};
 use nalgebra::{DMatrix, DVector, Vector3};
+use std::borrow::Cow;
 
 /// The quantities of one evaluation from which its cost and constraints follow by closed-form
 /// maps (or, as a tangent, their rates of change along one design direction).
@@ -73,6 +74,8 @@ struct Local {
     samples: Vec<(Vector3<f64>, Vector3<f64>)>,
     /// `(q, v)` at heel strike, before the knee lock.
     end: (Vector3<f64>, Vector3<f64>),
+    /// The hip angle `phi - theta` (rad) at each of [`hip_peak_times`].
+    hip_angles: Vec<f64>,
     /// Friction over the swing, J.
     friction: f64,
     /// Positive work of the anti-gravity muscles over the swing, J.
@@ -110,6 +113,12 @@ impl Local {
                 .map(|(a, b)| (a.0 + s * b.0, a.1 + s * b.1))
                 .collect(),
             end: (self.end.0 + s * d.end.0, self.end.1 + s * d.end.1),
+            hip_angles: self
+                .hip_angles
+                .iter()
+                .zip(&d.hip_angles)
+                .map(|(a, b)| a + s * b)
+                .collect(),
             friction: self.friction + s * d.friction,
             positive_work: self.positive_work + s * d.positive_work,
             knee_lock: stepped(&self.knee_lock, s, &d.knee_lock),
@@ -119,14 +128,15 @@ impl Local {
 }
 
 /// The rates of change of the boundary problem along one direction: of the design, the toe-off
-/// angles (rad), the heel-strike angles (rad), the swing time (s) and the hip's travel in double
-/// support (m), each per unit of the direction.
+/// angles (rad), the heel-strike angles (rad), the swing time (s), the hip's travel in double
+/// support (m) and the hip spring's stiffness (N m/rad), each per unit of the direction.
 struct Geometry {
     design: DVector<f64>,
     start: Vector3<f64>,
     target: Vector3<f64>,
     duration: f64,
     travel: f64,
+    stiffness: f64,
 }
 
 impl Geometry {
@@ -139,6 +149,7 @@ impl Geometry {
             target: Vector3::zeros(),
             duration: 1.0,
             travel: 0.0,
+            stiffness: 0.0,
         }
     }
 }
@@ -153,11 +164,18 @@ struct Shared {
     samples: Vec<SwingPoint>,
     /// The swing at heel strike.
     end: SwingPoint,
-    /// `d friction / d(q0, v0)` (J/rad, J s/rad) and the dissipated power at `T` (W).
-    friction: (Vector3<f64>, Vector3<f64>, f64),
+    /// The swing at each of [`hip_peak_times`].
+    hip_points: Vec<SwingPoint>,
+    /// `d friction / d(q0, v0, kappa)` (J/rad, J s/rad, J rad/(N m)) and the dissipated power at
+    /// `T` (W).
+    friction: Integral,
     /// The same for the muscles' positive work (zero when no cost term reads it).
-    positive_work: (Vector3<f64>, Vector3<f64>, f64),
+    positive_work: Integral,
 }
+
+/// An integral's sensitivities to the swing's initial angles and rates and to the spring's
+/// stiffness, and its integrand at the swing's end.
+type Integral = (Vector3<f64>, Vector3<f64>, f64, f64);
 
 /// `d f / d s` at `s = 0` by the central difference with step `h`.
 fn central(f: impl Fn(f64) -> Result<DVector<f64>, OptimError>, h: f64) -> Result<DVector<f64>, OptimError> {
@@ -182,6 +200,19 @@ impl GaitProblem {
     /// evaluation in `state` is `e`. A periodic closure's exact `dT/dx` goes to the next root
     /// solve's warm start in `state`.
     pub fn design_derivatives(
+        &self,
+        state: &mut GaitState,
+        x: &DVector<f64>,
+        e: &Evaluation,
+    ) -> Result<Derivatives, OptimError> {
+        match self.at_design(x.as_slice())? {
+            Cow::Borrowed(p) => p.derivatives_with_own_walker(state, x, e),
+            Cow::Owned(p) => p.derivatives_with_own_walker(state, x, e),
+        }
+    }
+
+    /// [`GaitProblem::design_derivatives`] with `self.walker` as the design's walker.
+    fn derivatives_with_own_walker(
         &self,
         state: &mut GaitState,
         x: &DVector<f64>,
@@ -291,28 +322,43 @@ impl GaitProblem {
                 what: "the swing's acceleration (singular mass matrix)".into(),
             })
         };
+        let point = |t: f64| -> Result<SwingPoint, OptimError> {
+            let (q, v, _) = traj.at(t).ok_or_else(|| outside(t))?;
+            let tangent = traj.tangent_at(t).ok_or_else(|| outside(t))?;
+            Ok((q, v, acceleration(&q, &v)?, tangent))
+        };
         let samples = sample_times(samples.max(8), e.gait.swing_time)
             .into_iter()
-            .map(|t| {
-                let (q, v, _) = traj.at(t).ok_or_else(|| outside(t))?;
-                let tangent = traj.tangent_at(t).ok_or_else(|| outside(t))?;
-                Ok((q, v, acceleration(&q, &v)?, tangent))
-            })
+            .map(point)
             .collect::<Result<Vec<_>, OptimError>>()?;
+        // The hip angle's peak is sampled only where the spring's torque is a cost.
+        let hip_points = if self.cost.terms.contains(&CostTerm::HipSpring) {
+            hip_peak_times(e.gait.swing_time)
+                .map(point)
+                .collect::<Result<Vec<_>, OptimError>>()?
+        } else {
+            Vec::new()
+        };
         let end = &shot.end;
         let (q1, v1) = (end.swing.q, end.swing.v);
         // Only the `anti_gravity_work` term reads the positive work.
         let positive_work = if self.cost.terms.contains(&CostTerm::AntiGravityWork) {
-            let (gq, gv) = anti_gravity_positive_work_tangent(&w.swing, traj);
+            let (gq, gv, gk) = anti_gravity_positive_work_tangent(&w.swing, traj);
             let end_power: f64 = w.swing.anti_gravity_powers(&q1, &v1).iter().map(|p| p.max(0.0)).sum();
-            (gq, gv, end_power)
+            (gq, gv, gk, end_power)
         } else {
-            (Vector3::zeros(), Vector3::zeros(), 0.0)
+            (Vector3::zeros(), Vector3::zeros(), 0.0, 0.0)
         };
         Ok(Shared {
             samples,
             end: (q1, v1, acceleration(&q1, &v1)?, end.tangent()),
-            friction: (end.dfriction_q0, end.dfriction_v0, w.swing.dissipated_power(&v1)),
+            hip_points,
+            friction: (
+                end.dfriction_q0,
+                end.dfriction_v0,
+                end.dfriction_k,
+                w.swing.dissipated_power(&v1),
+            ),
             positive_work,
         })
     }
@@ -327,6 +373,7 @@ impl GaitProblem {
             rates: e.step.shot.initial_rates,
             samples: shared.samples.iter().map(|s| (s.0, s.1)).collect(),
             end: (shared.end.0, shared.end.1),
+            hip_angles: shared.hip_points.iter().map(|s| Walker::hip_angle(&s.0)).collect(),
             friction: e.step.ledger.friction,
             positive_work: e.step.ledger.anti_gravity_positive_work,
             knee_lock: e.step.knee_lock,
@@ -349,6 +396,10 @@ impl GaitProblem {
         };
         let start = self.walker.toe_off_angles(theta, xd[0])?;
         let target = self.walker.heel_strike_angles(xd[0])?;
+        let stiffness = match self.hip_spring_index() {
+            Some(i) if i == j => self.walker.hip_spring_scale(),
+            _ => 0.0,
+        };
         self.propagate(
             shared,
             base,
@@ -358,6 +409,7 @@ impl GaitProblem {
                 target: target.map(Dual64::slope),
                 duration,
                 travel: travel.slope(),
+                stiffness,
             },
         )
     }
@@ -365,10 +417,10 @@ impl GaitProblem {
     /// The rates of change of the local quantities when the boundary problem changes at the
     /// rates `g`: the implicit function theorem on the shooting residual, then the tangents.
     fn propagate(&self, shared: &Shared, base: &Local, g: Geometry) -> Result<Local, OptimError> {
-        let (dq0, dtarget, dt) = (g.start, g.target, g.duration);
+        let (dq0, dtarget, dt, dk) = (g.start, g.target, g.duration, g.stiffness);
         // The implicit function theorem on the shooting residual.
         let (_, v1, a1, phi) = &shared.end;
-        let rhs = dtarget - phi.q_q0 * dq0 - v1 * dt;
+        let rhs = dtarget - phi.q_q0 * dq0 - v1 * dt - phi.q_k * dk;
         let dv0 = phi.q_v0.lu().solve(&rhs).ok_or(OptimError::NonFinite {
             what: "the shooting Jacobian dq(T)/dv(0) (singular)".into(),
         })?;
@@ -378,16 +430,25 @@ impl GaitProblem {
             .iter()
             .enumerate()
             .map(|(k, (_, v, a, tangent))| {
-                let (dq, dv) = tangent.apply(&dq0, &dv0);
+                let (dq, dv) = tangent.apply(&dq0, &dv0, dk);
                 // The sample's time is a fixed fraction of the swing time.
                 let c = (k as f64 + 0.5) / n as f64;
                 (dq + v * (c * dt), dv + a * (c * dt))
             })
             .collect();
-        let (dq1, dv1) = phi.apply(&dq0, &dv0);
-        // An integral over the swing: its sensitivity to the initial state, plus its integrand
-        // at the end times the change of the swing time.
-        let integral = |(gq, gv, end): (Vector3<f64>, Vector3<f64>, f64)| gq.dot(&dq0) + gv.dot(&dv0) + end * dt;
+        let hip_angles = shared
+            .hip_points
+            .iter()
+            .enumerate()
+            .map(|(k, (_, v, _, tangent))| {
+                let dq = tangent.apply(&dq0, &dv0, dk).0 + v * ((k + 1) as f64 / HIP_PEAK_SAMPLES as f64 * dt);
+                Walker::hip_angle(&dq)
+            })
+            .collect();
+        let (dq1, dv1) = phi.apply(&dq0, &dv0, dk);
+        // An integral over the swing: its sensitivity to the initial state and the stiffness,
+        // plus its integrand at the end times the change of the swing time.
+        let integral = |(gq, gv, gk, end): Integral| gq.dot(&dq0) + gv.dot(&dv0) + gk * dk + end * dt;
         let end = (dq1 + v1 * dt, dv1 + a1 * dt);
         let (knee_lock, heel_strike) = self.impact_tangents(base, &end)?;
         Ok(Local {
@@ -398,6 +459,7 @@ impl GaitProblem {
             rates: dv0,
             samples,
             end,
+            hip_angles,
             friction: integral(shared.friction),
             positive_work: integral(shared.positive_work),
             knee_lock,
@@ -439,7 +501,9 @@ impl GaitProblem {
         ds: Option<&DoubleSupportBase>,
         samples: usize,
     ) -> Result<DVector<f64>, OptimError> {
-        let w = &self.walker;
+        // The hip spring's stiffness is the design's.
+        let walker = self.walker_at(l.design.as_slice())?;
+        let w: &Walker = &walker;
         let n = l.samples.len();
         let times = sample_times(n, l.duration);
         let (q1, v1) = l.end;
@@ -462,7 +526,17 @@ impl GaitProblem {
         out.push(w.toe_reach_margin(l.start[STANCE], l.design[0]));
         out.extend(end_constraints(w, (&l.start, &l.rates), (&q1, &v1)));
         let step_length = l.design[0];
-        let (start, end, integrals) = ((&l.start, &l.rates), (&q1, &v1), (l.friction, l.positive_work));
+        let integrals = SwingIntegrals {
+            friction: l.friction,
+            anti_gravity_positive_work: l.positive_work,
+            hip_angle_peak: largest_magnitude(
+                [Walker::hip_angle(&l.start), Walker::hip_angle(&q1)]
+                    .into_iter()
+                    .chain(l.hip_angles.iter().copied()),
+            ),
+            duration: l.duration,
+        };
+        let (start, end) = ((&l.start, &l.rates), (&q1, &v1));
         let (ledger, periodic) = match (ds, &l.heel_strike) {
             (Some(base), _) => {
                 let solve = PushOffSolve {

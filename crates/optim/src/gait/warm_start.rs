@@ -2,9 +2,9 @@
 
 use nalgebra::DVector;
 
-/// The most design variables a periodic closure has: `(S, theta_i)`, and the pre-emptive
-/// impulse under the split push-off.
-pub(super) const MAX_DESIGN: usize = 3;
+/// The most design variables a periodic problem has: `(S, theta_i)`, the pre-emptive impulse
+/// under the split push-off, and the hip spring.
+pub(super) const MAX_DESIGN: usize = 4;
 
 /// What the last periodic root solve leaves for the next: the swing time near the last solved
 /// design as `T(x) = T0 + g . (x - x0)`, with the gradient learnt by Broyden's rank-one update
