@@ -7,10 +7,12 @@ use gait_model::body::Body;
 use gait_model::chain::{Chain, Link};
 use gait_model::dynamics::{Flow, Spring, Swing, SwingState, TangentFlow, TangentState};
 use gait_model::integrate::{integrate, IntegratorSettings, Method};
-use gait_model::shooting::{shoot, Boundary, ShootingSettings, Trajectory};
+use gait_model::shooting::{shoot, Boundary, ShootingSettings};
 use gait_model::step::complete_step;
 use gait_model::walker::{SwingParameters, Walker, STANCE, THIGH};
 use nalgebra::{Vector2, Vector3};
+
+mod common;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -74,26 +76,7 @@ fn a_leg_on_a_hip_spring_swings_with_the_springs_period() {
     let period = 2.0 * std::f64::consts::PI * (inertia_hip / (kappa + leg_mass * g * com)).sqrt();
     let spring_only = 2.0 * std::f64::consts::PI * (inertia_hip / kappa).sqrt();
     assert!((period / spring_only - 1.0).abs() < 3e-3);
-    let amplitude = 1e-4;
-    let traj = Trajectory::simulate(
-        &swing,
-        &Vector2::new(0.0, amplitude),
-        &Vector2::zeros(),
-        0.75 * period,
-        &tight(1e-13),
-    )
-    .unwrap();
-    // The leg's rate is negative on the first half swing and changes sign at half a period.
-    let (mut lo, mut hi) = (0.25 * period, 0.75 * period);
-    for _ in 0..80 {
-        let mid = 0.5 * (lo + hi);
-        if traj.at(mid).unwrap().1[1] < 0.0 {
-            lo = mid
-        } else {
-            hi = mid
-        }
-    }
-    let measured = lo + hi;
+    let measured = common::small_swing_period(&swing, &Vector2::new(0.0, 1e-4), 1, period);
     assert!(
         ((measured - period) / period).abs() < 1e-5,
         "period {measured} s vs {period} s"

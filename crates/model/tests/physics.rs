@@ -12,6 +12,8 @@ use gait_model::step::solve_step;
 use gait_model::walker::{SwingParameters, Walker};
 use nalgebra::{SMatrix, SVector, Vector1, Vector3, Vector5};
 
+mod common;
+
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
 fn walker(params: SwingParameters) -> Walker {
@@ -164,26 +166,7 @@ fn pendulum() -> (Chain<1>, f64, f64) {
 fn small_angle_pendulum_period() {
     let (chain, g, period) = pendulum();
     let swing = Swing::new(&chain, g, Vector1::new(0.0), vec![]).unwrap();
-    let amplitude = 1e-4;
-    let traj = Trajectory::simulate(
-        &swing,
-        &Vector1::new(amplitude),
-        &Vector1::zeros(),
-        0.75 * period,
-        &tight(1e-13),
-    )
-    .unwrap();
-    // The rate is negative on the first half swing and changes sign at half a period.
-    let (mut lo, mut hi) = (0.25 * period, 0.75 * period);
-    for _ in 0..80 {
-        let mid = 0.5 * (lo + hi);
-        if traj.at(mid).unwrap().1[0] < 0.0 {
-            lo = mid
-        } else {
-            hi = mid
-        }
-    }
-    let measured = lo + hi;
+    let measured = common::small_swing_period(&swing, &Vector1::new(1e-4), 0, period);
     assert!(
         ((measured - period) / period).abs() < 1e-6,
         "period {measured} vs {period}"

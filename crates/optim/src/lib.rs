@@ -39,6 +39,7 @@ pub mod evidence;
 pub mod fit;
 pub mod gait;
 pub mod optimum;
+mod polish;
 pub mod qp;
 pub mod sqp;
 pub mod status;

@@ -5,12 +5,16 @@
 //! 1. The 5 x 4 screening grid and any extra starts are evaluated at the screening tolerance
 //!    ([`crate::gait::SCREENING_TOLERANCE`]: ranking needs no more), and the `keep` best by l1
 //!    merit (plus every extra start) are polished by the SQP at the problem's own. A sweep's
-//!    first pass uses the grid alone; its second pass only the neighbouring speeds' optima, with
+//!    first pass uses the grid alone; its second pass only the neighbouring speeds' gaits (optimal or max-iterations), with
 //!    their swings' rates as the shooting's warm start, since a neighbour is usually on the right
 //!    branch of the swing's boundary problem already (the sweep keeps the better pass).
-//! 2. If the polished optimum dips between samples, the SQP is rerun with 4x, then 16x, the
+//! 2. If a search with exact derivatives ran out of iterations, it is finished with central
+//!    differences from where it stopped (exact derivatives through double support are held to
+//!    its dense output's accuracy, which can keep the KKT residual above its tolerance), and the
+//!    result kept if it is optimal or a cheaper feasible gait.
+//! 3. If the polished optimum dips between samples, the SQP is rerun with 4x, then 16x, the
 //!    samples.
-//! 3. If no feasible point was reached, a 7 x 5 evidence grid of the design space is evaluated.
+//! 4. If no feasible point was reached, a 7 x 5 evidence grid of the design space is evaluated.
 //!    Its feasible design of lowest cost, if any, is polished from that design's own swing (a
 //!    feasibility restoration that picks the branch the grid proved feasible). Otherwise the
 //!    grid's least violation is reported with the status: `no walking gait` when the most
@@ -21,13 +25,14 @@
 
 use crate::cost::CostTerm;
 use crate::gait::{Evaluation, GaitProblem, GaitState, Margin, TOE_REACH};
-use crate::sqp::{multistart, run, ConstrainedProblem, Solution, SqpSettings, Status};
+use crate::sqp::{multistart, ConstrainedProblem, SqpSettings, Status};
 use crate::status::OptimumStatus;
 use nalgebra::{DVector, Vector3};
 use std::collections::BTreeMap;
 
 pub use crate::evidence::InfeasibilityEvidence;
 use crate::evidence::{restore, tightest};
+use crate::polish::{feasible, finish_with_differences, resample_while_dipping, worst_dip};
 
 /// Settings of one optimisation. Defaults: a 5 x 4 screening grid (step length x share of the
 /// double-support range), the 2 best polished, default SQP settings.
@@ -235,10 +240,7 @@ pub fn candidates(problem: &GaitProblem, settings: &OptimizeSettings) -> Vec<DVe
     out
 }
 
-/// How far a path constraint may dip below zero between its samples (m of clearance, rad of
-/// knee flexion, body weights of reaction) before the optimisation is repeated with denser
-/// sampling.
-pub const DIP_TOLERANCE: f64 = 1e-4;
+pub use crate::polish::DIP_TOLERANCE;
 
 /// Finds the optimal gait of `problem`, screening [`candidates`] plus `extra_starts` (e.g. a
 /// neighbouring speed's optimum), its evaluations in `state` (warm-started, or
@@ -305,7 +307,6 @@ fn optimize_within(
         }
     };
     let mut evaluations = sol.evaluations;
-    let feasible = |s: &Solution| matches!(s.status, Status::Optimal | Status::MaxIterations);
     let base_samples = state.samples();
     let mut evaluated = problem.evaluate_gait(state, &sol.x);
     evaluations += 1;
@@ -327,21 +328,8 @@ fn optimize_within(
         }
         evidence = Some(grid);
     }
-    for _ in 0..2 {
-        let dips = matches!(&evaluated, Ok(e) if worst_dip(e).is_some());
-        if !(feasible(&sol) && dips) {
-            break;
-        }
-        state.set_samples(4 * state.samples());
-        if let Ok(denser) = run(problem, state, sol.x.clone(), &settings.sqp) {
-            evaluations += denser.evaluations;
-            if feasible(&denser) {
-                sol = denser;
-            }
-        }
-        evaluated = problem.evaluate_gait(state, &sol.x);
-        evaluations += 1;
-    }
+    evaluations += finish_with_differences(problem, state, &mut sol, &mut evaluated, &settings.sqp);
+    evaluations += resample_while_dipping(problem, state, &mut sol, &mut evaluated, &settings.sqp);
     state.set_samples(base_samples);
     sol.evaluations = evaluations;
     match evaluated {
@@ -435,14 +423,6 @@ fn no_walking_gait(problem: &GaitProblem, state: &GaitState, e: &Evaluation) -> 
 /// it (a singular mass matrix), and JSON would print that as `null` without saying so.
 fn finite(margins: &[Margin]) -> Vec<Margin> {
     margins.iter().filter(|m| m.value.is_finite()).cloned().collect()
-}
-
-/// The path constraint that dips furthest below `-DIP_TOLERANCE`, if any.
-fn worst_dip(e: &Evaluation) -> Option<&Margin> {
-    e.margins
-        .iter()
-        .filter(|m| m.time_s.is_some() && m.value < -DIP_TOLERANCE)
-        .min_by(|a, b| a.value.total_cmp(&b.value))
 }
 
 /// The report of an evaluation (`None`: no feasible gait).

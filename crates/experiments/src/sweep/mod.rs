@@ -1,5 +1,6 @@
 //! `gait sweep`: every (variant, speed) point of a run file optimised in parallel, then a
-//! continuation pass that re-solves each speed from its neighbours' optima and keeps the better.
+//! continuation pass that re-solves each speed from its neighbours' gaits (optimal, or feasible
+//! where the search ran out of iterations) and keeps the better.
 //!
 //! Each finished point is written at once (atomically) under `DIR/points/`, keyed by the tool
 //! version, the variant's resolved run and the speed, so an interrupted sweep resumes where it
@@ -63,7 +64,7 @@ struct Task {
 }
 
 /// A point file: the key it was computed under and the point (`None`: the continuation pass
-/// had no optimal neighbour to start from, so nothing was solved).
+/// had no neighbour with a gait to start from, so nothing was solved).
 #[derive(Serialize, Deserialize)]
 struct PointFile {
     key: String,
@@ -107,8 +108,9 @@ fn store(path: &Path, key: &str, point: &Option<Point>) -> Result<(), GaitError>
     write_atomic(path, &text)
 }
 
-/// Optimises one point; `neighbours` are optimal points of nearby speeds to start from (the
-/// continuation pass) or empty (the first pass, with the screening grid).
+/// Optimises one point; `neighbours` are points of nearby speeds with a gait (optimal or
+/// max-iterations) to start from (the continuation pass) or empty (the first pass, with the
+/// screening grid).
 fn solve(t: &Task, neighbours: &[&Point], time_limit_s: Option<f64>) -> Point {
     let optimum = match problem(&t.run, t.speed) {
         Err(e) => OptimumRecord::failed(t.speed, &e.to_string()),
@@ -134,7 +136,7 @@ fn solve(t: &Task, neighbours: &[&Point], time_limit_s: Option<f64>) -> Point {
 }
 
 /// The optimiser's settings for a point: the screening grid in the first pass, only the
-/// neighbours' optima as starts in the continuation pass; the wall-clock limit in both (it is per
+/// neighbours' gaits as starts in the continuation pass; the wall-clock limit in both (it is per
 /// point and pass).
 fn pass_settings(continuation: bool, time_limit_s: Option<f64>) -> OptimizeSettings {
     if continuation {
@@ -258,7 +260,7 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Summar
             .filter_map(|&j| grid.get(j))
             .filter_map(|&s| index(t, s))
             .map(|k| &first[k])
-            .filter(|p| p.is_optimal())
+            .filter(|p| p.optimum.status.has_gait())
             .cloned()
             .collect()
     };
