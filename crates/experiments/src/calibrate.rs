@@ -6,7 +6,8 @@
 //! The objective of a coefficient `c` is the cadence relative RMSE of the run's optimal-gait
 //! curve (the full two-pass sweep over its `speeds_m_s`) against the data set, exactly the
 //! figure a sweep's summary reports. A log-spaced scan brackets the best coefficient, argmin's
-//! golden-section search refines it. The result is a file (`kuo.json`, or `hip_spring.json`) that
+//! golden-section search refines it, and the best of every coefficient tried in the range (the
+//! cross-validation's searches included) is chosen. The result is a file (`kuo.json`, or `hip_spring.json`) that
 //! run files read with `kuo_calibration` (`hip_spring_calibration`), so no calibrated number is
 //! ever written into code or a run file by hand.
 
@@ -376,8 +377,7 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         curves: RefCell::new(Vec::new()),
     };
     let without = sweeps.trial(0.0, &data)?;
-    let (coefficient, at_bound) = search(&sweeps, &data, &spec)?;
-    let chosen = sweeps.trial(coefficient, &data)?;
+    let (searched, _) = search(&sweeps, &data, &spec)?;
     // Two-fold cross-validation by subject: calibrate on the odd-numbered subjects, judge on the
     // even-numbered ones, and the other way round. The scan is shared; each fold refines alone.
     let folds = if data.observations.iter().all(|o| o.subject.is_some()) {
@@ -406,6 +406,22 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         .map(|c| sweeps.trial(c, &data))
         .collect::<Result<_, _>>()?;
     trials.sort_by(|a, b| a.coefficient.total_cmp(&b.coefficient));
+    // The folds' searches try coefficients the first one did not: the objective is not smooth
+    // (a speed gains or loses its optimum), so the best of every coefficient tried in the range
+    // is the one chosen.
+    let [lo, hi] = spec.coefficient_range;
+    let error = |t: &Trial| t.cadence_rel_rmse.unwrap_or(f64::INFINITY);
+    let coefficient = trials
+        .iter()
+        .filter(|t| (lo..=hi).contains(&t.coefficient))
+        .min_by(|a, b| {
+            error(a)
+                .total_cmp(&error(b))
+                .then(a.coefficient.total_cmp(&b.coefficient))
+        })
+        .map_or(searched, |t| t.coefficient);
+    let at_bound = coefficient == lo || coefficient == hi;
+    let chosen = sweeps.trial(coefficient, &data)?;
     std::fs::create_dir_all(out).map_err(|e| GaitError::io(out, e))?;
     let tried: Vec<(f64, f64)> = trials
         .iter()

@@ -17,7 +17,7 @@ const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 /// Reads a swing CSV: `pct_swing`, `thigh_deg`, `shank_deg` columns, `#` comments.
 pub fn read_swing(path: &str, duration: f64) -> Result<MeasuredSwing, GaitError> {
-    let text = std::fs::read_to_string(path).map_err(|e| GaitError::io(path, e))?;
+    let text = crate::input::read_text(path, crate::input::MAX_INPUT_BYTES)?;
     let bad = |reason: String| GaitError::RunFile {
         path: path.into(),
         reason,

@@ -26,6 +26,7 @@ pub mod calibrate;
 pub mod cli;
 pub mod error;
 pub mod fit;
+pub mod input;
 pub mod observed;
 pub mod optimize;
 pub mod output;

@@ -84,6 +84,16 @@ pub fn line_chart(
     root.present().map_err(|e| err(path, e))
 }
 
+/// Coordinates beyond this magnitude (or not finite) are not drawn and do not set the axes: a
+/// tampered or absurd value (a cadence of 1e300) must neither hang the tick layout nor hide the
+/// rest.
+const PLOT_LIMIT: f64 = 1e9;
+
+/// Whether a point is drawn ([`PLOT_LIMIT`]).
+fn drawable(&(x, y): &(f64, f64)) -> bool {
+    x.is_finite() && y.is_finite() && x.abs() <= PLOT_LIMIT && y.abs() <= PLOT_LIMIT
+}
+
 /// Draws one chart on `area` (of the figure at `path`, named in errors).
 fn draw_chart(
     area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
@@ -98,6 +108,7 @@ fn draw_chart(
         .iter()
         .flat_map(|c| c.runs.iter().flatten().copied())
         .chain(scatter.iter().flat_map(|s| s.points.iter().copied()))
+        .filter(drawable)
         .collect();
     if all.is_empty() {
         return Err(err(path, "nothing to draw"));
@@ -133,7 +144,12 @@ fn draw_chart(
     {
         let c = *colour;
         chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.mix(0.6).filled())))
+            .draw_series(
+                pts.iter()
+                    .copied()
+                    .filter(drawable)
+                    .map(|p| Circle::new(p, 3, c.mix(0.6).filled())),
+            )
             .map_err(|e| err(path, e))?
             .label(*label)
             .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
@@ -143,7 +159,10 @@ fn draw_chart(
         let mut first = true;
         for run in &c.runs {
             let s = chart
-                .draw_series(LineSeries::new(run.iter().copied(), colour.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    run.iter().copied().filter(drawable),
+                    colour.stroke_width(2),
+                ))
                 .map_err(|e| err(path, e))?;
             if first {
                 s.label(c.label.clone())

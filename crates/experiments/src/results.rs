@@ -134,6 +134,10 @@ pub struct Summary {
     /// Set on a shard's summary only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<ShardRecord>,
+    /// What the user should know about the output folder (files of others left in it); printed,
+    /// not written.
+    #[serde(skip)]
+    pub warnings: Vec<String>,
 }
 
 impl Summary {
@@ -203,6 +207,7 @@ impl Summary {
             points,
             figures: Vec::new(),
             shard: None,
+            warnings: Vec::new(),
         })
     }
 

@@ -254,6 +254,57 @@ fn a_point_past_its_time_limit_is_recorded_and_the_sweep_completes() {
             p["status"]
         );
     }
+    // The limit is in the provenance, and in the points' cache key: resumed without it, the sweep
+    // solves every point again instead of reusing the failures.
+    assert_eq!(v["provenance"]["command"], "sweep --point-time-limit 0.000000001");
+    let out = sweep(&dir, "2", &[]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&outputs(&dir).0).unwrap();
+    assert_eq!(v["provenance"]["command"], "sweep");
+    let failed = v["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["status"].as_str().unwrap().starts_with("failed: time limit"))
+        .count();
+    assert_eq!(failed, 0);
+}
+
+#[test]
+fn a_thread_count_beyond_the_cap_is_refused_naming_the_variable() {
+    let dir = temp("threads");
+    let out = sweep(&dir, "99999", &[]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("RAYON_NUM_THREADS") && err.contains("256"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_sweep_over_more_points_than_the_cap_is_refused_before_it_starts() {
+    let dir = temp("points");
+    let speeds: Vec<String> = (0..6000).map(|i| format!("{:.4}", 0.5 + i as f64 * 1e-4)).collect();
+    let variants: Vec<String> = (0..4)
+        .map(|i| format!(r#"{{"name": "v{i}", "knee_friction": {}}}"#, i as f64 * 0.01))
+        .collect();
+    let run = format!(
+        r#"{{"body": {{"height_m": 1.72, "mass_kg": 70.2}}, "speeds_m_s": [{}], "variants": [{}]}}"#,
+        speeds.join(", "),
+        variants.join(", ")
+    );
+    std::fs::write(dir.join("run.json"), run).unwrap();
+    let out = gait()
+        .current_dir(&dir)
+        .args(["sweep", "run.json", "--out", "out"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("24000 points") && err.contains("at most 20000"),
+        "{err}"
+    );
+    assert!(!dir.join("out/points").exists(), "nothing is made before the check");
 }
 
 const GRID: &str = r#"{
@@ -583,6 +634,29 @@ fn merge_refuses_shards_of_other_builds_or_changed_linked_files() {
     let out = gait_in(&["merge", "s1", "s2", "--out", "bad2"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("shard.build"), "{err}");
+    // Points that do not belong to the run, or values no optimisation writes, are refused; so is
+    // a merge into one of its shards.
+    let tamper = |edit: &dyn Fn(&mut Value)| {
+        let mut t = shard.clone();
+        edit(&mut t);
+        std::fs::write(dir.join("s1/summary.json"), t.to_string()).unwrap();
+        let out = gait_in(&["merge", "s1", "s2", "--out", "bad3"]);
+        assert!(!out.status.success());
+        String::from_utf8_lossy(&out.stderr).to_string()
+    };
+    let err = tamper(&|t| t["points"][0]["speed_m_s"] = serde_json::json!(1.15));
+    assert!(err.contains("off the run's speeds"), "{err}");
+    let err = tamper(&|t| t["points"][0]["variant"] = serde_json::json!("stranger"));
+    assert!(err.contains("stranger"), "{err}");
+    let err = tamper(&|t| t["points"][0]["cadence_steps_min"] = serde_json::json!(1e300));
+    assert!(err.contains("cadence_steps_min") && err.contains("1.000e300"), "{err}");
+    std::fs::write(dir.join("s1/summary.json"), shard.to_string()).unwrap();
+    let out = gait_in(&["merge", "s1", "s2", "--out", "s1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("--out") && err.contains("shards merged"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -710,5 +784,38 @@ fn a_closed_output_pipe_is_not_a_panic() {
         out.status.success() && !err.contains("panicked"),
         "{:?}: {err}",
         out.status
+    );
+}
+
+#[test]
+fn a_sweep_owns_its_folder_removing_its_earlier_figures_and_naming_others() {
+    let dir = temp("manifest");
+    let run = |variants: &str| {
+        let text = format!(
+            r#"{{"body": {{"height_m": 1.72, "mass_kg": 70.2}}, "speeds_m_s": [1.0, 1.2], "variants": [{variants}]}}"#
+        );
+        std::fs::write(dir.join("run.json"), text).unwrap();
+        gait()
+            .current_dir(&dir)
+            .args(["sweep", "run.json", "--out", "out"])
+            .output()
+            .unwrap()
+    };
+    let two = r#"{"name": "a"}, {"name": "b", "knee_friction": 0.02}"#;
+    assert!(run(two).status.success());
+    assert!(dir.join("out/cost_b.svg").exists());
+    std::fs::write(dir.join("out/notes.txt"), "mine").unwrap();
+    let out = run(r#"{"name": "a"}"#);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        !dir.join("out/cost_b.svg").exists(),
+        "the earlier sweep's figure of b is gone"
+    );
+    assert!(dir.join("out/cost_a.svg").exists());
+    assert_eq!(std::fs::read_to_string(dir.join("out/notes.txt")).unwrap(), "mine");
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        printed.contains("warning:") && printed.contains("notes.txt"),
+        "{printed}"
     );
 }

@@ -45,9 +45,30 @@ pub enum Command {
     Merge(merge::Args),
 }
 
+/// The most worker threads a run may ask for with `RAYON_NUM_THREADS`: a sweep's points are
+/// independent and CPU-bound, so threads beyond the cores only cost their stacks and their
+/// start-up (99,999 of them turned a 0.8 s sweep into a minute).
+pub const MAX_THREADS: usize = 256;
+
+/// Refuses a `RAYON_NUM_THREADS` (read by rayon when the first parallel loop starts) that is not
+/// a count in `0..=MAX_THREADS` (0: one per core, rayon's default).
+pub fn check_thread_count(value: Option<&str>) -> Result<(), GaitError> {
+    let Some(v) = value.filter(|v| !v.trim().is_empty()) else {
+        return Ok(());
+    };
+    match v.trim().parse::<usize>() {
+        Ok(n) if n <= MAX_THREADS => Ok(()),
+        _ => Err(GaitError::field(
+            "RAYON_NUM_THREADS",
+            format!("`{v}`: give a thread count from 1 to {MAX_THREADS} (0 or unset: one per core)"),
+        )),
+    }
+}
+
 impl Cli {
     /// Runs the subcommand; returns what it prints on success.
     pub fn run(self) -> Result<String, GaitError> {
+        check_thread_count(std::env::var("RAYON_NUM_THREADS").ok().as_deref())?;
         match self.command {
             Command::Shoot(a) => shoot::run(a),
             Command::Optimize(a) => optimize::run(a),

@@ -58,8 +58,9 @@ pub fn run(args: Args) -> Result<String, GaitError> {
         cancel: None,
     };
     let summary = sweep::run(&loaded, Path::new(&args.out), &options)?;
+    let warnings: String = summary.warnings.iter().map(|w| format!("\nwarning: {w}")).collect();
     Ok(format!(
-        "{}\nwrote {}/summary.json and {}/points.csv",
+        "{}\nwrote {}/summary.json and {}/points.csv{warnings}",
         summary.render(),
         args.out,
         args.out

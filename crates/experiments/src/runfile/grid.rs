@@ -4,17 +4,45 @@
 use super::field_path::set_path;
 use super::parse::{from_value, Loaded};
 use super::schema::RunFile;
+use super::validate::MAX_VARIANTS;
 use crate::error::GaitError;
 use serde_json::{Map, Value};
+
+/// The longest variant name, characters: it names a folder, and file systems allow 255 bytes.
+const MAX_NAME: usize = 120;
+
+/// Run-file fields no sweep reads (`gait shoot` reads the single swing's, `optimize` its speed):
+/// refused as grid keys.
+const IGNORED_BY_SWEEPS: [&str; 6] = [
+    "speed_m_s",
+    "swing_time_s",
+    "toe_off_deg",
+    "heel_strike_deg",
+    "initial_rates_guess_deg_s",
+    "description",
+];
 
 impl Loaded {
     /// The variants in file order: `(index, run)` with each variant's fields laid over the base.
     /// A file without variants has one, named `base`.
     pub fn variants(&self) -> Result<Vec<(usize, RunFile)>, GaitError> {
         let combos = self.grid_combinations()?;
+        let declared_variants = self.declared_variants()?;
+        // Counted before anything is expanded: a large grid must not allocate its variants.
+        let count = combos.len().saturating_mul(declared_variants.len());
+        if count > MAX_VARIANTS {
+            return Err(GaitError::field(
+                if self.run.grid.is_some() { "grid" } else { "variants" },
+                format!(
+                    "{count} variants ({} declared x {} grid combinations): at most {MAX_VARIANTS}",
+                    declared_variants.len(),
+                    combos.len()
+                ),
+            ));
+        }
         let mut out = Vec::new();
         let declared = !self.run.variants.is_empty();
-        for (i, base) in self.declared_variants()?.into_iter().enumerate() {
+        for (i, base) in declared_variants.into_iter().enumerate() {
             let prefix = if declared {
                 format!("variants[{i}].")
             } else {
@@ -59,6 +87,14 @@ impl Loaded {
                     "a grid varies model fields; speeds, variants and names are set outside it",
                 ));
             }
+            // Fields a sweep never reads: varying them would make identical variants.
+            let root = key.split(['.', '[']).next().unwrap_or(key);
+            if IGNORED_BY_SWEEPS.contains(&root) {
+                return Err(GaitError::field(
+                    format!("grid.{key}"),
+                    format!("`{root}` is read by `gait shoot` or `optimize`, not by a sweep: every variant would be the same"),
+                ));
+            }
             let list = values
                 .as_array()
                 .filter(|l| !l.is_empty())
@@ -80,8 +116,11 @@ impl Loaded {
                 }
             }
             combos = next;
-            if combos.len() > 1_000_000 {
-                return Err(GaitError::field("grid", "more than 1,000,000 combinations"));
+            if combos.len() > MAX_VARIANTS {
+                return Err(GaitError::field(
+                    "grid",
+                    format!("more than {MAX_VARIANTS} combinations: at most {MAX_VARIANTS} variants"),
+                ));
             }
         }
         Ok(combos)
@@ -106,6 +145,15 @@ impl Loaded {
                 .get("name")
                 .and_then(Value::as_str)
                 .ok_or_else(|| GaitError::field(&field, "needs a `name` (string)"))?;
+            if name.len() > MAX_NAME {
+                return Err(GaitError::field(
+                    format!("{field}.name"),
+                    format!(
+                        "{} characters: at most {MAX_NAME} (it names the variant's folder)",
+                        name.len()
+                    ),
+                ));
+            }
             if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.+".contains(c)) {
                 return Err(GaitError::field(
                     format!("{field}.name"),

@@ -8,8 +8,8 @@ use serde_json::{Map, Value};
 
 /// A JSON file a run file links to, parsed; errors name `field`.
 fn read_linked(field: &str, file: &str) -> Result<Value, GaitError> {
-    let text =
-        std::fs::read_to_string(file).map_err(|e| GaitError::field(field, format!("cannot read {file}: {e}")))?;
+    let text = crate::input::read_text(file, crate::input::MAX_INPUT_BYTES)
+        .map_err(|e| GaitError::field(field, format!("cannot read {e}")))?;
     serde_json::from_str(&text).map_err(|e| GaitError::field(field, format!("{file} is not valid JSON: {e}")))
 }
 

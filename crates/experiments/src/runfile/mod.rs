@@ -16,7 +16,7 @@ pub mod validate;
 pub use model::deg_vec;
 pub use parse::{load, load_with, parse, parse_with, Loaded};
 pub use schema::*;
-pub use validate::speeds;
+pub use validate::{speeds, MAX_POINTS, MAX_SPEEDS, MAX_VARIANTS};
 
 #[cfg(test)]
 mod tests;

@@ -29,7 +29,7 @@ pub fn load(path: &str) -> Result<Loaded, GaitError> {
 /// Reads the run file at `path`, applies the `FIELD=VALUE` assignments of `--set` to it in
 /// order, and validates the result exactly as if the file said so.
 pub fn load_with(path: &str, assignments: &[String]) -> Result<Loaded, GaitError> {
-    let text = std::fs::read_to_string(path).map_err(|e| GaitError::io(path, e))?;
+    let text = crate::input::read_text(path, crate::input::MAX_INPUT_BYTES)?;
     parse_with(path, &text, assignments)
 }
 
@@ -74,10 +74,23 @@ pub fn parse_with(path: &str, text: &str, assignments: &[String]) -> Result<Load
         run,
         overrides: assignments.to_vec(),
     };
-    for v in loaded.variants()? {
-        v.1.validate(&format!("variants[{}].", v.0))?;
+    for (i, run) in loaded.variants()? {
+        let name = run.name.clone().unwrap_or_default();
+        run.validate(&format!("variants[{i}]."))
+            .map_err(|e| located(&format!("{path} (variant {name})"), e))?;
     }
     Ok(loaded)
+}
+
+/// A field error as an error of the file (and variant) `location`, which it then names first.
+fn located(location: &str, e: GaitError) -> GaitError {
+    match e {
+        GaitError::Field { field, reason } => GaitError::RunFile {
+            path: location.into(),
+            reason: format!("{field}: {reason}"),
+        },
+        other => other,
+    }
 }
 
 /// Deserialises `v` as a `T`, naming the failing field in the error by its whole path: `prefix`
@@ -146,7 +159,12 @@ pub(crate) fn from_value(path: &str, prefix: &str, v: &Value) -> Result<RunFile,
             "the periodic closure lands onto double support (MODEL.md section 9): heel_strike applies to the other closures; remove it",
         ));
     }
-    run.read_linked_files(obj)?;
+    // A linked file's error names the run file, the variant and the field linking it.
+    let prefixed = |e: GaitError| match e {
+        GaitError::Field { field, reason } => GaitError::field(format!("{prefix}{field}"), reason),
+        other => other,
+    };
+    run.read_linked_files(obj).map_err(|e| located(path, prefixed(e)))?;
     Ok(run)
 }
 

@@ -67,14 +67,19 @@ fn linked_calibration_and_fit_files_set_their_fields() {
     let body = r#""body": {"height_m": 1.75, "mass_kg": 70.0}"#;
     assert!(err(&format!(r#"{{{body}, "cost": ["heel_strike", "kuo_swing"]}}"#)).contains("kuo_coefficient"));
     let kuo = file("kuo.json", r#"{"kuo_coefficient": 0.25}"#);
-    let l = parse("t.json", &format!(r#"{{{body}, "kuo_calibration": "{kuo}"}}"#)).unwrap();
+    let kuo_cost = r#""cost": ["heel_strike", "kuo_swing"]"#;
+    let l = parse(
+        "t.json",
+        &format!(r#"{{{body}, {kuo_cost}, "kuo_calibration": "{kuo}"}}"#),
+    )
+    .unwrap();
     assert_eq!(l.run.kuo_coefficient, Some(0.25));
     assert!(err(&format!(
-        r#"{{{body}, "kuo_calibration": "{kuo}", "kuo_coefficient": 1}}"#
+        r#"{{{body}, {kuo_cost}, "kuo_calibration": "{kuo}", "kuo_coefficient": 1}}"#
     ))
     .contains("not both"));
     let missing = dir.join("none.json").display().to_string();
-    let e = err(&format!(r#"{{{body}, "kuo_calibration": "{missing}"}}"#));
+    let e = err(&format!(r#"{{{body}, {kuo_cost}, "kuo_calibration": "{missing}"}}"#));
     assert!(e.contains("kuo_calibration") && e.contains("none.json"), "{e}");
     // A fit to a body of half this mass and the same leg: frictions double, k is kept.
     let b = Body::example_adult().unwrap();
@@ -206,4 +211,107 @@ fn variants_override_the_base() {
     assert_eq!(v[0].1.knee_friction, 0.0);
     assert_eq!(v[1].1.knee_friction, 0.5);
     assert_eq!(v[1].1.name.as_deref(), Some("same"));
+}
+
+/// The third reliability review's findings on run files (one test each, failing before them).
+mod limits {
+    use super::*;
+
+    #[test]
+    fn a_speed_list_longer_than_the_cap_is_refused() {
+        let list: Vec<String> = (0..=MAX_SPEEDS).map(|i| format!("{}", 0.5 + i as f64 * 1e-5)).collect();
+        let e = err(&format!(
+            r#"{{"body": {{"height_m": 1.75, "mass_kg": 70.0}}, "speeds_m_s": [{}]}}"#,
+            list.join(", ")
+        ));
+        assert!(
+            e.contains("speeds_m_s") && e.contains(&format!("at most {MAX_SPEEDS}")),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_grid_with_more_variants_than_the_cap_is_refused_before_it_is_expanded() {
+        let values: Vec<String> = (0..40).map(|i| format!("{}", i as f64 * 0.001)).collect();
+        let v = values.join(", ");
+        let text = format!(
+            r#"{{"body": {{"height_m": 1.75, "mass_kg": 70.0}}, "grid": {{"knee_friction": [{v}], "hip_friction": [{v}]}}}}"#
+        );
+        let e = match parse("t.json", &text) {
+            Err(e) => e.to_string(),
+            Ok(l) => l.variants().unwrap_err().to_string(),
+        };
+        assert!(
+            e.starts_with("grid") && e.contains(&format!("at most {MAX_VARIANTS}")),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn grid_keys_no_sweep_reads_are_refused() {
+        for key in [
+            "speed_m_s",
+            "swing_time_s",
+            "toe_off_deg[0]",
+            "initial_rates_guess_deg_s",
+            "description",
+        ] {
+            let text = format!(r#"{{"body": {{"height_m": 1.75, "mass_kg": 70.0}}, "grid": {{"{key}": [1, 2]}}}}"#);
+            let e = match parse("t.json", &text) {
+                Err(e) => e.to_string(),
+                Ok(l) => l.variants().unwrap_err().to_string(),
+            };
+            assert!(
+                e.contains(&format!("grid.{key}")) && e.contains("not by a sweep"),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_coefficient_without_its_cost_term_is_refused() {
+        let base = r#""body": {"height_m": 1.75, "mass_kg": 70.0}"#;
+        let dir = std::env::temp_dir().join(format!("gaitopt-unused-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let kuo = dir.join("kuo.json");
+        std::fs::write(&kuo, r#"{"kuo_coefficient": 0.25}"#).unwrap();
+        let linked = format!("\"{}\"", kuo.display());
+        for (field, value) in [
+            ("kuo_coefficient", "0.3"),
+            ("kuo_calibration", linked.as_str()),
+            ("hip_spring_coefficient", "0.3"),
+        ] {
+            let e = err(&format!(r#"{{{base}, "{field}": {value}}}"#));
+            assert!(e.contains(field) && e.contains("has no"), "{field}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_run_file_that_is_not_a_regular_file_is_refused() {
+        let e = load(std::env::temp_dir().to_str().unwrap()).unwrap_err().to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+    }
+}
+
+/// Errors carry their context: the file and the variant, numbers in short form.
+#[test]
+fn a_variants_errors_name_the_file_the_variant_and_the_field() {
+    let body = r#""body": {"height_m": 1.75, "mass_kg": 70.0}"#;
+    let e = err(&format!(
+        r#"{{{body}, "variants": [{{"name": "a"}}, {{"name": "b", "cost": ["heel_strike", "kuo_swing"], "kuo_calibration": "/nonexistent/kuo.json"}}]}}"#
+    ));
+    assert!(
+        e.starts_with("t.json (variant b): variants[1].kuo_calibration:") && e.contains("/nonexistent/kuo.json"),
+        "{e}"
+    );
+    let e = err(&format!(
+        r#"{{{body}, "variants": [{{"name": "a"}}, {{"name": "b", "knee_friction": 1e300}}]}}"#
+    ));
+    assert!(
+        e.starts_with("t.json (variant b): variants[1].knee_friction: 1e300 "),
+        "{e}"
+    );
+    let long = "x".repeat(200);
+    let e = err(&format!(r#"{{{body}, "variants": [{{"name": "{long}"}}]}}"#));
+    assert!(e.contains("variants[0].name") && e.contains("at most 120"), "{e}");
 }

@@ -3,15 +3,36 @@
 use super::model::deg_vec;
 use super::schema::{RunFile, SpeedsSpec};
 use crate::error::GaitError;
-use gait_optim::cost::CostModel;
+use gait_optim::cost::{CostModel, CostTerm};
 use gait_optim::error::OptimError;
 use gait_optim::gait::{check_speed, SwingActuation};
+
+/// The most speeds a run may list (either form of `speeds_m_s`): a speed every 0.0001 m/s over
+/// 0.6-1.6 m/s; a study of walking speeds needs tens.
+pub const MAX_SPEEDS: usize = 10_000;
+/// The most variants a run may have after its grid is expanded: a 30 x 30 grid over a
+/// variant; the canonical sweep has 27, the parameter study 45.
+pub const MAX_VARIANTS: usize = 1_000;
+/// The most points (variants x speeds) one sweep may solve: at about 0.2 s and 5 kB of summary a
+/// point, about an hour on two cores and 100 MB; the canonical sweep has 783.
+pub const MAX_POINTS: usize = 20_000;
+
+/// `value` as an error message shows it: as written for ordinary magnitudes, in scientific
+/// notation beyond them (1e300 is not 301 digits).
+pub(crate) fn short(value: f64) -> String {
+    let a = value.abs();
+    if value == 0.0 || !value.is_finite() || (1e-4..1e6).contains(&a) {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
+    }
+}
 
 pub(crate) fn check(field: &str, value: f64, ok: bool, reason: &str) -> Result<(), GaitError> {
     if value.is_finite() && ok {
         Ok(())
     } else {
-        Err(GaitError::field(field, format!("{value} {reason}")))
+        Err(GaitError::field(field, format!("{} {reason}", short(value))))
     }
 }
 
@@ -20,7 +41,7 @@ pub(crate) fn check(field: &str, value: f64, ok: bool, reason: &str) -> Result<(
 pub(crate) fn model_error(prefix: &str, e: gait_model::ModelError) -> GaitError {
     match e {
         gait_model::ModelError::InvalidInput { field, value, reason } => {
-            GaitError::field(format!("{prefix}{field}"), format!("{value} {reason}"))
+            GaitError::field(format!("{prefix}{field}"), format!("{} {reason}", short(value)))
         }
         other => GaitError::field(format!("{prefix}model"), other.to_string()),
     }
@@ -31,7 +52,7 @@ pub(crate) fn model_error(prefix: &str, e: gait_model::ModelError) -> GaitError 
 pub(crate) fn with_value(prefix: &str, e: OptimError) -> GaitError {
     match e {
         OptimError::InvalidInput { field, value, reason } => {
-            GaitError::field(format!("{prefix}{field}"), format!("{value} {reason}"))
+            GaitError::field(format!("{prefix}{field}"), format!("{} {reason}", short(value)))
         }
         other => GaitError::field(format!("{prefix}timing"), other.to_string()),
     }
@@ -99,6 +120,31 @@ impl RunFile {
                 "swing_actuation = \"hip-spring\" chooses the stiffness: remove hip_spring_N_m_per_rad",
             ));
         }
+        // A coefficient whose term the cost does not have would be silently ignored (a linked
+        // calibration, which sets its coefficient, is named first).
+        let unused = [
+            (CostTerm::KuoSwing, "kuo_calibration", self.kuo_calibration.is_some()),
+            (CostTerm::KuoSwing, "kuo_coefficient", self.kuo_coefficient.is_some()),
+            (
+                CostTerm::HipSpring,
+                "hip_spring_calibration",
+                self.hip_spring_calibration.is_some(),
+            ),
+            (
+                CostTerm::HipSpring,
+                "hip_spring_coefficient",
+                self.hip_spring_coefficient.is_some(),
+            ),
+        ];
+        if let Some((term, field, _)) = unused.iter().find(|(t, _, given)| *given && !self.cost.contains(t)) {
+            return Err(GaitError::field(
+                f(field),
+                format!(
+                    "the cost has no `{}` term to use it: add it to cost or remove {field}",
+                    term.name()
+                ),
+            ));
+        }
         let has_spring = self.swing_actuation == SwingActuation::HipSpring || self.hip_spring_n_m_per_rad > 0.0;
         if let Some(t) = self.cost.iter().find(|t| t.needs_hip_spring() && !has_spring) {
             return Err(GaitError::field(
@@ -143,8 +189,8 @@ pub fn speeds(s: &SpeedsSpec) -> Result<Vec<f64>, String> {
             }
             // Counted in floating point first: a tiny step must not overflow the conversion.
             let count = ((r.to - r.from) / r.step + 1e-9).floor() + 1.0;
-            if count.is_nan() || count > 10_000.0 {
-                return Err(format!("{count:.0} speeds: at most 10000"));
+            if count.is_nan() || count > MAX_SPEEDS as f64 {
+                return Err(format!("{count:.0} speeds: at most {MAX_SPEEDS}"));
             }
             let n = count as usize;
             (0..n)
@@ -154,6 +200,9 @@ pub fn speeds(s: &SpeedsSpec) -> Result<Vec<f64>, String> {
     };
     if list.is_empty() {
         return Err("no speeds".into());
+    }
+    if list.len() > MAX_SPEEDS {
+        return Err(format!("{} speeds: at most {MAX_SPEEDS}", list.len()));
     }
     for &v in &list {
         if let Err(OptimError::InvalidInput { reason, .. }) = check_speed(v) {

@@ -15,6 +15,10 @@ use std::path::Path;
 /// The data set the featured variants are chosen against.
 const LEAD_DATA: &str = "wbds_young_treadmill";
 
+/// The most variants whose cost figures (`cost_<variant>.svg`, one each) a sweep draws: the
+/// canonical sweep's 27, a readable folder; a grid study's hundreds are read from `points.csv`.
+const MAX_COST_FIGURES: usize = 32;
+
 /// Every figure of a sweep into `out`; returns their file names in the order drawn.
 pub fn draw(
     out: &Path,
@@ -34,7 +38,7 @@ pub fn draw(
     if many_speeds && variants.len() <= 40 && plot::error_figure(&out.join("errors.svg"), summary, LEAD_DATA)? {
         files.push("errors.svg".into());
     }
-    if many_speeds && variants.len() <= 24 {
+    if many_speeds && variants.len() <= MAX_COST_FIGURES {
         files.extend(cost_figures(out, variants, summary)?);
     }
     if let Some(vi) = summary.best_against(LEAD_DATA) {

@@ -22,8 +22,8 @@ use crate::output::{build, fnv1a, write_atomic};
 use crate::provenance::TOOL;
 use crate::record::OptimumRecord;
 use crate::results::{Point, Summary};
-use crate::runfile::{speeds, Loaded, RunFile};
-use finalise::finalise;
+use crate::runfile::{speeds, Loaded, RunFile, MAX_POINTS};
+use finalise::{finalise, sweep_command, Ending};
 use gait_optim::gait::GaitState;
 use gait_optim::optimum::{optimize, OptimizeSettings};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -83,6 +83,8 @@ fn variant_dir(out: &Path, index: usize, name: &str) -> PathBuf {
             }
         })
         .collect();
+    // A grid's generated names can be long: the index keeps a shortened name unique.
+    let safe: String = safe.chars().take(120).collect();
     out.join("points").join(format!("{index:05}-{safe}"))
 }
 
@@ -165,13 +167,30 @@ fn tasks(loaded: &Loaded, grid: &[f64], out: &Path, options: &SweepOptions) -> R
         return Err(GaitError::field("--shard", format!("{k}/{n}: K must lie in 1..=N")));
     }
     let variants: Vec<(usize, RunFile)> = loaded.variants()?.into_iter().filter(|(i, _)| i % n == k - 1).collect();
+    // Counted before any point is made: the cap bounds the sweep's memory and its folders.
+    let count = variants.len().saturating_mul(grid.len());
+    if count > MAX_POINTS {
+        return Err(GaitError::field(
+            "speeds_m_s",
+            format!(
+                "{count} points ({} variants x {} speeds): one sweep solves at most {MAX_POINTS} (split it with --shard K/N)",
+                variants.len(),
+                grid.len()
+            ),
+        ));
+    }
     let mut tasks = Vec::new();
     for (vi, run) in &variants {
         let name = run.name.clone().unwrap_or_else(|| format!("variant{vi}"));
         let canonical = serde_json::to_string(run).map_err(|e| GaitError::field("run", e.to_string()))?;
         std::fs::create_dir_all(variant_dir(out, *vi, &name)).map_err(|e| GaitError::io(out, e))?;
         for &speed in grid {
-            let key = fnv1a(format!("{TOOL}|{}|{canonical}|{speed:.12}", build()).as_bytes());
+            // Everything that decides a point: a point that failed a shorter time limit is
+            // solved again under a longer one (or none).
+            let limit = options
+                .point_time_limit_s
+                .map_or(String::new(), |s| format!("|limit={s}"));
+            let key = fnv1a(format!("{TOOL}|{}|{canonical}|{speed:.12}{limit}", build()).as_bytes());
             tasks.push(Task {
                 variant: *vi,
                 name: name.clone(),
@@ -267,15 +286,12 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Summar
     let second = pass(2, &neighbours)?;
     bar.finish_and_clear();
     let points = first.iter().zip(second).map(|(a, b)| better_of(a, b)).collect();
-    finalise(
-        loaded,
-        &variants,
-        &grid,
-        points,
-        out,
-        options.shard,
-        options.skip_figures,
-    )
+    let ending = Ending {
+        shard: options.shard,
+        skip_figures: options.skip_figures,
+        command: &sweep_command(options.point_time_limit_s),
+    };
+    finalise(loaded, &variants, &grid, points, out, &ending)
 }
 
 /// The better of a point's two passes: the continuation's if it is optimal and cheaper (beyond
