@@ -819,3 +819,24 @@ fn a_sweep_owns_its_folder_removing_its_earlier_figures_and_naming_others() {
         "{printed}"
     );
 }
+
+#[test]
+fn a_sweep_without_any_gait_writes_its_summary_and_report_and_succeeds() {
+    // Mochon & McMahon's timing has no gait above 1.15 m/s: a legitimate outcome, not a failure.
+    let dir = temp("no-gait");
+    let run = r#"{"body": {"height_m": 1.72, "mass_kg": 70.2}, "speeds_m_s": [1.9, 2.0],
+        "variants": [{"name": "a", "timing": {"closure": "mochon-mcmahon"}},
+                     {"name": "b", "timing": {"closure": "mochon-mcmahon"}, "knee_friction": 0.01}]}"#;
+    std::fs::write(dir.join("run.json"), run).unwrap();
+    let out = gait()
+        .current_dir(&dir)
+        .args(["sweep", "run.json", "--out", "out"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).unwrap()).unwrap();
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 4);
+    assert!(points.iter().all(|p| p["status"] != "optimal"));
+    assert!(dir.join("out/REPORT.md").exists());
+}

@@ -14,7 +14,7 @@ fn cases() -> u32 {
         .unwrap_or(512)
 }
 
-const FIELDS: [&str; 28] = [
+const FIELDS: [&str; 32] = [
     "body",
     "anti_gravity",
     "hip_friction",
@@ -39,6 +39,10 @@ const FIELDS: [&str; 28] = [
     "tolerance",
     "kuo_coefficient",
     "kuo_calibration",
+    "swing_actuation",
+    "hip_spring_N_m_per_rad",
+    "hip_spring_coefficient",
+    "hip_spring_calibration",
     "parameters_from_fit",
     "calibrate",
     "coefficient_range",
@@ -75,6 +79,10 @@ fn leaf() -> impl Strategy<Value = Value> {
             Just("anti_gravity_work"),
             Just("results/fit/fit.json"),
             Just("results/calibration/kuo.json"),
+            Just("hip-spring"),
+            Just("hip_spring"),
+            Just("/dev/zero"),
+            Just("/tmp"),
             Just("x"),
             Just("")
         ]
