@@ -58,7 +58,9 @@ pub struct SweepOptions {
 struct Task {
     variant: usize,
     name: String,
-    run: RunFile,
+    /// The variant's run, shared by its tasks (a copy each would repeat its speed list per
+    /// speed).
+    run: Arc<RunFile>,
     speed: f64,
     key: String,
 }
@@ -183,18 +185,21 @@ fn tasks(loaded: &Loaded, grid: &[f64], out: &Path, options: &SweepOptions) -> R
     for (vi, run) in &variants {
         let name = run.name.clone().unwrap_or_else(|| format!("variant{vi}"));
         let canonical = serde_json::to_string(run).map_err(|e| GaitError::field("run", e.to_string()))?;
+        // Everything that decides a point: the tool, the build, the variant's run, the speed and
+        // the time limit (a point that failed a shorter limit is solved again under a longer
+        // one, or none). The run is hashed once per variant.
+        let variant_key = fnv1a(format!("{TOOL}|{}|{canonical}", build()).as_bytes());
+        let limit = options
+            .point_time_limit_s
+            .map_or(String::new(), |s| format!("|limit={s}"));
         std::fs::create_dir_all(variant_dir(out, *vi, &name)).map_err(|e| GaitError::io(out, e))?;
+        let shared = Arc::new(run.clone());
         for &speed in grid {
-            // Everything that decides a point: a point that failed a shorter time limit is
-            // solved again under a longer one (or none).
-            let limit = options
-                .point_time_limit_s
-                .map_or(String::new(), |s| format!("|limit={s}"));
-            let key = fnv1a(format!("{TOOL}|{}|{canonical}|{speed:.12}{limit}", build()).as_bytes());
+            let key = fnv1a(format!("{variant_key}|{speed:.12}{limit}").as_bytes());
             tasks.push(Task {
                 variant: *vi,
                 name: name.clone(),
-                run: run.clone(),
+                run: Arc::clone(&shared),
                 speed,
                 key,
             });
@@ -329,9 +334,11 @@ mod tests {
         let task = |speed: f64| Task {
             variant: 0,
             name: "v".into(),
-            run: crate::runfile::parse("t.json", r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}}"#)
-                .unwrap()
-                .run,
+            run: Arc::new(
+                crate::runfile::parse("t.json", r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}}"#)
+                    .unwrap()
+                    .run,
+            ),
             speed,
             key: String::new(),
         };
