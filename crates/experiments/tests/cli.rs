@@ -840,3 +840,30 @@ fn a_sweep_without_any_gait_writes_its_summary_and_report_and_succeeds() {
     assert!(points.iter().all(|p| p["status"] != "optimal"));
     assert!(dir.join("out/REPORT.md").exists());
 }
+
+#[test]
+fn the_thesis_command_reports_a_figure_it_has_nothing_to_draw_for_instead_of_failing() {
+    // Under a tenth of a metre per second squared of gravity the free swing converges without
+    // creeping: Figure 7 has no curve. Before, the whole command failed ("nothing to draw").
+    let dir = temp("thesis-free");
+    let mut free: Value =
+        serde_json::from_str(&std::fs::read_to_string(repo().join("experiments/thesis/free.json")).unwrap()).unwrap();
+    free["gravity_m_s2"] = serde_json::json!(0.1);
+    std::fs::write(dir.join("free.json"), free.to_string()).unwrap();
+    let improved = repo().join("experiments/thesis/improved.json");
+    let out = gait()
+        .current_dir(&dir)
+        .args(["thesis", "--free", "free.json", "--improved"])
+        .arg(&improved)
+        .args(["--out", "out"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = std::fs::read_to_string(dir.join("out/REPORT.md")).unwrap();
+    assert!(
+        report.contains("*Figure 7: nothing to draw for this model.*"),
+        "{report}"
+    );
+    assert!(!dir.join("out/fig7_creeping.svg").exists());
+    assert!(dir.join("out/results.json").exists());
+}

@@ -105,8 +105,12 @@ pub struct Charts<'a> {
 }
 
 impl Charts<'_> {
-    /// A line chart `file` in the folder.
+    /// A line chart `file` in the folder; none if no curve has a point (a model without, say,
+    /// creeping steps: the report then says so instead of linking it).
     fn line(&mut self, file: &str, title: &str, x: &str, y: &str, curves: &[Curve]) -> Result<(), GaitError> {
+        if curves.iter().all(|c| c.runs.iter().all(|r| r.is_empty())) {
+            return Ok(());
+        }
         plot::line_chart(&self.out.join(file), title, x, y, curves, &[])?;
         self.files.push(file.to_string());
         Ok(())

@@ -113,7 +113,29 @@ pub fn render(r: &ThesisResults, table1: &str, free: &shoot::ShootReport, lowest
         s += &format!("| {swing} | {model} | {loss:.3} | {hip:.4} |\n");
     }
     s += "\n`double-support` stops the hip (both straight legs pinned); `thesis-euclidean` projects the same constraints in the Euclidean metric, so its loss differs from the mass-weighted projection's and is not coordinate invariant (and can be negative: see the model's tests).\n";
-    s
+    drawn_only(&s, &r.figures)
+}
+
+/// `text` with every image link to a figure not in `figures` (one with nothing to draw for this
+/// model) replaced by a line saying so.
+fn drawn_only(text: &str, figures: &[String]) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(start) = rest.find("![") {
+        let link = rest[start..]
+            .find("](")
+            .and_then(|m| rest[start + m..].find(')').map(|e| (start + m, start + m + e)));
+        let Some((mid, end)) = link else { break };
+        let (alt, file) = (&rest[start + 2..mid], &rest[mid + 2..end]);
+        out += &rest[..start];
+        if figures.iter().any(|f| f == file) {
+            out += &rest[start..=end];
+        } else {
+            out += &format!("*{alt}: nothing to draw for this model.*");
+        }
+        rest = &rest[end + 1..];
+    }
+    out + rest
 }
 
 /// `a, b, c` to two decimals.
