@@ -47,14 +47,6 @@ impl Calibrated {
         }
     }
 
-    /// The run-file field that links a calibration file.
-    pub fn link(self) -> &'static str {
-        match self {
-            Calibrated::KuoSwing => "kuo_calibration",
-            Calibrated::HipSpring => "hip_spring_calibration",
-        }
-    }
-
     /// The calibration file's name.
     pub fn file(self) -> &'static str {
         match self {

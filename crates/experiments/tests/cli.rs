@@ -140,16 +140,23 @@ const SMALL: &str = r#"{
   ]
 }"#;
 
-fn sweep(dir: &Path, threads: &str, extra: &[&str]) -> std::process::Output {
-    let run = dir.join("run.json");
-    std::fs::write(&run, SMALL).unwrap();
-    gait()
+/// `gait sweep run.json --out out` in `dir`, with `text` written as `run.json` and `threads` as
+/// `RAYON_NUM_THREADS` (unset: `None`).
+fn sweep_file(dir: &Path, text: &str, threads: Option<&str>, extra: &[&str]) -> std::process::Output {
+    std::fs::write(dir.join("run.json"), text).unwrap();
+    let mut command = gait();
+    command
         .current_dir(dir)
-        .env("RAYON_NUM_THREADS", threads)
         .args(["sweep", "run.json", "--out", "out"])
-        .args(extra)
-        .output()
-        .unwrap()
+        .args(extra);
+    if let Some(t) = threads {
+        command.env("RAYON_NUM_THREADS", t);
+    }
+    command.output().unwrap()
+}
+
+fn sweep(dir: &Path, threads: &str, extra: &[&str]) -> std::process::Output {
+    sweep_file(dir, SMALL, Some(threads), extra)
 }
 
 fn outputs(dir: &Path) -> (Vec<u8>, Vec<u8>) {
@@ -293,12 +300,7 @@ fn a_sweep_over_more_points_than_the_cap_is_refused_before_it_starts() {
         speeds.join(", "),
         variants.join(", ")
     );
-    std::fs::write(dir.join("run.json"), run).unwrap();
-    let out = gait()
-        .current_dir(&dir)
-        .args(["sweep", "run.json", "--out", "out"])
-        .output()
-        .unwrap();
+    let out = sweep_file(&dir, &run, None, &[]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         !out.status.success() && err.contains("24000 points") && err.contains("at most 20000"),
@@ -794,12 +796,7 @@ fn a_sweep_owns_its_folder_removing_its_earlier_figures_and_naming_others() {
         let text = format!(
             r#"{{"body": {{"height_m": 1.72, "mass_kg": 70.2}}, "speeds_m_s": [1.0, 1.2], "variants": [{variants}]}}"#
         );
-        std::fs::write(dir.join("run.json"), text).unwrap();
-        gait()
-            .current_dir(&dir)
-            .args(["sweep", "run.json", "--out", "out"])
-            .output()
-            .unwrap()
+        sweep_file(&dir, &text, None, &[])
     };
     let two = r#"{"name": "a"}, {"name": "b", "knee_friction": 0.02}"#;
     assert!(run(two).status.success());
@@ -827,12 +824,7 @@ fn a_sweep_without_any_gait_writes_its_summary_and_report_and_succeeds() {
     let run = r#"{"body": {"height_m": 1.72, "mass_kg": 70.2}, "speeds_m_s": [1.9, 2.0],
         "variants": [{"name": "a", "timing": {"closure": "mochon-mcmahon"}},
                      {"name": "b", "timing": {"closure": "mochon-mcmahon"}, "knee_friction": 0.01}]}"#;
-    std::fs::write(dir.join("run.json"), run).unwrap();
-    let out = gait()
-        .current_dir(&dir)
-        .args(["sweep", "run.json", "--out", "out"])
-        .output()
-        .unwrap();
+    let out = sweep_file(&dir, run, None, &[]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: Value = serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).unwrap()).unwrap();
     let points = v["points"].as_array().unwrap();

@@ -5,8 +5,8 @@
 
 use gait_model::body::Body;
 use gait_model::chain::{Chain, Link};
-use gait_model::dynamics::{Flow, Spring, Swing, SwingState, TangentFlow, TangentState};
-use gait_model::integrate::{integrate, IntegratorSettings, Method};
+use gait_model::dynamics::{Spring, Swing};
+use gait_model::integrate::{IntegratorSettings, Method};
 use gait_model::shooting::{shoot, Boundary, ShootingSettings};
 use gait_model::step::complete_step;
 use gait_model::walker::{SwingParameters, Walker, STANCE, THIGH};
@@ -155,21 +155,7 @@ fn a_spring_of_stiffness_zero_changes_nothing() {
     without.swing.spring = None;
     let q0 = Vector3::new(10.0, -9.4, -55.0) * DEG;
     let v0 = Vector3::new(-78.0, 184.0, 30.0) * DEG;
-    let run = |w: &Walker| {
-        integrate(
-            &Flow {
-                swing: &w.swing,
-                variational: true,
-            },
-            &tight(1e-10),
-            0.0,
-            SwingState::start(q0, v0),
-            0.4,
-            None,
-        )
-        .unwrap()
-        .x
-    };
+    let run = |w: &Walker| common::flow_end(&w.swing, (q0, v0), 0.4, true, &tight(1e-10));
     assert_eq!(run(&with), run(&without));
 }
 
@@ -185,31 +171,8 @@ fn the_stiffness_sensitivities_match_differences() {
     let q0 = Vector3::new(10.0, -9.4, -55.0) * DEG;
     let v0 = Vector3::new(-78.0, 184.0, 30.0) * DEG;
     let s = tight(1e-13);
-    let flow = |swing: &Swing<3>, v: Vector3<f64>| {
-        integrate(
-            &Flow {
-                swing,
-                variational: false,
-            },
-            &s,
-            0.0,
-            SwingState::start(q0, v),
-            0.4,
-            None,
-        )
-        .unwrap()
-        .x
-    };
-    let exact = integrate(
-        &TangentFlow { swing: &w.swing },
-        &s,
-        0.0,
-        TangentState::start(q0, v0),
-        0.4,
-        None,
-    )
-    .unwrap()
-    .x;
+    let flow = |swing: &Swing<3>, v: Vector3<f64>| common::flow_end(swing, (q0, v), 0.4, false, &s);
+    let exact = common::tangent_end(&w.swing, (q0, v0), 0.4, &s);
     let at = |k: f64| w.with_hip_spring(k).unwrap().swing;
     let h = 1e-3;
     let (plus, minus) = (flow(&at(kappa + h), v0), flow(&at(kappa - h), v0));

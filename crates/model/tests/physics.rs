@@ -181,31 +181,8 @@ fn state_sensitivities_match_finite_differences() {
     let q0 = Vector3::new(10.0, -9.4, -55.0) * DEG;
     let v0 = Vector3::new(-78.0, 184.0, 30.0) * DEG;
     let s = tight(1e-13);
-    let run = |q: Vector3<f64>, v: Vector3<f64>, variational| {
-        integrate(
-            &Flow {
-                swing: &w.swing,
-                variational,
-            },
-            &s,
-            0.0,
-            SwingState::start(q, v),
-            0.4,
-            None,
-        )
-        .unwrap()
-        .x
-    };
-    let exact = integrate(
-        &TangentFlow { swing: &w.swing },
-        &s,
-        0.0,
-        TangentState::start(q0, v0),
-        0.4,
-        None,
-    )
-    .unwrap()
-    .x;
+    let run = |q: Vector3<f64>, v: Vector3<f64>, variational| common::flow_end(&w.swing, (q, v), 0.4, variational, &s);
+    let exact = common::tangent_end(&w.swing, (q0, v0), 0.4, &s);
     // The shooting's own flow integrates the same rate blocks, and the same swing bit for bit.
     let rates = run(q0, v0, true);
     assert_eq!(

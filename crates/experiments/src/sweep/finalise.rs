@@ -40,11 +40,12 @@ pub(super) fn finalise(
 ) -> Result<Summary, GaitError> {
     let (shard, skip_figures) = (ending.shard, ending.skip_figures);
     std::fs::create_dir_all(out).map_err(|e| GaitError::io(out, e))?;
-    let earlier = earlier_figures(out);
     let mut summary = Summary::new(loaded, variants, grid, points)?;
     summary.provenance.command = ending.command.into();
     write_atomic(&out.join("points.csv"), &summary.csv())?;
     if shard.is_none() && !skip_figures {
+        // The earlier sweep's manifest is its summary.json, still on disk until written below.
+        let earlier = earlier_figures(out);
         summary.figures = figures::draw(out, loaded, variants, &summary)?;
         summary.warnings = tidy(out, &earlier, &summary.figures)?;
     }

@@ -1,7 +1,7 @@
 //! Helpers the model's test files share.
 
-use gait_model::dynamics::Swing;
-use gait_model::integrate::{IntegratorSettings, Method};
+use gait_model::dynamics::{Flow, Swing, SwingState, TangentFlow, TangentState};
+use gait_model::integrate::{integrate, IntegratorSettings, Method};
 use gait_model::shooting::Trajectory;
 use nalgebra::SVector;
 
@@ -29,4 +29,38 @@ pub fn small_swing_period<const N: usize>(
         }
     }
     lo + hi
+}
+
+/// The swing of `swing` from `(q, v)` after `duration` s under `integrator`, with the rates'
+/// sensitivities if `variational`.
+pub fn flow_end<const N: usize>(
+    swing: &Swing<N>,
+    (q, v): (SVector<f64, N>, SVector<f64, N>),
+    duration: f64,
+    variational: bool,
+    integrator: &IntegratorSettings,
+) -> SwingState<N> {
+    let flow = Flow { swing, variational };
+    integrate(&flow, integrator, 0.0, SwingState::start(q, v), duration, None)
+        .unwrap()
+        .x
+}
+
+/// The same with the sensitivities to the whole initial state and the spring's stiffness.
+pub fn tangent_end<const N: usize>(
+    swing: &Swing<N>,
+    (q, v): (SVector<f64, N>, SVector<f64, N>),
+    duration: f64,
+    integrator: &IntegratorSettings,
+) -> TangentState<N> {
+    integrate(
+        &TangentFlow { swing },
+        integrator,
+        0.0,
+        TangentState::start(q, v),
+        duration,
+        None,
+    )
+    .unwrap()
+    .x
 }

@@ -267,10 +267,8 @@ impl GaitProblem {
         x: &DVector<f64>,
         accuracy: Accuracy,
     ) -> Result<Evaluation, OptimError> {
-        match self.at_design(x.as_slice())? {
-            Cow::Borrowed(p) => p.evaluate_with_own_walker(state, x, accuracy),
-            Cow::Owned(p) => p.evaluate_with_own_walker(state, x, accuracy),
-        }
+        self.at_design(x.as_slice())?
+            .evaluate_with_own_walker(state, x, accuracy)
     }
 
     /// [`GaitProblem::evaluate_gait_at`] with `self.walker` as the design's walker.

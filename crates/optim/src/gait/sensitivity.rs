@@ -54,7 +54,6 @@ use gait_model::shooting::{replay_with_tangents, TangentSwing};
 use gait_model::step::{periodic_end, PushOffSolve};
 use gait_model::walker::{Walker, STANCE, SWING_LINKS};
 use nalgebra::{DMatrix, DVector, Vector3};
-use std::borrow::Cow;
 
 /// The quantities of one evaluation from which its cost and constraints follow by closed-form
 /// maps (or, as a tangent, their rates of change along one design direction).
@@ -205,10 +204,7 @@ impl GaitProblem {
         x: &DVector<f64>,
         e: &Evaluation,
     ) -> Result<Derivatives, OptimError> {
-        match self.at_design(x.as_slice())? {
-            Cow::Borrowed(p) => p.derivatives_with_own_walker(state, x, e),
-            Cow::Owned(p) => p.derivatives_with_own_walker(state, x, e),
-        }
+        self.at_design(x.as_slice())?.derivatives_with_own_walker(state, x, e)
     }
 
     /// [`GaitProblem::design_derivatives`] with `self.walker` as the design's walker.
