@@ -12,8 +12,9 @@
 //!    differences from where it stopped (exact derivatives through double support are held to
 //!    its dense output's accuracy, which can keep the KKT residual above its tolerance), and the
 //!    result kept if it is optimal or a cheaper feasible gait.
-//! 3. If the polished optimum dips between samples, the SQP is rerun with 4x, then 16x, the
-//!    samples.
+//! 3. If the polished optimum's path constraints dip below `-DIP_TOLERANCE` between samples,
+//!    the SQP is rerun with a sample added at each dip's refined minimum, until none dips (at
+//!    most [`REFINEMENT_ROUNDS`] rounds).
 //! 4. If no feasible point was reached, a 7 x 5 evidence grid of the design space is evaluated.
 //!    Its feasible design of lowest cost, if any, is polished from that design's own swing (a
 //!    feasibility restoration that picks the branch the grid proved feasible). Otherwise the
@@ -32,7 +33,7 @@ use std::collections::BTreeMap;
 
 pub use crate::evidence::InfeasibilityEvidence;
 use crate::evidence::{restore, tightest};
-use crate::polish::{feasible, finish_with_differences, resample_while_dipping, worst_dip};
+use crate::polish::{feasible, finish_with_differences, sample_where_dipping, worst_dip};
 
 /// Settings of one optimisation. Defaults: a 5 x 4 screening grid (step length x share of the
 /// double-support range), the 2 best polished, default SQP settings.
@@ -124,7 +125,9 @@ pub struct OptimalGait {
     pub heel_strike: Vector3<f64>,
     /// Initial swing rates, rad/s.
     pub initial_rates: Vector3<f64>,
-    /// Lowest foot height in mid-swing, m.
+    /// The lowest foot height in mid-swing (the lowest interior minimum of the sole's and toe's
+    /// heights), m: refined between the samples, so that a foot on the ground reads 0 to within
+    /// [`DIP_TOLERANCE`].
     pub min_foot_height: f64,
     /// Vertical velocity of the released foot after heel strike, m/s (>= 0 for `transfer`;
     /// `None` for the periodic step, which lands onto double support).
@@ -240,15 +243,16 @@ pub fn candidates(problem: &GaitProblem, settings: &OptimizeSettings) -> Vec<DVe
     out
 }
 
-pub use crate::polish::DIP_TOLERANCE;
+pub use crate::polish::{DIP_TOLERANCE, REFINEMENT_ROUNDS};
 
 /// Finds the optimal gait of `problem`, screening [`candidates`] plus `extra_starts` (e.g. a
 /// neighbouring speed's optimum), its evaluations in `state` (warm-started, or
 /// `GaitState::default()`). Never fails for a gait that does not exist: that is a status.
 ///
 /// The path constraints are enforced at samples of the swing; if at the optimum one of them dips
-/// below `-DIP_TOLERANCE` between samples, the SQP is run again from there with four times the
-/// samples (twice at most), and the status says so if the dip remains.
+/// below `-DIP_TOLERANCE` between samples, the SQP is run again from there with a sample added
+/// at the dip (up to [`REFINEMENT_ROUNDS`] times), and the status says by how
+/// much if the dip remains.
 pub fn optimize(
     problem: &GaitProblem,
     state: &mut GaitState,
@@ -329,14 +333,14 @@ fn optimize_within(
         evidence = Some(grid);
     }
     evaluations += finish_with_differences(problem, state, &mut sol, &mut evaluated, &settings.sqp);
-    evaluations += resample_while_dipping(problem, state, &mut sol, &mut evaluated, &settings.sqp);
+    evaluations += sample_where_dipping(problem, state, &mut sol, &mut evaluated, &settings.sqp);
     state.set_samples(base_samples);
     sol.evaluations = evaluations;
     match evaluated {
         Ok(e) if feasible(&sol) => {
             let status = match worst_dip(&e) {
                 Some(m) => OptimumStatus::failed(format!(
-                    "{} dips to {:.3e} {} between samples at t = {:.4} s even with denser sampling",
+                    "{} dips to {:.3e} {} between samples at t = {:.4} s even with samples added at its dips",
                     m.name,
                     m.value,
                     m.units,

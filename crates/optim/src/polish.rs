@@ -1,21 +1,21 @@
 //! The searches after the first polish of [`crate::optimum::optimize`]: a search with exact
 //! derivatives that ran out of iterations finished with central differences, and an optimum
-//! whose path constraints dip between samples solved again with denser samples.
+//! whose path constraints dip between samples solved again with samples added at the dips.
 
 use crate::error::OptimError;
 use crate::gait::{Evaluation, GaitProblem, GaitState, Gradients, Margin};
 use crate::sqp::{run, Solution, SqpSettings, Status};
 
 /// How far a path constraint may dip below zero between its samples (m of clearance, rad of
-/// knee flexion, body weights of reaction) before the optimisation is repeated with denser
-/// sampling.
-pub const DIP_TOLERANCE: f64 = 1e-4;
+/// knee flexion, body weights of reaction) before the optimisation is repeated with a sample
+/// added at the dip: the tolerance to which an optimum's path constraints hold everywhere.
+pub const DIP_TOLERANCE: f64 = 1e-6;
 
 /// The path constraint that dips furthest below `-DIP_TOLERANCE`, if any.
 pub(crate) fn worst_dip(e: &Evaluation) -> Option<&Margin> {
     e.margins
         .iter()
-        .filter(|m| m.time_s.is_some() && m.value < -DIP_TOLERANCE)
+        .filter(|m| m.sample.is_some() && m.value < -DIP_TOLERANCE)
         .min_by(|a, b| a.value.total_cmp(&b.value))
 }
 
@@ -56,10 +56,19 @@ pub(crate) fn finish_with_differences(
     evaluations
 }
 
-/// Solves a feasible `sol` again with 4x, then 16x, the samples while its evaluation
-/// `evaluated` has a path constraint dipping between samples (the state's sample count is left
-/// raised; the caller restores it). Returns the evaluations spent.
-pub(crate) fn resample_while_dipping(
+/// Rounds of the refined path check at most: each adds a sample wherever a path constraint
+/// dips between samples and solves again.
+pub const REFINEMENT_ROUNDS: usize = 4;
+
+/// Solves a feasible `sol` again while its evaluation `evaluated` has a path constraint dipping
+/// below `-DIP_TOLERANCE` between samples, each time with samples added at every such
+/// constraint's refined minimum and splitting the interval around it (the exchange method of
+/// semi-infinite programming, with the interval split because an optimum pressed against a path
+/// constraint tends to slide its dip into the widest gap left), [`REFINEMENT_ROUNDS`] times at
+/// most. The
+/// state's samples are left with the additions; the caller restores them. Returns the
+/// evaluations spent.
+pub(crate) fn sample_where_dipping(
     problem: &GaitProblem,
     state: &mut GaitState,
     sol: &mut Solution,
@@ -67,16 +76,25 @@ pub(crate) fn resample_while_dipping(
     settings: &SqpSettings,
 ) -> usize {
     let mut evaluations = 0;
-    for _ in 0..2 {
-        let dips = matches!(&*evaluated, Ok(e) if worst_dip(e).is_some());
-        if !(feasible(sol) && dips) {
+    for _ in 0..REFINEMENT_ROUNDS {
+        let Ok(e) = &*evaluated else { break };
+        if !feasible(sol) {
             break;
         }
-        state.set_samples(4 * state.samples());
-        if let Ok(denser) = run(problem, state, sol.x.clone(), settings) {
-            evaluations += denser.evaluations;
-            if feasible(&denser) {
-                *sol = denser;
+        let dipping: Vec<_> = e
+            .margins
+            .iter()
+            .filter(|m| m.value < -DIP_TOLERANCE)
+            .filter_map(|m| m.sample)
+            .collect();
+        let added: usize = dipping.into_iter().map(|p| state.add_samples_around(p)).sum();
+        if added == 0 {
+            break;
+        }
+        if let Ok(resolved) = run(problem, state, sol.x.clone(), settings) {
+            evaluations += resolved.evaluations;
+            if feasible(&resolved) {
+                *sol = resolved;
             }
         }
         *evaluated = problem.evaluate_gait(state, &sol.x);

@@ -47,6 +47,25 @@ fn grid_best(p: &GaitProblem) -> (f64, DVector<f64>) {
     best
 }
 
+/// The step of a reported gait solved again by the model crate alone: shooting from the
+/// reported angles, swing time and initial rates, then the transfer heel strike.
+fn solved_again(p: &GaitProblem, g: &gait_optim::optimum::OptimalGait) -> gait_model::step::Step {
+    let boundary = gait_model::shooting::Boundary {
+        start: g.toe_off,
+        target: g.heel_strike,
+        duration: g.swing_time,
+    };
+    gait_model::step::solve_step(
+        &p.walker,
+        &boundary,
+        HeelStrike::Transfer,
+        &g.initial_rates,
+        &ShootingSettings::default(),
+        &Default::default(),
+    )
+    .unwrap()
+}
+
 #[test]
 fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
     for speed in [1.0, 1.4] {
@@ -69,26 +88,13 @@ fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
         // that step's heel-strike, knee-lock and friction losses per metre, and the swing time
         // the closure's 0.8 S / v.
         let s = o.gait.as_ref().unwrap().step_length;
-        let boundary = gait_model::shooting::Boundary {
-            start: o.gait.as_ref().unwrap().toe_off,
-            target: o.gait.as_ref().unwrap().heel_strike,
-            duration: o.gait.as_ref().unwrap().swing_time,
-        };
-        let step = gait_model::step::solve_step(
-            &p.walker,
-            &boundary,
-            HeelStrike::Transfer,
-            &o.gait.as_ref().unwrap().initial_rates,
-            &ShootingSettings::default(),
-            &Default::default(),
-        )
-        .unwrap();
+        let step = solved_again(&p, o.gait.as_ref().unwrap());
         let l = &step.ledger;
         let again = (l.heel_strike + l.knee_lock + l.friction) / s;
         assert!((again - cost).abs() < 1e-7 * cost, "{again} vs {cost} J/m");
         assert!((o.gait.as_ref().unwrap().swing_time - 0.8 * s / speed).abs() < 1e-12);
-        // Every path constraint holds at the optimum, between the samples too (within the dip
-        // tolerance that triggers denser sampling).
+        // Every path constraint holds at the optimum, between the samples too (to the dip
+        // tolerance of the refined path check).
         for m in &o.margins {
             assert!(
                 m.value > -gait_optim::optimum::DIP_TOLERANCE,
@@ -100,24 +106,58 @@ fn the_optimum_beats_an_exhaustive_grid_at_two_speeds() {
     }
 }
 
-#[test]
-fn an_optimum_on_a_constraint_names_it() {
-    // With hip-travel timing the thesis's cost favours the shortest step that clears the
-    // ground: the optimum sits on the foot clearance and the double-support bound.
-    let p = problem(1.3, Timing::HipTravel(HipTravel));
-    let o = optimize(&p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
+/// The optimum of `p`, checked to be optimal with the foot clearance active.
+fn optimal_on_the_clearance(p: &GaitProblem) -> gait_optim::optimum::Optimum {
+    let o = optimize(p, &mut GaitState::default(), &OptimizeSettings::default(), &[]);
     assert_eq!(o.status.to_string(), "optimal", "{}", o.status);
     assert!(
         o.active_constraints.iter().any(|c| c == "foot_clearance"),
         "{:?}",
         o.active_constraints
     );
+    o
+}
+
+#[test]
+fn an_optimum_on_a_constraint_names_it() {
+    // With hip-travel timing the thesis's cost favours the shortest step that clears the
+    // ground: the optimum sits on the foot clearance and the double-support bound.
+    let o = optimal_on_the_clearance(&problem(1.3, Timing::HipTravel(HipTravel)));
     let clearance = o.margins.iter().find(|m| m.name == "foot_clearance").unwrap();
     assert!(
         clearance.value.abs() < gait_optim::optimum::DIP_TOLERANCE,
         "the active clearance sits at zero: {}",
         clearance.value
     );
+}
+
+#[test]
+fn an_optimum_on_the_clearance_holds_it_between_samples_and_reports_its_refined_minimum() {
+    // At 0.95 m/s with hip-travel timing the thesis's optimum presses the foot onto the ground
+    // in mid-swing; with the even samples alone its sole dipped 6.8e-5 m below the ground between
+    // two of them. The independent check: the step solved again by the model crate alone,
+    // its foot height sampled at 20,001 times.
+    let p = problem(0.95, Timing::HipTravel(HipTravel));
+    let o = optimal_on_the_clearance(&p);
+    let g = o.gait.as_ref().unwrap();
+    let step = solved_again(&p, g);
+    let height = |k: usize| {
+        let t = g.swing_time * k as f64 / 20_000.0;
+        let lm = p.walker.landmarks(&step.shot.trajectory.at(t).unwrap().0);
+        lm.sole.y.min(lm.toe.y)
+    };
+    // Mid-swing: away from the toe's lift-off and the sole's landing, which touch the ground.
+    let lowest = (2_000..18_000).map(height).fold(f64::INFINITY, f64::min);
+    let tolerance = gait_optim::optimum::DIP_TOLERANCE;
+    assert!(lowest >= -tolerance, "the sole dips to {lowest} m between samples");
+    assert!(
+        (g.min_foot_height - lowest).abs() <= 1e-8,
+        "min_foot_height {} m against the densely sampled {lowest} m",
+        g.min_foot_height
+    );
+    for m in o.margins.iter().filter(|m| m.time_s.is_some()) {
+        assert!(m.value >= -tolerance, "{} = {} {}", m.name, m.value, m.units);
+    }
 }
 
 /// Kuo's per-distance cost `c M g L (v/S sqrt(L/g))^3 / S` falls with the step length S alone,

@@ -8,8 +8,8 @@ use gait_model::shooting::ShootingSettings;
 use gait_model::walker::{SwingParameters, Walker};
 use gait_optim::cost::{CostModel, CostTerm};
 use gait_optim::gait::{
-    Evaluation, FixedFraction, GaitProblem, GaitState, Gradients, HipTravel, MochonMcmahon, Periodic, PushOff, Timing,
-    DEFAULT_SAMPLES, DOUBLE_SUPPORT_SCALARS, PATH_CONSTRAINTS,
+    Evaluation, FixedFraction, GaitProblem, GaitState, Gradients, HipTravel, MochonMcmahon, Periodic, PushOff,
+    SamplePoint, Timing, DEFAULT_SAMPLES, DOUBLE_SUPPORT_SCALARS, PATH_CONSTRAINTS,
 };
 use gait_optim::sqp::{ConstrainedProblem, Derivatives};
 use nalgebra::{DMatrix, DVector};
@@ -289,6 +289,69 @@ fn exact_gradients_match_richardson_differences_at_random_designs() {
         worst[0], worst[1], worst[3]
     );
     assert!(checked >= 25, "only {checked} of 40 cases evaluated");
+}
+
+#[test]
+fn exact_gradients_hold_at_samples_the_refined_path_check_added() {
+    // The refined path check adds samples between the even ones (uneven fractions of the swing
+    // time); each sample's sensitivity carries its own fraction of the swing time's change.
+    let walker = Walker::new(Body::wbds_young_adult().unwrap(), SwingParameters::thesis_improved()).unwrap();
+    let l = walker.body.leg_length();
+    let timing = Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 });
+    let problem = || {
+        GaitProblem::new(
+            walker.clone(),
+            1.2,
+            timing,
+            HeelStrike::Transfer,
+            CostModel::thesis(),
+            tight_to(1e-14),
+        )
+    };
+    let (reference, p) = (problem().unwrap(), problem().unwrap().with_gradients(Gradients::Exact));
+    let (state, reference_state) = (&mut GaitState::default(), &mut GaitState::default());
+    for st in [&mut *state, &mut *reference_state] {
+        assert!(st.add_samples_around(SamplePoint::Swing(0.37)) > 0);
+        assert!(st.add_samples_around(SamplePoint::Swing(0.051)) > 0);
+    }
+    let count = state.sampling().swing_count();
+    let x = DVector::from_vec(vec![0.7 * l, 0.6 * (0.35f64).asin()]);
+    let e = p.evaluate_gait(state, &x).unwrap();
+    assert_eq!(p.constraint_names(state).len(), e.path.len());
+    let exact = p.design_derivatives(state, &x, &e).unwrap();
+    let rates = e.step.shot.initial_rates;
+    for j in 0..x.len() {
+        let fd = richardson(&reference, reference_state, &x, j, 1e-4 * x[j].abs().max(0.1), rates).unwrap();
+        let ex = exact_column(&exact, j);
+        // Each path constraint's samples against the largest of them; the cost and the scalar
+        // constraints each against itself.
+        let blocks = (0..PATH_CONSTRAINTS.len()).map(|c| 1 + c * count..1 + (c + 1) * count);
+        let scalars = (1 + PATH_CONSTRAINTS.len() * count..ex.len())
+            .chain([0])
+            .map(|i| i..i + 1);
+        for rows in blocks.chain(scalars) {
+            let scale = rows.clone().map(|r| fd[r].abs()).fold(0.0, f64::max).max(1e-9);
+            for i in rows {
+                let err = (ex[i] - fd[i]).abs() / scale;
+                assert!(
+                    err <= 2e-6,
+                    "row {} d/dx{j}: exact {} vs differences {} ({err:.1e})",
+                    row_name_in(&p, state, i),
+                    ex[i],
+                    fd[i]
+                );
+            }
+        }
+    }
+}
+
+/// Row `i` of `(cost, constraints)` of `p` sampled as in `state`, by name.
+fn row_name_in(p: &GaitProblem, state: &GaitState, i: usize) -> String {
+    if i == 0 {
+        "cost".to_string()
+    } else {
+        p.constraint_names(state)[i - 1].clone()
+    }
 }
 
 #[test]

@@ -7,7 +7,7 @@ use super::names::{
     END_CONSTRAINTS, PATH_CONSTRAINTS, PATH_UNITS, PRE_EMPTIVE_ANKLE, RELEASED_FOOT, TOE_REACH,
 };
 use super::problem::GaitProblem;
-use super::state::double_support_samples;
+use super::state::{double_support_samples, SamplePoint, Sampling};
 use crate::error::OptimError;
 use gait_model::double_support::{DoubleSupportPhase, Sample};
 use gait_model::impact::HeelStrike;
@@ -18,8 +18,8 @@ use std::borrow::Cow;
 
 impl GaitProblem {
     /// The constraint margins along the swing, and the path constraints sampled for the SQP at
-    /// `samples` times per path constraint (at least 8).
-    pub(super) fn margins(&self, samples: usize, gait: &Gait, step: &Step) -> Result<Margins, OptimError> {
+    /// `sampling`'s points.
+    pub(super) fn margins(&self, sampling: &Sampling, gait: &Gait, step: &Step) -> Result<Margins, OptimError> {
         let w = &self.walker;
         let t_end = gait.swing_time;
         let traj = &step.shot.trajectory;
@@ -27,8 +27,8 @@ impl GaitProblem {
         let clearance = |t: f64| traj.at(t).map_or(f64::NAN, |(q, _, _)| clearance_at(w, &q, t, t_end));
         let knee = |t: f64| traj.at(t).map_or(f64::NAN, |(q, _, _)| knee_at(&q, t, t_end));
         let reaction = |t: f64| traj.at(t).map_or(f64::NAN, |(q, v, _)| reaction_at(w, &q, &v));
-        let n = samples.max(8);
-        let times = sample_times(n, t_end);
+        let times = sampling.swing_times(t_end);
+        let n = times.len();
         let k = PATH_CONSTRAINTS.len();
         let mut path = vec![0.0; k * n + 2 + END_CONSTRAINTS.len()];
         let mut margins = Vec::new();
@@ -36,13 +36,14 @@ impl GaitProblem {
         for (c, f) in functions.iter().enumerate() {
             let values: Vec<f64> = times.iter().map(|&t| f(t)).collect();
             path[c * n..(c + 1) * n].copy_from_slice(&values);
-            let h = t_end / n as f64;
+            let h = t_end / sampling.per_constraint() as f64;
             let (value, time) = refine_minimum(*f, &times, &values, 1e-3 * h, t_end - 1e-3 * h);
             margins.push(Margin {
                 name: Cow::Borrowed(PATH_CONSTRAINTS[c]),
                 value,
                 time_s: Some(time),
                 units: Cow::Borrowed(PATH_UNITS[c]),
+                sample: Some(SamplePoint::Swing(time / t_end)),
             });
         }
         path[k * n] = gait.double_support_travel;
@@ -51,6 +52,7 @@ impl GaitProblem {
             value: gait.double_support_travel,
             time_s: None,
             units: Cow::Borrowed("m"),
+            sample: None,
         });
         let reach = w.toe_reach_margin(gait.boundary.start[STANCE], gait.step_length);
         path[k * n + 1] = reach;
@@ -59,6 +61,7 @@ impl GaitProblem {
             value: reach,
             time_s: None,
             units: Cow::Borrowed("m"),
+            sample: None,
         });
         // At the ends the margins above vanish; their rates decide: the toe must lift off, the
         // sole must come down onto the ground and the knee must be extending into the lock.
@@ -75,6 +78,7 @@ impl GaitProblem {
                 value,
                 time_s: None,
                 units: Cow::Borrowed(units),
+                sample: None,
             });
         }
         // After a `transfer` heel strike the old stance foot must leave the ground, not enter it
@@ -86,31 +90,21 @@ impl GaitProblem {
                 value: h.released_foot_vertical_velocity,
                 time_s: None,
                 units: Cow::Borrowed("m/s"),
+                sample: None,
             });
         }
         if let Some(end) = step.periodic() {
-            self.double_support_margins(&end.phase, n, &mut margins, &mut path)?;
+            self.double_support_margins(&end.phase, sampling, &mut margins, &mut path)?;
         }
-        let heights: Vec<f64> = times
-            .iter()
-            .map(|&t| traj.at(t).map_or(f64::NAN, |(q, _, _)| foot_height(w, &q)))
-            .collect();
-        let lowest = lowest_interior_minimum(&heights, t_end);
+        let height = |t: f64| traj.at(t).map_or(f64::NAN, |(q, _, _)| foot_height(w, &q));
+        let lowest = lowest_interior_minimum(&height, &times, t_end);
         Ok((margins, lowest, DVector::from_vec(path)))
     }
 
-    /// Where double support's constraints are sampled over a phase spanning `span` rad of
-    /// `u = s+ - s`: the reaction's nodes, both ends included, and the heel's cell centres.
-    fn double_support_points(&self, span: f64, samples: usize) -> (Vec<f64>, Vec<f64>) {
-        let m = double_support_samples(samples);
-        let nodes = (0..m).map(|k| k as f64 * span / (m - 1) as f64).collect();
-        let centres = (0..m).map(|k| (k as f64 + 0.5) * span / m as f64).collect();
-        (nodes, centres)
-    }
-
     /// Double support's constraints (the periodic step, MODEL.md sections 9 and 11) as the SQP
-    /// sees them: B's vertical ground reaction (body weights) at `m` nodes spanning `u = s+ - s`
-    /// ends included, A's heel height (m, scaled near heel strike) at the `m` cell centres, A's
+    /// sees them at `sampling`'s points ([`Sampling::double_support_points`]): B's vertical
+    /// ground reaction (body weights) at the nodes spanning `u = s+ - s` ends included, A's heel
+    /// height (m, scaled near heel strike) at the cell centres, A's
     /// toe's vertical ground reaction (body weights) at the nodes, then the slowest stance rate
     /// (rad/s), the loop closure's smallest margin over the centres and both ends, the heel
     /// strike's vertical ground impulses on B's sole and A's toe (in `M sqrt(g L)`), and under
@@ -118,11 +112,11 @@ impl GaitProblem {
     pub(super) fn double_support_values(
         &self,
         phase: &DoubleSupportPhase,
-        samples: usize,
+        sampling: &Sampling,
     ) -> Result<Vec<f64>, OptimError> {
         let w = &self.walker;
         let span = phase_span(phase);
-        let (nodes, centres) = self.double_support_points(span, samples);
+        let (nodes, centres) = sampling.double_support_points(span);
         let mut values = Vec::with_capacity(2 * nodes.len() + centres.len() + 5);
         let nodes = nodes
             .into_iter()
@@ -163,18 +157,18 @@ impl GaitProblem {
     fn double_support_margins(
         &self,
         phase: &DoubleSupportPhase,
-        samples: usize,
+        sampling: &Sampling,
         margins: &mut Vec<Margin>,
         path: &mut Vec<f64>,
     ) -> Result<(), OptimError> {
         let w = &self.walker;
-        let (span, m) = (phase_span(phase), double_support_samples(samples));
-        let values = self.double_support_values(phase, samples)?;
-        let (nodes, centres) = self.double_support_points(span, samples);
+        let (span, m) = (phase_span(phase), sampling.double_support_count());
+        let values = self.double_support_values(phase, sampling)?;
+        let (nodes, centres) = sampling.double_support_points(span);
         let reaction = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| reaction_of(w, &s));
         let heel = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| heel_of(&s, u, span));
         let rear = |u: f64| phase.sample(w, u).map_or(f64::NAN, |s| rear_reaction_of(w, &s));
-        let h = span / m as f64;
+        let h = span / double_support_samples(sampling.per_constraint()) as f64;
         // The reactions do not vanish at either end, so their samples include both; the heel is
         // on the ground at heel strike, so its samples are the cell centres.
         let functions: [&dyn Fn(f64) -> f64; 3] = [&reaction, &heel, &rear];
@@ -186,6 +180,7 @@ impl GaitProblem {
                 value,
                 time_s: phase.at(u).map(|x| x.0),
                 units: Cow::Borrowed(DOUBLE_SUPPORT_UNITS[c]),
+                sample: Some(SamplePoint::DoubleSupport(u / span)),
             });
         }
         let scalars = DOUBLE_SUPPORT_SCALARS.iter().zip(DOUBLE_SUPPORT_SCALAR_UNITS);
@@ -197,6 +192,7 @@ impl GaitProblem {
                 value: values[k + i],
                 time_s: None,
                 units: Cow::Borrowed(units),
+                sample: None,
             });
         }
         path.extend(values);
@@ -223,12 +219,6 @@ fn rear_reaction_of(w: &Walker, s: &Sample) -> f64 {
 /// ground at heel strike, so it is scaled like the swing's clearance near there.
 fn heel_of(s: &Sample, u: f64, span: f64) -> f64 {
     s.path.rear_heel_height * span / (u + END * span)
-}
-
-/// The swing's sample times for `n` samples per path constraint over a swing of `t_end` s: the
-/// cell centres, `(k + 1/2) t_end / n`.
-pub(super) fn sample_times(n: usize, t_end: f64) -> Vec<f64> {
-    (0..n).map(|k| (k as f64 + 0.5) * t_end / n as f64).collect()
 }
 
 /// The lower of the swing foot's sole and toe heights at angles `q`, m.
@@ -336,17 +326,26 @@ fn golden_section(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) 
         .unwrap_or((f1, x1))
 }
 
-/// The lowest interior local minimum of sampled `values` on `(0, t_end)` (the foot's mid-swing
-/// clearance), or the lowest sample if there is none.
-fn lowest_interior_minimum(values: &[f64], t_end: f64) -> (f64, f64) {
+/// The lowest interior local minimum of `f` (the foot's mid-swing height) on `(0, t_end)` from
+/// its values at the increasing sample times `times`, refined by golden section between the
+/// sample's neighbours; the lowest sample if no sample is an interior minimum. `(value, where)`.
+fn lowest_interior_minimum(f: &dyn Fn(f64) -> f64, times: &[f64], t_end: f64) -> (f64, f64) {
+    let values: Vec<f64> = times.iter().map(|&t| f(t)).collect();
     let n = values.len();
-    let h = t_end / n as f64;
-    let interior = (1..n.saturating_sub(1)).filter(|&k| values[k] <= values[k - 1] && values[k] <= values[k + 1]);
-    let k = interior
-        .min_by(|&i, &j| values[i].total_cmp(&values[j]))
-        .or_else(|| (0..n).min_by(|&i, &j| values[i].total_cmp(&values[j])))
-        .unwrap_or(0);
-    (values[k], (k as f64 + 0.5) * h)
+    let lowest = |ks: &mut dyn Iterator<Item = usize>| ks.min_by(|&i, &j| values[i].total_cmp(&values[j]));
+    let interior =
+        lowest(&mut (1..n.saturating_sub(1)).filter(|&k| values[k] <= values[k - 1] && values[k] <= values[k + 1]));
+    match interior {
+        Some(k) => {
+            let refined = golden_section(f, times[k - 1], times[k + 1]);
+            if refined.0 < values[k] {
+                refined
+            } else {
+                (values[k], times[k])
+            }
+        }
+        None => lowest(&mut (0..n)).map_or((f64::NAN, 0.5 * t_end), |k| (values[k], times[k])),
+    }
 }
 
 #[cfg(test)]

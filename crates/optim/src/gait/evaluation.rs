@@ -1,6 +1,7 @@
 //! What evaluating a design gives: the gait it describes, the solved step, the cost and the
 //! constraints' margins.
 
+use super::state::SamplePoint;
 use crate::cost::CostTerm;
 use gait_model::shooting::Boundary;
 use gait_model::step::Step;
@@ -41,6 +42,10 @@ pub struct Margin {
     pub time_s: Option<f64>,
     /// Units of `value`.
     pub units: Cow<'static, str>,
+    /// Where a path constraint is tightest as a fraction of its phase (`None` for a scalar
+    /// constraint): where the refined path check adds a sample. Not written to files.
+    #[serde(skip)]
+    pub sample: Option<SamplePoint>,
 }
 
 /// A design point evaluated: the gait, its step, the cost and the constraint margins.
@@ -56,7 +61,8 @@ pub struct Evaluation {
     pub cost_per_m: f64,
     /// Every constraint's tightest margin: the path constraints, `double_support`, the end rates.
     pub margins: Vec<Margin>,
-    /// Lowest foot height in mid-swing, m, and when (s).
+    /// The lowest foot height in mid-swing, m, and when (s): the lowest interior minimum of the
+    /// samples, refined between its neighbours.
     pub min_foot_height: (f64, f64),
     /// The constraints the SQP sees: each path constraint at every sample, `double_support`,
     /// `toe_reach`, then the end rates ([`END_CONSTRAINTS`]).

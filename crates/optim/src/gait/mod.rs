@@ -26,4 +26,4 @@ pub use names::{
     RELEASED_FOOT, TOE_REACH,
 };
 pub use problem::{check_speed, GaitProblem};
-pub use state::{Accuracy, GaitState, DEFAULT_SAMPLES, SCREENING_TOLERANCE};
+pub use state::{Accuracy, GaitState, SamplePoint, Sampling, DEFAULT_SAMPLES, SCREENING_TOLERANCE};

@@ -8,7 +8,7 @@ use super::names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, PRE_EMPTIVE_ANKLE,
     RELEASED_FOOT, TOE_REACH,
 };
-use super::state::{double_support_samples, Accuracy, GaitState};
+use super::state::{Accuracy, GaitState};
 use crate::cost::CostModel;
 use crate::error::OptimError;
 use crate::sqp::{ConstrainedProblem, Derivatives, Point};
@@ -293,7 +293,7 @@ impl GaitProblem {
             .cost
             .per_step(&self.walker, self.speed, gait.step_length, &step.ledger, periodic);
         let cost_per_m = terms.iter().map(|t| t.1).sum::<f64>() / gait.step_length;
-        let (margins, min_foot_height, path) = self.margins(state.samples(), &gait, &step)?;
+        let (margins, min_foot_height, path) = self.margins(state.sampling(), &gait, &step)?;
         Ok(Evaluation {
             gait,
             step,
@@ -337,7 +337,7 @@ impl ConstrainedProblem for GaitProblem {
     /// `name@k` for sample k of each path constraint, `double_support`, `toe_reach`, then the
     /// end-rate constraints.
     fn constraint_names(&self, state: &GaitState) -> Vec<String> {
-        let n = state.samples();
+        let n = state.sampling().swing_count();
         let mut names: Vec<String> = PATH_CONSTRAINTS
             .iter()
             .flat_map(|c| (0..n).map(move |k| format!("{c}@{k}")))
@@ -350,7 +350,7 @@ impl ConstrainedProblem for GaitProblem {
             names.push(RELEASED_FOOT.into());
         }
         if dynamic {
-            let m = double_support_samples(n);
+            let m = state.sampling().double_support_count();
             names.extend(
                 DOUBLE_SUPPORT_CONSTRAINTS
                     .iter()
@@ -381,7 +381,7 @@ impl ConstrainedProblem for GaitProblem {
             constraints: e.path.clone(),
         };
         if self.has_exact_derivatives() {
-            state.last = Some((x.clone(), state.samples(), e));
+            state.last = Some((x.clone(), state.sampling().clone(), e));
         }
         Ok(point)
     }
@@ -393,7 +393,7 @@ impl ConstrainedProblem for GaitProblem {
             return None;
         }
         let e = match state.last.take() {
-            Some((y, n, e)) if &y == x && n == state.samples() => e,
+            Some((y, sampling, e)) if &y == x && &sampling == state.sampling() => e,
             _ => match self.evaluate_gait(state, x) {
                 Ok(e) => e,
                 Err(err) => return Some(Err(err)),

@@ -35,12 +35,13 @@
 //! `dT/dx`.
 
 use super::closure::{DoubleSupport, SwingTime};
-use super::constraints::{clearance_at, end_constraints, knee_at, reaction_at, sample_times};
+use super::constraints::{clearance_at, end_constraints, knee_at, reaction_at};
 use super::evaluation::Evaluation;
 use super::gradients::Gradients;
 use super::names::PATH_CONSTRAINTS;
 use super::problem::GaitProblem;
 use super::state::GaitState;
+use super::state::Sampling;
 use super::warm_start::MAX_DESIGN;
 use crate::cost::{positive_part_slope, CostModel, CostTerm};
 use crate::error::OptimError;
@@ -69,7 +70,7 @@ struct Local {
     travel: f64,
     /// Initial swing rates, rad/s.
     rates: Vector3<f64>,
-    /// `(q, v)` at each sample time `(k + 1/2) T / n`.
+    /// `(q, v)` at each sample time ([`Sampling::swing_times`]).
     samples: Vec<(Vector3<f64>, Vector3<f64>)>,
     /// `(q, v)` at heel strike, before the knee lock.
     end: (Vector3<f64>, Vector3<f64>),
@@ -159,8 +160,10 @@ type SwingPoint = (Vector3<f64>, Vector3<f64>, Vector3<f64>, Tangent<SWING_LINKS
 /// What every design direction shares: the replayed swing's state, acceleration and tangent at
 /// each sample time and at heel strike, and the sensitivities of its two integrals.
 struct Shared {
-    /// The swing at each sample time `(k + 1/2) T / n`.
+    /// The swing at each sample time ([`Sampling::swing_times`]).
     samples: Vec<SwingPoint>,
+    /// Each sample's time as a fraction of the swing time.
+    fractions: Vec<f64>,
     /// The swing at heel strike.
     end: SwingPoint,
     /// The swing at each of [`hip_peak_times`].
@@ -225,14 +228,14 @@ impl GaitProblem {
         // replayed with the whole state's, one integration per derivative (screening and
         // rejected trials need none).
         let shot = replay_with_tangents(&self.walker.swing, &e.step.shot, &self.shooting.integrator)?;
-        let samples = state.samples();
-        let shared = self.shared(e, &shot, samples)?;
+        let sampling = state.sampling().clone();
+        let shared = self.shared(e, &shot, &sampling)?;
         let base = self.local(x, e, &shared);
         let ds = e.step.periodic().map(|p| DoubleSupportBase {
             mesh: p.phase.mesh(),
             friction: p.phase.friction,
         });
-        let values = |l: &Local| self.local_values(l, ds.as_ref(), samples);
+        let values = |l: &Local| self.local_values(l, ds.as_ref(), &sampling);
         let m = e.path.len();
         let periodic = e.step.periodic().map(|p| &p.ledger);
         let works = self.term_works(x[0], &e.step.ledger, periodic);
@@ -308,9 +311,14 @@ impl GaitProblem {
         (per_step - cost * d_step) / step_m
     }
 
-    /// What the design directions share, from evaluation `e` (at `samples` per path
-    /// constraint) and its swing replayed with its tangents.
-    fn shared(&self, e: &Evaluation, shot: &TangentSwing<SWING_LINKS>, samples: usize) -> Result<Shared, OptimError> {
+    /// What the design directions share, from evaluation `e` (sampled at `sampling`) and its
+    /// swing replayed with its tangents.
+    fn shared(
+        &self,
+        e: &Evaluation,
+        shot: &TangentSwing<SWING_LINKS>,
+        sampling: &Sampling,
+    ) -> Result<Shared, OptimError> {
         let w = &self.walker;
         let traj = &shot.trajectory;
         let acceleration = |q: &Vector3<f64>, v: &Vector3<f64>| {
@@ -323,7 +331,8 @@ impl GaitProblem {
             let tangent = traj.tangent_at(t).ok_or_else(|| outside(t))?;
             Ok((q, v, acceleration(&q, &v)?, tangent))
         };
-        let samples = sample_times(samples.max(8), e.gait.swing_time)
+        let samples = sampling
+            .swing_times(e.gait.swing_time)
             .into_iter()
             .map(point)
             .collect::<Result<Vec<_>, OptimError>>()?;
@@ -347,6 +356,7 @@ impl GaitProblem {
         };
         Ok(Shared {
             samples,
+            fractions: sampling.swing_times(1.0),
             end: (q1, v1, acceleration(&q1, &v1)?, end.tangent()),
             hip_points,
             friction: (
@@ -420,15 +430,13 @@ impl GaitProblem {
         let dv0 = phi.q_v0.lu().solve(&rhs).ok_or(OptimError::NonFinite {
             what: "the shooting Jacobian dq(T)/dv(0) (singular)".into(),
         })?;
-        let n = shared.samples.len();
         let samples = shared
             .samples
             .iter()
-            .enumerate()
-            .map(|(k, (_, v, a, tangent))| {
+            .zip(&shared.fractions)
+            .map(|((_, v, a, tangent), &c)| {
                 let (dq, dv) = tangent.apply(&dq0, &dv0, dk);
                 // The sample's time is a fixed fraction of the swing time.
-                let c = (k as f64 + 0.5) / n as f64;
                 (dq + v * (c * dt), dv + a * (c * dt))
             })
             .collect();
@@ -495,13 +503,13 @@ impl GaitProblem {
         &self,
         l: &Local,
         ds: Option<&DoubleSupportBase>,
-        samples: usize,
+        sampling: &Sampling,
     ) -> Result<DVector<f64>, OptimError> {
         // The hip spring's stiffness is the design's.
         let walker = self.walker_at(l.design.as_slice())?;
         let w: &Walker = &walker;
         let n = l.samples.len();
-        let times = sample_times(n, l.duration);
+        let times = sampling.swing_times(l.duration);
         let (q1, v1) = l.end;
         let mut out = Vec::with_capacity(1 + PATH_CONSTRAINTS.len() * n + 5);
         out.push(f64::NAN);
@@ -542,7 +550,7 @@ impl GaitProblem {
                 };
                 let design = (step_length, self.push_off_impulse(l.design.as_slice()));
                 let (periodic, ledger) = periodic_end(w, design, start, end, &l.knee_lock, integrals, &solve)?;
-                out.extend(self.double_support_values(&periodic.phase, samples)?);
+                out.extend(self.double_support_values(&periodic.phase, sampling)?);
                 (ledger, Some(periodic))
             }
             (None, Some(heel_strike)) => {

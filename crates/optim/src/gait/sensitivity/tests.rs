@@ -28,15 +28,15 @@ fn the_local_maps_reproduce_the_evaluation_exactly() {
         (replay.end.swing.q, replay.end.swing.v),
         (e.step.shot.end.q, e.step.shot.end.v)
     );
-    let shared = p.shared(&e, &replay, state.samples()).unwrap();
+    let shared = p.shared(&e, &replay, state.sampling()).unwrap();
     // The samples the derivatives start from are the evaluation's own, from either trajectory.
-    let times = sample_times(state.samples(), e.gait.swing_time);
+    let times = state.sampling().swing_times(e.gait.swing_time);
     for (s, &t) in shared.samples.iter().zip(&times) {
         let (q, v, _) = e.step.shot.trajectory.at(t).unwrap();
         assert_eq!((s.0, s.1), (q, v));
     }
     let values = p
-        .local_values(&p.local(&x, &e, &shared), None, state.samples())
+        .local_values(&p.local(&x, &e, &shared), None, state.sampling())
         .unwrap();
     assert_eq!(values[0], e.cost_per_m);
     assert_eq!(values.rows(1, e.path.len()).into_owned(), e.path);
@@ -60,14 +60,14 @@ fn the_periodic_local_map_replays_double_support_and_closes_the_period() {
     let state = &mut GaitState::default();
     let e = p.evaluate_gait(state, &x).unwrap();
     let replay = replay_with_tangents(&p.walker.swing, &e.step.shot, &p.shooting.integrator).unwrap();
-    let shared = p.shared(&e, &replay, state.samples()).unwrap();
+    let shared = p.shared(&e, &replay, state.sampling()).unwrap();
     let phase = &e.step.periodic().unwrap().phase;
     let base = DoubleSupportBase {
         mesh: phase.mesh(),
         friction: phase.friction,
     };
     let values = p
-        .local_values(&p.local(&x, &e, &shared), Some(&base), state.samples())
+        .local_values(&p.local(&x, &e, &shared), Some(&base), state.sampling())
         .unwrap();
     let n = e.path.len();
     // Double support on its own steps is the evaluation's (to rounding: the mesh is stored
