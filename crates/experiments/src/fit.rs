@@ -219,26 +219,28 @@ pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<FitReport
             [0]
             / DEG,
     );
+    if r.swing_actuation != gait_optim::gait::SwingActuation::Passive {
+        return Err(GaitError::field(
+            "swing_actuation",
+            "`gait fit` fits a given swing: give a hip spring's stiffness as hip_spring_N_m_per_rad",
+        ));
+    }
     let path = swing.unwrap_or(&spec.swing).to_string();
     let data = read_swing(&path, duration)?;
-    let base = SwingParameters {
+    // The parameters not fitted keep the run's values; the free pendulum has none at all.
+    let free = SwingParameters {
         anti_gravity: [0.0; 3],
         hip_friction: 0.0,
         knee_friction: 0.0,
         gravity: r.gravity_m_s2,
         hip_spring: 0.0,
     };
-    let body = r.body()?;
-    let problem = SwingFit::new(
-        body.clone(),
-        base,
-        parameters,
-        stance,
-        data.clone(),
-        r.shooting_settings()?,
-    )?;
+    let (body, shooting) = (r.body()?, r.shooting_settings()?);
+    let fit_from =
+        |base: SwingParameters| SwingFit::new(body.clone(), base, parameters.clone(), stance, data.clone(), shooting);
+    let (problem, pendulum) = (fit_from(r.parameters())?, fit_from(free)?);
     let zero = vec![0.0; spec.parameters.len()];
-    let free_rms = problem
+    let free_rms = pendulum
         .residuals(&zero)
         .map(|res| (res.norm_squared() / res.len() as f64).sqrt() * DEG)?;
     let start: Vec<f64> = spec.lower.iter().zip(&spec.upper).map(|(l, u)| 0.5 * (l + u)).collect();
@@ -249,7 +251,7 @@ pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<FitReport
         &data,
         duration,
         &problem.simulate(&result.values)?,
-        &problem.simulate(&zero)?,
+        &pendulum.simulate(&zero)?,
     )?;
     let fitted = spec
         .parameters
