@@ -47,28 +47,45 @@ def _with_arrays(report: Dict[str, Any]) -> Dict[str, Any]:
     return report
 
 
-def shoot(run: RunFile) -> Dict[str, Any]:
+def _assignments(overrides: Optional[Dict[str, Any]]) -> List[str]:
+    """``{"knee_friction": 0.05, "timing.closure": "hip-travel"}`` as ``--set`` assignments."""
+    return [f"{field}={json.dumps(value)}" for field, value in (overrides or {}).items()]
+
+
+def shoot(run: RunFile, variant: Optional[str] = None, overrides: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
     """Solves one swing by shooting (``gait shoot --json``).
 
     The run file gives ``toe_off_deg`` and ``heel_strike_deg`` ([theta, phi, sigma], deg from the
-    downward vertical, positive forward) and ``swing_time_s``. Returns the report: initial rates
-    (deg/s), the Newton and creeping logs, the energy ledger (J), and ``trajectory`` with
-    ``time_s`` (s, shape (n,)), ``angles_deg`` (deg, (n, 3)) and ``rates_deg_s`` (deg/s, (n, 3)).
+    downward vertical, positive forward) and ``swing_time_s``. A run file with variants needs
+    ``variant``, the name of the one to solve; ``overrides`` maps field paths to values
+    (``{"knee_friction": 0.05}``) and edits that model, as ``--set`` does. Returns the report:
+    initial rates (deg/s), the Newton and creeping logs, the energy ledger (J), and
+    ``trajectory`` with ``time_s`` (s, shape (n,)), ``angles_deg`` (deg, (n, 3)) and
+    ``rates_deg_s`` (deg/s, (n, 3)).
     """
     text, is_text = _run_arg(run)
-    return _with_arrays(json.loads(_gaitopt.shoot_json(text, is_text)))
+    return _with_arrays(json.loads(_gaitopt.shoot_json(text, is_text, variant, _assignments(overrides))))
 
 
-def optimize(run: RunFile, speed: Optional[float] = None) -> Dict[str, Any]:
+def optimize(
+    run: RunFile,
+    speed: Optional[float] = None,
+    variant: Optional[str] = None,
+    overrides: Optional[Dict[str, Any]] = None,
+) -> Dict[str, Any]:
     """The energy-optimal gait at ``speed`` m/s, or the run file's ``speed_m_s``
-    (``gait optimize --json``).
+    (``gait optimize --json``), of the run file's variant ``variant`` (required when it has
+    variants; the error lists them), with ``overrides`` (field path to value) applied to it.
 
     Returns the optimum: ``status``, ``step_length_m`` (m), ``cadence_steps_min`` (steps/min),
     ``swing_time_s`` (s), ``cost_J_per_m`` (J/m) and its terms, the active constraints and every
-    margin, and ``trajectory`` (as in :func:`shoot`) when a gait was found.
+    margin, and ``trajectory`` (as in :func:`shoot`) when a gait was found; ``provenance`` names
+    the variant solved.
     """
     text, is_text = _run_arg(run)
-    return _with_arrays(json.loads(_gaitopt.optimize_json(text, is_text, speed)))
+    return _with_arrays(
+        json.loads(_gaitopt.optimize_json(text, is_text, speed, variant, _assignments(overrides)))
+    )
 
 
 def sweep(run: RunFile, out: Optional[Union[str, "os.PathLike[str]"]] = None, threads: Optional[int] = None) -> Dict[str, Any]:

@@ -7,10 +7,10 @@ __version__: str
 
 RunFile = Union[str, os.PathLike[str], Dict[str, Any]]
 
-def shoot(run: RunFile) -> Dict[str, Any]:
+def shoot(run: RunFile, variant: Optional[str] = None, overrides: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
     """One swing by shooting; ``trajectory`` holds numpy arrays (s, deg, deg/s)."""
 
-def optimize(run: RunFile, speed: Optional[float] = None) -> Dict[str, Any]:
+def optimize(run: RunFile, speed: Optional[float] = None, variant: Optional[str] = None, overrides: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
     """The energy-optimal gait at ``speed`` m/s (step length m, cadence steps/min, cost J/m)."""
 
 def sweep(run: RunFile, out: Optional[Union[str, os.PathLike[str]]] = None, threads: Optional[int] = None) -> Dict[str, Any]:

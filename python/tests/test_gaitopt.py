@@ -24,9 +24,12 @@ def test_shoot_equals_the_cli_json(gait):
 
 
 def test_optimize_equals_the_cli_json_and_its_trajectory_ends_the_swing(gait):
-    cli = json.loads(gait("optimize", "experiments/optimal-gait.json", "--speed", "1.3", "--json"))
-    py = gaitopt.optimize("experiments/optimal-gait.json", speed=1.3)
-    assert py["status"] == "optimal"
+    best = "improved.thesis+kuo.fixed-fraction"
+    cli = json.loads(
+        gait("optimize", "experiments/optimal-gait.json", "--variant", best, "--speed", "1.3", "--json")
+    )
+    py = gaitopt.optimize("experiments/optimal-gait.json", speed=1.3, variant=best)
+    assert py["status"] == "optimal" and py["provenance"]["variant"] == best
     assert canonical(gaitopt.to_jsonable(py)) == canonical(cli)
     t = py["trajectory"]
     assert t["time_s"][0] == 0.0 and abs(t["time_s"][-1] - py["swing_time_s"]) < 1e-12
@@ -53,12 +56,28 @@ def test_fit_equals_the_cli_json(gait, tmp_path):
 
 
 def test_a_dict_and_a_path_give_the_same_result():
-    by_path = gaitopt.optimize(SMALL, speed=1.1)
-    by_dict = gaitopt.optimize(json.loads((REPO / SMALL).read_text()), speed=1.1)
+    by_path = gaitopt.optimize(SMALL, speed=1.1, variant="hip-travel")
+    by_dict = gaitopt.optimize(json.loads((REPO / SMALL).read_text()), speed=1.1, variant="hip-travel")
     assert by_dict["provenance"]["run_file"] == "<dict>"
     for r in (by_path, by_dict):
         del r["provenance"]["run_file"]
     assert canonical(gaitopt.to_jsonable(by_path)) == canonical(gaitopt.to_jsonable(by_dict))
+
+
+def test_a_run_file_with_variants_needs_one_by_name_and_overrides_edit_it(gait):
+    with pytest.raises(ValueError, match=r"--variant.*fixed-fraction, hip-travel"):
+        gaitopt.optimize(SMALL, speed=1.1)
+    with pytest.raises(ValueError, match=r"`nope` is not a variant.*fixed-fraction, hip-travel"):
+        gaitopt.optimize(SMALL, speed=1.1, variant="nope")
+    # The overrides edit the variant solved (after it is laid over the base), as --set does.
+    edited = gaitopt.optimize(SMALL, speed=1.1, variant="fixed-fraction", overrides={"timing.swing_fraction": 0.75})
+    cli = json.loads(
+        gait("optimize", SMALL, "--variant", "fixed-fraction", "--set", "timing.swing_fraction=0.75", "--speed", "1.1", "--json")
+    )
+    assert canonical(gaitopt.to_jsonable(edited)) == canonical(cli)
+    assert edited["model"]["timing"] == {"closure": "fixed-fraction", "swing_fraction": 0.75}
+    plain = gaitopt.optimize(SMALL, speed=1.1, variant="fixed-fraction")
+    assert plain["cadence_steps_min"] != edited["cadence_steps_min"]
 
 
 def test_a_sweep_is_the_same_on_one_and_two_threads():

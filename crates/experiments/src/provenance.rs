@@ -24,6 +24,10 @@ pub struct Provenance {
     /// The `--set FIELD=VALUE` assignments applied to the run file, in order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub overrides: Vec<String>,
+    /// The variant of the run file a single-model command solved (`--variant`), if it chose
+    /// one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<String>,
 }
 
 impl Provenance {
@@ -35,6 +39,7 @@ impl Provenance {
             run_file: loaded.path.clone(),
             run: loaded.source.clone(),
             overrides: loaded.overrides.clone(),
+            variant: loaded.variant.clone(),
         }
     }
 }

@@ -717,6 +717,58 @@ fn set_gives_the_output_of_the_edited_run_file() {
 }
 
 #[test]
+fn variant_chooses_one_model_and_set_edits_it_after_the_variant() {
+    let dir = temp("variant");
+    let file = serde_json::json!({
+        "body": {"height_m": 1.72, "mass_kg": 70.2},
+        "anti_gravity": [0.0, 0.2, 0.7], "hip_friction": 0.02, "knee_friction": 0.015,
+        "speeds_m_s": [1.1, 1.2],
+        "variants": [
+            {"name": "ff", "timing": {"closure": "fixed-fraction", "swing_fraction": 0.8}},
+            {"name": "ht", "timing": {"closure": "hip-travel"}, "knee_friction": 0.03}
+        ]
+    });
+    // What the variants are, written out: the base with each variant's fields laid over it.
+    let mut ff = file.clone();
+    ff.as_object_mut().unwrap().remove("variants");
+    ff["timing"] = serde_json::json!({"closure": "fixed-fraction", "swing_fraction": 0.75});
+    let mut ht = ff.clone();
+    ht["timing"] = serde_json::json!({"closure": "hip-travel"});
+    ht["knee_friction"] = serde_json::json!(0.03);
+    for (name, run) in [("run", &file), ("ff", &ff), ("ht", &ht)] {
+        std::fs::write(dir.join(format!("{name}.json")), run.to_string()).unwrap();
+    }
+    let path = |name: &str| dir.join(format!("{name}.json")).to_string_lossy().into_owned();
+    // Without --variant the file is refused, with its variants' names.
+    let out = gait()
+        .args(["optimize", &path("run"), "--speed", "1.1"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("--variant") && stderr.contains("(ff, ht)"),
+        "{stderr}"
+    );
+    // A --set that the other variant could not take (hip-travel has no swing fraction) edits the
+    // chosen one, after its own fields: the same as the file that says so.
+    let result = |args: &[&str]| {
+        let mut v = optimize_json(args[0], &args[1..]);
+        let p = v["provenance"].as_object_mut().unwrap();
+        let variant = p.remove("variant");
+        for k in ["run_file", "run", "overrides"] {
+            p.remove(k);
+        }
+        (v, variant)
+    };
+    let (chosen, variant) = result(&[&path("run"), "--variant", "ff", "--set", "timing.swing_fraction=0.75"]);
+    assert_eq!(variant, Some(serde_json::json!("ff")));
+    assert_eq!(chosen, result(&[&path("ff")]).0);
+    let (chosen, _) = result(&[&path("run"), "--variant", "ht"]);
+    assert_eq!(chosen, result(&[&path("ht")]).0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_bad_set_exits_non_zero_naming_the_field() {
     for (set, named) in [
         ("knee_frictio=0.05", "knee_frictio"),

@@ -211,12 +211,14 @@ fn outcome(command: &str, run: &Value, scratch: &Path) -> Result<Value, String> 
     let _ = std::fs::remove_dir_all(scratch);
     let json = |v: Result<Value, String>| v.map(result_only);
     let value = |s: serde_json::Result<Value>| s.map_err(|e| e.to_string());
+    // The single-model commands solve one model of the file, as the CLI's `--variant` chooses it.
+    let single = || loaded.single(None, &[]).map_err(|e| e.to_string());
     match command {
         "shoot" => json(value(serde_json::to_value(
-            shoot::run(&loaded).map_err(|e| e.to_string())?,
+            shoot::run(&single()?).map_err(|e| e.to_string())?,
         ))),
         "optimize" => json(value(serde_json::to_value(
-            optimize::run(&loaded, None).map_err(|e| e.to_string())?,
+            optimize::run(&single()?, None).map_err(|e| e.to_string())?,
         ))),
         "sweep" => {
             let options = sweep::SweepOptions {

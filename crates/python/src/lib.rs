@@ -26,6 +26,13 @@ fn load(run: &str, is_text: bool) -> Result<Loaded, GaitError> {
     }
 }
 
+/// The one model of the run file a single-model call solves: the base, or the variant
+/// `variant`, with the `FIELD=VALUE` assignments `overrides` applied to it (as `--variant` and
+/// `--set` on the CLI).
+fn load_single(run: &str, is_text: bool, variant: Option<&str>, overrides: &[String]) -> Result<Loaded, GaitError> {
+    load(run, is_text)?.single(variant, overrides)
+}
+
 /// A bad run file (a named field) raises `ValueError`, an interruption `KeyboardInterrupt`,
 /// anything else `RuntimeError`; the message is the CLI's.
 fn to_py_err(e: GaitError) -> PyErr {
@@ -82,21 +89,44 @@ where
     }
 }
 
-/// Solves the run file's swing (`gait shoot --json`): JSON text.
+/// Solves the run file's swing (`gait shoot --json`), of its variant `variant`, with the
+/// `FIELD=VALUE` assignments `overrides`: JSON text.
 #[pyfunction]
-fn shoot_json(py: Python<'_>, run: String, is_text: bool) -> PyResult<String> {
+#[pyo3(signature = (run, is_text, variant=None, overrides=Vec::new()))]
+fn shoot_json(
+    py: Python<'_>,
+    run: String,
+    is_text: bool,
+    variant: Option<String>,
+    overrides: Vec<String>,
+) -> PyResult<String> {
     interruptible(py, Arc::new(AtomicBool::new(false)), move || {
-        json(&shoot::run(&load(&run, is_text)?)?)
+        json(&shoot::run(&load_single(
+            &run,
+            is_text,
+            variant.as_deref(),
+            &overrides,
+        )?)?)
     })
 }
 
-/// The optimal gait at `speed` m/s, or the run file's `speed_m_s` (`gait optimize --json`): JSON
-/// text.
+/// The optimal gait at `speed` m/s, or the run file's `speed_m_s` (`gait optimize --json`), of
+/// its variant `variant`, with the `FIELD=VALUE` assignments `overrides`: JSON text.
 #[pyfunction]
-#[pyo3(signature = (run, is_text, speed=None))]
-fn optimize_json(py: Python<'_>, run: String, is_text: bool, speed: Option<f64>) -> PyResult<String> {
+#[pyo3(signature = (run, is_text, speed=None, variant=None, overrides=Vec::new()))]
+fn optimize_json(
+    py: Python<'_>,
+    run: String,
+    is_text: bool,
+    speed: Option<f64>,
+    variant: Option<String>,
+    overrides: Vec<String>,
+) -> PyResult<String> {
     interruptible(py, Arc::new(AtomicBool::new(false)), move || {
-        json(&optimize::run(&load(&run, is_text)?, speed)?)
+        json(&optimize::run(
+            &load_single(&run, is_text, variant.as_deref(), &overrides)?,
+            speed,
+        )?)
     })
 }
 

@@ -99,6 +99,12 @@ impl RunArgs {
     pub fn load(&self) -> Result<crate::runfile::Loaded, GaitError> {
         crate::runfile::load_with(&self.run, &self.set)
     }
+
+    /// The one model of the run file a single-model command solves: the base, or the variant
+    /// `variant`, with the assignments applied to it ([`crate::runfile::Loaded::single`]).
+    pub fn load_single(&self, variant: Option<&str>) -> Result<crate::runfile::Loaded, GaitError> {
+        crate::runfile::load(&self.run)?.single(variant, &self.set)
+    }
 }
 
 /// `value` as pretty JSON with every object's keys sorted (the form of the project's files).

@@ -2,7 +2,7 @@
 //! combination laid over each variant, in a stable order.
 
 use super::field_path::set_path;
-use super::parse::{from_value, Loaded};
+use super::parse::{from_value, parse_with, Loaded};
 use super::schema::RunFile;
 use super::validate::MAX_VARIANTS;
 use crate::error::GaitError;
@@ -23,9 +23,67 @@ const IGNORED_BY_SWEEPS: [&str; 6] = [
 ];
 
 impl Loaded {
+    /// The one model a single-model command (`gait shoot`, `optimize`) solves, with the
+    /// `FIELD=VALUE` assignments of `--set` applied to it: the base of a file without variants
+    /// or grid, else the variant (or grid combination) named `name`, the assignments laid over
+    /// it after the variant is laid over the base (they edit the model solved). Only that model
+    /// is validated with them. A file with variants is refused without a name, and a name it
+    /// does not have is refused; both errors list the names.
+    pub fn single(&self, name: Option<&str>, assignments: &[String]) -> Result<Loaded, GaitError> {
+        let many = !self.run.variants.is_empty() || self.run.grid.is_some();
+        let (located, object) = match (many, name) {
+            (false, None) => (self.path.clone(), self.source.clone()),
+            (false, Some(n)) => {
+                return Err(GaitError::field(
+                    "--variant",
+                    format!("`{n}`: {} has no variants or grid; leave --variant out", self.path),
+                ))
+            }
+            (true, name) => {
+                let variants = self.expanded()?;
+                let names = || variants.iter().map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ");
+                let Some(name) = name else {
+                    let n = variants.len();
+                    let what = match (self.run.variants.is_empty(), self.run.grid.is_some()) {
+                        (false, true) => format!("its variants and grid make {n} models"),
+                        (true, _) => format!("its grid makes {n} models"),
+                        (false, false) => format!("it has {n} variants"),
+                    };
+                    return Err(GaitError::field(
+                        "--variant",
+                        format!("{}: {what}: choose one by name ({})", self.path, names()),
+                    ));
+                };
+                let chosen = variants.iter().find(|v| v.name == name).ok_or_else(|| {
+                    GaitError::field(
+                        "--variant",
+                        format!("`{name}` is not a variant of {}: use one of {}", self.path, names()),
+                    )
+                })?;
+                (
+                    format!("{} (variant {name})", self.path),
+                    Value::Object(chosen.object.clone()),
+                )
+            }
+        };
+        let mut one = parse_with(&located, &object.to_string(), assignments)?;
+        one.path = self.path.clone();
+        one.variant = name.map(str::to_string);
+        Ok(one)
+    }
+
     /// The variants in file order: `(index, run)` with each variant's fields laid over the base.
     /// A file without variants has one, named `base`.
     pub fn variants(&self) -> Result<Vec<(usize, RunFile)>, GaitError> {
+        self.expanded()?
+            .into_iter()
+            .enumerate()
+            .map(|(i, v)| Ok((i, from_value(&v.located, &v.prefix, &Value::Object(v.object))?)))
+            .collect()
+    }
+
+    /// The variants in file order as JSON objects, each with its own `name`.
+    fn expanded(&self) -> Result<Vec<Expanded>, GaitError> {
         let combos = self.grid_combinations()?;
         let declared_variants = self.declared_variants()?;
         // Counted before anything is expanded: a large grid must not allocate its variants.
@@ -66,8 +124,12 @@ impl Loaded {
                 } else {
                     format!("{} (grid combination {label})", self.path)
                 };
-                let run = from_value(&located, &prefix, &Value::Object(merged))?;
-                out.push((out.len(), run));
+                out.push(Expanded {
+                    name,
+                    located,
+                    prefix: prefix.clone(),
+                    object: merged,
+                });
             }
         }
         Ok(out)
@@ -171,7 +233,7 @@ impl Loaded {
                     return Err(GaitError::field(format!("{field}.{key}"), "a variant may not set it"));
                 }
             }
-            let mut merged = base.clone();
+            let mut merged = inherited(&base, obj);
             for (k, val) in obj {
                 merged.insert(k.clone(), val.clone());
             }
@@ -184,6 +246,44 @@ impl Loaded {
         }
         Ok(out)
     }
+}
+
+/// A linked file's field and the fields it sets (MODEL.md: a calibration or a fit).
+const LINKS: [(&str, &[&str]); 3] = [
+    (
+        "parameters_from_fit",
+        &["anti_gravity", "hip_friction", "knee_friction"],
+    ),
+    ("kuo_calibration", &["kuo_coefficient"]),
+    ("hip_spring_calibration", &["hip_spring_coefficient"]),
+];
+
+/// What `variant` inherits of `base`: everything but the fields its own linked file sets
+/// (a variant with `parameters_from_fit` takes k, b and c from the fit, not from the base, so
+/// that a base value, e.g. from `--set`, does not collide with it), and but a calibration file
+/// whose one coefficient the variant gives itself.
+fn inherited(base: &Map<String, Value>, variant: &Map<String, Value>) -> Map<String, Value> {
+    let mut out = base.clone();
+    for (link, fields) in LINKS {
+        if variant.contains_key(link) {
+            for f in fields {
+                out.remove(*f);
+            }
+        }
+        if fields.len() == 1 && variant.contains_key(fields[0]) {
+            out.remove(link);
+        }
+    }
+    out
+}
+
+/// One variant of a file, expanded: its name, where errors locate it, the prefix of its fields
+/// in errors, and its fields (the base's, the variant's and the grid combination's).
+struct Expanded {
+    name: String,
+    located: String,
+    prefix: String,
+    object: Map<String, Value>,
 }
 
 /// One grid combination: its label (`key=value,...`) and the field assignments.

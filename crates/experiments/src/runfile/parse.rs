@@ -19,6 +19,9 @@ pub struct Loaded {
     pub run: RunFile,
     /// The `--set FIELD=VALUE` assignments applied, in order.
     pub overrides: Vec<String>,
+    /// The variant `run` is, when a single-model command chose one by name
+    /// ([`Loaded::single`]); `None`: the base.
+    pub variant: Option<String>,
 }
 
 /// Reads and validates the run file at `path` (the base and every variant).
@@ -73,6 +76,7 @@ pub fn parse_with(path: &str, text: &str, assignments: &[String]) -> Result<Load
         source,
         run,
         overrides: assignments.to_vec(),
+        variant: None,
     };
     for (i, run) in loaded.variants()? {
         let name = run.name.clone().unwrap_or_default();

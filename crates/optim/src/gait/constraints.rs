@@ -7,7 +7,7 @@ use super::names::{
     END_CONSTRAINTS, PATH_CONSTRAINTS, PATH_UNITS, PRE_EMPTIVE_ANKLE, RELEASED_FOOT, TOE_REACH,
 };
 use super::problem::GaitProblem;
-use super::state::{double_support_samples, SamplePoint, Sampling};
+use super::sampling::{double_support_samples, SamplePoint, Sampling};
 use crate::error::OptimError;
 use gait_model::double_support::{DoubleSupportPhase, Sample};
 use gait_model::impact::HeelStrike;

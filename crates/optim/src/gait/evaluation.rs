@@ -1,7 +1,7 @@
 //! What evaluating a design gives: the gait it describes, the solved step, the cost and the
 //! constraints' margins.
 
-use super::state::SamplePoint;
+use super::sampling::SamplePoint;
 use crate::cost::CostTerm;
 use gait_model::shooting::Boundary;
 use gait_model::step::Step;

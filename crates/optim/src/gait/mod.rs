@@ -13,6 +13,7 @@ pub mod gradients;
 pub mod names;
 pub mod periodic;
 pub mod problem;
+pub mod sampling;
 pub mod sensitivity;
 pub mod state;
 pub mod warm_start;
@@ -26,4 +27,5 @@ pub use names::{
     RELEASED_FOOT, TOE_REACH,
 };
 pub use problem::{check_speed, GaitProblem};
-pub use state::{Accuracy, GaitState, SamplePoint, Sampling, DEFAULT_SAMPLES, SCREENING_TOLERANCE};
+pub use sampling::{SamplePoint, Sampling};
+pub use state::{Accuracy, GaitState, DEFAULT_SAMPLES, SCREENING_TOLERANCE};

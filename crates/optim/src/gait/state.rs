@@ -4,6 +4,7 @@
 //! pinocchio keeps a `Model` apart from its `Data`.
 
 use super::evaluation::Evaluation;
+use super::sampling::{SamplePoint, Sampling};
 use super::warm_start::{PeriodicWarmStart, MAX_DESIGN};
 use crate::error::OptimError;
 use gait_model::integrate::Method;
@@ -11,124 +12,8 @@ use gait_model::shooting::ShootingSettings;
 use nalgebra::{DVector, Vector3};
 use std::time::{Duration, Instant};
 
-/// Samples of double support's path constraints per constraint at `samples` of the swing's
-/// (half, at least 8).
-pub fn double_support_samples(samples: usize) -> usize {
-    (samples / 2).max(8)
-}
-
 /// The default samples of the swing per path constraint.
 pub const DEFAULT_SAMPLES: usize = 32;
-
-/// Where a path constraint is sampled, as a fraction in `(0, 1)` of its phase: of the swing's
-/// time, or of double support's span `u = s+ - s` (rad).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SamplePoint {
-    /// A fraction of the swing time, from toe-off.
-    Swing(f64),
-    /// A fraction of double support's span, from heel strike.
-    DoubleSupport(f64),
-}
-
-/// Where the path constraints are sampled: `per_constraint` evenly spaced samples of the swing
-/// (cell centres) and half as many of double support, plus the points the refined path check
-/// added where a constraint dipped between them (the exchange method of semi-infinite
-/// programming), in increasing order.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Sampling {
-    per_constraint: usize,
-    swing_extra: Vec<f64>,
-    double_support_extra: Vec<f64>,
-}
-
-impl Sampling {
-    /// `n` evenly spaced samples per path constraint (at least 8), nothing added.
-    pub fn even(n: usize) -> Self {
-        Sampling {
-            per_constraint: n.max(8),
-            swing_extra: Vec::new(),
-            double_support_extra: Vec::new(),
-        }
-    }
-
-    /// The evenly spaced samples of the swing per path constraint.
-    pub fn per_constraint(&self) -> usize {
-        self.per_constraint
-    }
-
-    /// The swing's sample times for a swing of `t_end` s, increasing: the cell centres
-    /// `(k + 1/2) t_end / n` and the added fractions of `t_end`.
-    pub fn swing_times(&self, t_end: f64) -> Vec<f64> {
-        let n = self.per_constraint;
-        merged((0..n).map(|k| (k as f64 + 0.5) / n as f64), &self.swing_extra)
-            .into_iter()
-            .map(|c| c * t_end)
-            .collect()
-    }
-
-    /// The swing's samples per path constraint, the added ones included.
-    pub fn swing_count(&self) -> usize {
-        self.per_constraint + self.swing_extra.len()
-    }
-
-    /// Double support's sample points over a span of `span` rad of `u`, increasing: the nodes
-    /// (both ends included) and the cell centres of [`double_support_samples`] even cells, each
-    /// with the added fractions of `span`.
-    pub fn double_support_points(&self, span: f64) -> (Vec<f64>, Vec<f64>) {
-        let m = double_support_samples(self.per_constraint);
-        let nodes = merged((0..m).map(|k| k as f64 / (m - 1) as f64), &self.double_support_extra);
-        let centres = merged((0..m).map(|k| (k as f64 + 0.5) / m as f64), &self.double_support_extra);
-        let scale = |v: Vec<f64>| v.into_iter().map(|c| c * span).collect();
-        (scale(nodes), scale(centres))
-    }
-
-    /// Double support's samples per path constraint, the added ones included.
-    pub fn double_support_count(&self) -> usize {
-        double_support_samples(self.per_constraint) + self.double_support_extra.len()
-    }
-
-    /// Adds samples at `point` and splitting the interval between its neighbouring samples
-    /// into [`SPLIT`] equal parts, so that a dip between samples shrinks with the square of
-    /// the new spacing wherever the optimum moves it within the interval. Points outside
-    /// `(0, 1)` or within 1e-9 of a sample are left out, where a row would only repeat another.
-    /// Returns how many were added.
-    pub fn add_around(&mut self, point: SamplePoint) -> usize {
-        let (c, fractions) = match point {
-            SamplePoint::Swing(c) => (c, self.swing_times(1.0)),
-            SamplePoint::DoubleSupport(c) => (c, self.double_support_points(1.0).0),
-        };
-        if !(c > 0.0 && c < 1.0) {
-            return 0;
-        }
-        let below = fractions.iter().copied().filter(|&f| f <= c).fold(0.0, f64::max);
-        let above = fractions.iter().copied().filter(|&f| f >= c).fold(1.0, f64::min);
-        let list = match point {
-            SamplePoint::Swing(_) => &mut self.swing_extra,
-            SamplePoint::DoubleSupport(_) => &mut self.double_support_extra,
-        };
-        let split = (1..SPLIT).map(|j| below + (above - below) * j as f64 / SPLIT as f64);
-        let mut added = 0;
-        for f in std::iter::once(c).chain(split) {
-            let known = fractions.iter().chain(list.iter()).any(|e| (e - f).abs() < 1e-9);
-            if f > 0.0 && f < 1.0 && !known {
-                list.push(f);
-                added += 1;
-            }
-        }
-        list.sort_by(f64::total_cmp);
-        added
-    }
-}
-
-/// Into how many equal parts [`Sampling::add_around`] splits a dip's interval.
-pub const SPLIT: usize = 8;
-
-/// The even fractions `even` and the added `extra` (sorted), merged in increasing order.
-fn merged(even: impl Iterator<Item = f64>, extra: &[f64]) -> Vec<f64> {
-    let mut all: Vec<f64> = even.chain(extra.iter().copied()).collect();
-    all.sort_by(f64::total_cmp);
-    all
-}
 
 /// The shooting and integration tolerance of screening evaluations, rad (the integrator's a
 /// tenth of it): ranking the screening grid by merit needs no more.
@@ -195,7 +80,7 @@ impl GaitState {
 
     /// Evenly spaced samples of the swing per path constraint.
     pub fn samples(&self) -> usize {
-        self.sampling.per_constraint
+        self.sampling.per_constraint()
     }
 
     /// Where the path constraints are sampled.
@@ -246,38 +131,5 @@ impl GaitState {
             Some((deadline, seconds)) if Instant::now() >= deadline => Err(OptimError::TimeLimit { seconds }),
             _ => Ok(()),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn samples_added_around_a_dip_split_its_interval_and_keep_the_order() {
-        let mut s = Sampling::even(8);
-        // A dip at 0.5 lies between the cell centres 0.4375 and 0.5625: the dip itself is
-        // their midpoint, one of the split points, so 7 new samples, not 8.
-        assert_eq!(s.add_around(SamplePoint::Swing(0.5)), SPLIT - 1);
-        let times = s.swing_times(2.0);
-        assert_eq!(times.len(), 8 + SPLIT - 1);
-        assert!(times.windows(2).all(|w| w[0] < w[1]), "{times:?}");
-        let gaps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-        let split_gap = 2.0 * 0.125 / SPLIT as f64;
-        assert_eq!(gaps.iter().filter(|&&g| (g - split_gap).abs() < 1e-12).count(), SPLIT);
-        // Again at the same point: nothing new. Outside (0, 1): nothing.
-        assert_eq!(s.add_around(SamplePoint::Swing(0.5)), 0);
-        assert_eq!(s.add_around(SamplePoint::Swing(1.0)), 0);
-        // Double support's points take the additions in both lists; the swing's are unchanged.
-        assert_eq!(s.add_around(SamplePoint::DoubleSupport(0.01)), SPLIT);
-        let (nodes, centres) = s.double_support_points(1.0);
-        assert_eq!((nodes.len(), centres.len()), (8 + SPLIT, 8 + SPLIT));
-        assert_eq!(s.double_support_count(), 8 + SPLIT);
-        assert_eq!(s.swing_count(), 8 + SPLIT - 1);
-        // Setting the samples again removes every addition.
-        let mut state = GaitState::default();
-        state.add_samples_around(SamplePoint::Swing(0.3));
-        state.set_samples(DEFAULT_SAMPLES);
-        assert_eq!(state.sampling(), &Sampling::even(DEFAULT_SAMPLES));
     }
 }
