@@ -80,6 +80,16 @@ def test_a_run_file_with_variants_needs_one_by_name_and_overrides_edit_it(gait):
     assert plain["cadence_steps_min"] != edited["cadence_steps_min"]
 
 
+def test_the_quickstart_runs_from_another_folder(tmp_path, monkeypatch):
+    # The run file's linked calibration is read from the run file's folder, not the working one.
+    best = "improved.thesis+kuo.fixed-fraction"
+    at_root = gaitopt.optimize(str(REPO / "experiments/optimal-gait.json"), speed=1.3, variant=best)
+    monkeypatch.chdir(tmp_path)
+    elsewhere = gaitopt.optimize(str(REPO / "experiments/optimal-gait.json"), speed=1.3, variant=best)
+    assert elsewhere["status"] == "optimal" and 110 < elsewhere["cadence_steps_min"] < 130
+    assert canonical(gaitopt.to_jsonable(elsewhere)) == canonical(gaitopt.to_jsonable(at_root))
+
+
 def test_a_sweep_is_the_same_on_one_and_two_threads():
     one = gaitopt.sweep(SMALL, threads=1)
     two = gaitopt.sweep(SMALL, threads=2)

@@ -225,8 +225,16 @@ pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<FitReport
             "`gait fit` fits a given swing: give a hip spring's stiffness as hip_spring_N_m_per_rad",
         ));
     }
-    let path = swing.unwrap_or(&spec.swing).to_string();
-    let data = read_swing(&path, duration)?;
+    // A swing given on the command line is read from the working folder, the run file's from
+    // its folder; the report names it as given.
+    let (path, read_from) = match swing {
+        Some(s) => (s.to_string(), s.to_string()),
+        None => (
+            spec.swing.clone(),
+            r.linked_path(&spec.swing).to_string_lossy().into_owned(),
+        ),
+    };
+    let data = read_swing(&read_from, duration)?;
     // The parameters not fitted keep the run's values; the free pendulum has none at all.
     let free = SwingParameters {
         anti_gravity: [0.0; 3],

@@ -104,7 +104,10 @@ fn exact_gradients_give_every_canonical_point_the_same_status_and_optimum_as_cen
     // Exact gradients reach a feasible gait on the toe-off reach edge where central differences
     // stall (`improved.thesis+kuo.fixed-fraction` at 0.6 m/s).
     println!("{optimal} optima in both, {gained} reached only with exact gradients, uncertified: {uncertified:?}");
-    assert!(uncertified.len() <= 2, "uncertified: {uncertified:?}");
+    // Three since the path check tightened to 1e-6 (docs/FINDINGS.md): the fitted split step at
+    // 1.9 m/s under both costs (one problem: their optima are the same) and the sprung split
+    // step at 2.0 m/s.
+    assert!(uncertified.len() <= 3, "uncertified: {uncertified:?}");
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -171,7 +174,8 @@ fn check_calibration(run: &str, committed_path: &str, (link, field): (&str, &str
         .iter()
         .find(|v| {
             let (m, c) = (&v["model"], &calibration["model"]);
-            m[link] == committed_path
+            // The run file links it from its own folder, experiments/.
+            m[link] == format!("../{committed_path}").as_str()
                 && [
                     "body",
                     "anti_gravity",

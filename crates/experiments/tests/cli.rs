@@ -769,6 +769,65 @@ fn variant_chooses_one_model_and_set_edits_it_after_the_variant() {
 }
 
 #[test]
+fn the_readme_examples_run_from_any_folder_the_linked_files_read_from_the_run_files_folder() {
+    // The README's one-hypothesis commands (a variant linking a calibration file, with `--set`)
+    // and the fit (its measured swing linked), from a folder that is not the repository's root:
+    // the same results as from the root.
+    let elsewhere = temp("elsewhere");
+    let root = repo().canonicalize().unwrap();
+    let file = |f: &str| root.join(f).to_string_lossy().into_owned();
+    let strip = |mut v: Value| {
+        v["provenance"].as_object_mut().unwrap().remove("run_file");
+        v
+    };
+    let optimal = file("experiments/optimal-gait.json");
+    let args = [
+        "optimize",
+        &optimal,
+        "--variant",
+        "improved.thesis+kuo.fixed-fraction",
+        "--speed",
+        "1.3",
+        "--set",
+        "knee_friction=0.05",
+        "--json",
+    ];
+    let run = |dir: &Path, args: &[&str]| {
+        let out = gait().current_dir(dir).args(args).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?} in {dir:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        strip(serde_json::from_slice(&out.stdout).unwrap())
+    };
+    let there = run(&elsewhere, &args);
+    assert_eq!(there, run(&root, &args));
+    assert_eq!(there["model"]["knee_friction"], 0.05);
+    assert_eq!(
+        there["model"]["kuo_calibration"],
+        "../results/calibration/fixed-fraction/kuo.json"
+    );
+    let fit = file("experiments/fit-winter.json");
+    let out = |dir: &Path| {
+        let o = dir.join("fit-out");
+        let args = ["fit", fit.as_str(), "--out", o.to_str().unwrap()];
+        let done = gait().current_dir(dir).args(args).output().unwrap();
+        assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(o.join("fit.json")).unwrap()).unwrap();
+        let _ = std::fs::remove_dir_all(&o);
+        strip(v)
+    };
+    let fitted = out(&elsewhere);
+    assert_eq!(fitted["swing"], "../data/swing/winter_tableA1_swing_mean_resampled.csv");
+    let other = temp("elsewhere-too");
+    assert_eq!(fitted, out(&other));
+    for d in [elsewhere, other] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
 fn a_bad_set_exits_non_zero_naming_the_field() {
     for (set, named) in [
         ("knee_frictio=0.05", "knee_frictio"),

@@ -2,7 +2,7 @@
 //! combination laid over each variant, in a stable order.
 
 use super::field_path::set_path;
-use super::parse::{from_value, parse_with, Loaded};
+use super::parse::{from_value, parse_in, Loaded};
 use super::schema::RunFile;
 use super::validate::MAX_VARIANTS;
 use crate::error::GaitError;
@@ -66,7 +66,7 @@ impl Loaded {
                 )
             }
         };
-        let mut one = parse_with(&located, &object.to_string(), assignments)?;
+        let mut one = parse_in(&self.run.folder, &located, &object.to_string(), assignments)?;
         one.path = self.path.clone();
         one.variant = name.map(str::to_string);
         Ok(one)
@@ -78,7 +78,10 @@ impl Loaded {
         self.expanded()?
             .into_iter()
             .enumerate()
-            .map(|(i, v)| Ok((i, from_value(&v.located, &v.prefix, &Value::Object(v.object))?)))
+            .map(|(i, v)| {
+                let run = from_value(&self.run.folder, &v.located, &v.prefix, &Value::Object(v.object))?;
+                Ok((i, run))
+            })
             .collect()
     }
 
@@ -238,6 +241,7 @@ impl Loaded {
                 merged.insert(k.clone(), val.clone());
             }
             from_value(
+                &self.run.folder,
                 &format!("{} (variant {name})", self.path),
                 &format!("{field}."),
                 &Value::Object(merged.clone()),

@@ -5,17 +5,19 @@
 use super::schema::RunFile;
 use crate::error::GaitError;
 use serde_json::{Map, Value};
+use std::path::Path;
 
 /// A JSON file a run file links to, parsed; errors name `field`.
-fn read_linked(field: &str, file: &str) -> Result<Value, GaitError> {
+fn read_linked(field: &str, file: &Path) -> Result<Value, GaitError> {
+    let name = file.to_string_lossy();
     let text = crate::input::read_text(file, crate::input::MAX_INPUT_BYTES)
         .map_err(|e| GaitError::field(field, format!("cannot read {e}")))?;
-    serde_json::from_str(&text).map_err(|e| GaitError::field(field, format!("{file} is not valid JSON: {e}")))
+    serde_json::from_str(&text).map_err(|e| GaitError::field(field, format!("{name} is not valid JSON: {e}")))
 }
 
 /// The non-negative number `coefficient` of the calibration `file` that run-file field `link`
 /// names; refused if the run also sets `coefficient` itself (`obj` is the run as written).
-fn read_coefficient(obj: &Map<String, Value>, link: &str, coefficient: &str, file: &str) -> Result<f64, GaitError> {
+fn read_coefficient(obj: &Map<String, Value>, link: &str, coefficient: &str, file: &Path) -> Result<f64, GaitError> {
     if obj.contains_key(coefficient) {
         return Err(GaitError::field(
             coefficient,
@@ -23,30 +25,40 @@ fn read_coefficient(obj: &Map<String, Value>, link: &str, coefficient: &str, fil
         ));
     }
     let c = read_linked(link, file)?;
-    c[coefficient]
-        .as_f64()
-        .filter(|x| *x >= 0.0)
-        .ok_or_else(|| GaitError::field(link, format!("{file} has no non-negative number `{coefficient}`")))
+    c[coefficient].as_f64().filter(|x| *x >= 0.0).ok_or_else(|| {
+        GaitError::field(
+            link,
+            format!("{} has no non-negative number `{coefficient}`", file.display()),
+        )
+    })
 }
 
 impl RunFile {
+    /// Where the run's path `file` (a linked file, `fit.swing`) is: itself if absolute, else in
+    /// the run file's folder, so that a run file works from any working folder.
+    pub fn linked_path(&self, file: &str) -> std::path::PathBuf {
+        self.folder.join(file)
+    }
+
     /// Sets the fields that `kuo_calibration`, `hip_spring_calibration` and `parameters_from_fit`
     /// link to; `obj` is the run
     /// as written, to refuse fields set both ways.
     pub(crate) fn read_linked_files(&mut self, obj: &Map<String, Value>) -> Result<(), GaitError> {
         if let Some(file) = &self.kuo_calibration {
-            self.kuo_coefficient = Some(read_coefficient(obj, "kuo_calibration", "kuo_coefficient", file)?);
+            let path = self.linked_path(file);
+            self.kuo_coefficient = Some(read_coefficient(obj, "kuo_calibration", "kuo_coefficient", &path)?);
         }
         if let Some(file) = &self.hip_spring_calibration {
+            let path = self.linked_path(file);
             self.hip_spring_coefficient = Some(read_coefficient(
                 obj,
                 "hip_spring_calibration",
                 "hip_spring_coefficient",
-                file,
+                &path,
             )?);
         }
         if let Some(file) = self.parameters_from_fit.clone() {
-            let fit = read_linked("parameters_from_fit", &file)?;
+            let fit = read_linked("parameters_from_fit", &self.linked_path(&file))?;
             let bad = |reason: String| GaitError::field("parameters_from_fit", format!("{file}: {reason}"));
             let params = fit["parameters"]
                 .as_object()

@@ -7,6 +7,7 @@ use super::unique_keys::first_duplicate_key;
 use crate::error::GaitError;
 use gait_optim::gait::{DoubleSupport, Timing};
 use serde_json::{Map, Value};
+use std::path::Path;
 
 /// A parsed run file with its source, for provenance.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,8 +43,15 @@ pub fn parse(path: &str, text: &str) -> Result<Loaded, GaitError> {
 }
 
 /// Parses run-file text, applies the `FIELD=VALUE` assignments (JSON values, or strings where
-/// a value is not JSON) and validates the result; `path` names the file in errors.
+/// a value is not JSON) and validates the result; `path` names the file in errors, and its
+/// folder is where the run's relative paths are read from.
 pub fn parse_with(path: &str, text: &str, assignments: &[String]) -> Result<Loaded, GaitError> {
+    let folder = Path::new(path).parent().unwrap_or(Path::new(""));
+    parse_in(folder, path, text, assignments)
+}
+
+/// [`parse_with`], the run's relative paths read from `folder`.
+pub(crate) fn parse_in(folder: &Path, path: &str, text: &str, assignments: &[String]) -> Result<Loaded, GaitError> {
     let mut source: Value = serde_json::from_str(text).map_err(|e| GaitError::RunFile {
         path: path.into(),
         reason: format!("not valid JSON: {e}"),
@@ -56,7 +64,7 @@ pub fn parse_with(path: &str, text: &str, assignments: &[String]) -> Result<Load
     }
     if !assignments.is_empty() {
         // A list the file leaves out (`anti_gravity[2]=0.6`) starts from its default.
-        let defaults = from_value(path, "", &source)
+        let defaults = from_value(folder, path, "", &source)
             .ok()
             .and_then(|r| serde_json::to_value(r).ok());
         let obj = source.as_object_mut().ok_or_else(|| GaitError::RunFile {
@@ -69,7 +77,7 @@ pub fn parse_with(path: &str, text: &str, assignments: &[String]) -> Result<Load
             set_path_with_defaults(obj, &field, value, defaults.as_ref()).map_err(bad)?;
         }
     }
-    let run = from_value(path, "", &source)?;
+    let run = from_value(folder, path, "", &source)?;
     run.validate("")?;
     let loaded = Loaded {
         path: path.into(),
@@ -142,9 +150,9 @@ fn check_timing_fields(prefix: &str, timing: &Map<String, Value>) -> Result<(), 
     }
 }
 
-/// The run of the JSON object `v` read from `path`; `prefix` locates it in that file
-/// (`variants[3].` for a variant, empty for the base) in every error.
-pub(crate) fn from_value(path: &str, prefix: &str, v: &Value) -> Result<RunFile, GaitError> {
+/// The run of the JSON object `v` read from `path`, its relative paths in `folder`; `prefix`
+/// locates it in that file (`variants[3].` for a variant, empty for the base) in every error.
+pub(crate) fn from_value(folder: &Path, path: &str, prefix: &str, v: &Value) -> Result<RunFile, GaitError> {
     let obj = v.as_object().ok_or_else(|| GaitError::RunFile {
         path: path.into(),
         reason: format!("{prefix}the run must be a JSON object"),
@@ -156,6 +164,7 @@ pub(crate) fn from_value(path: &str, prefix: &str, v: &Value) -> Result<RunFile,
         check_timing_fields(prefix, timing)?;
     }
     let mut run: RunFile = typed(path, prefix, v)?;
+    run.folder = folder.to_path_buf();
     let closure = run.timing.closure();
     if closure.double_support() == DoubleSupport::Dynamic && obj.contains_key("heel_strike") {
         return Err(GaitError::field(

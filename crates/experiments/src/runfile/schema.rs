@@ -153,7 +153,7 @@ pub struct RunFile {
     /// `kuo_calibration`.
     #[serde(default)]
     pub kuo_coefficient: Option<f64>,
-    /// A calibration file written by `gait calibrate` (path relative to the working folder):
+    /// A calibration file written by `gait calibrate` (path relative to the run file's folder):
     /// sets `kuo_coefficient` to its `kuo_coefficient`.
     #[serde(default)]
     pub kuo_calibration: Option<String>,
@@ -170,10 +170,10 @@ pub struct RunFile {
     #[serde(default)]
     pub hip_spring_coefficient: Option<f64>,
     /// A calibration file written by `gait calibrate` for the `hip_spring` term (path relative
-    /// to the working folder): sets `hip_spring_coefficient` to its `hip_spring_coefficient`.
+    /// to the run file's folder): sets `hip_spring_coefficient` to its `hip_spring_coefficient`.
     #[serde(default)]
     pub hip_spring_calibration: Option<String>,
-    /// A fit file written by `gait fit` (path relative to the working folder): sets the fitted
+    /// A fit file written by `gait fit` (path relative to the run file's folder): sets the fitted
     /// parameters (`anti_gravity[i]`, `hip_friction`, `knee_friction`) to its values, the
     /// frictions scaled to this body by dynamic similarity (`b M^-1 L^-1.5 g^-0.5` is kept, with
     /// M the body mass and L the leg length). The run may not set those fields itself.
@@ -196,6 +196,11 @@ pub struct RunFile {
     /// Calibration of the Kuo or hip-spring cost coefficient on observed cadence (`gait calibrate`).
     #[serde(default)]
     pub calibrate: Option<CalibrateSpec>,
+    /// The folder the run's relative paths (its linked files, `fit.swing`) are read from: the
+    /// run file's own folder (the working folder for a run given as text). Not a field of the
+    /// file.
+    #[serde(skip)]
+    pub folder: std::path::PathBuf,
 }
 
 fn default_gravity() -> f64 {
@@ -210,7 +215,7 @@ fn default_cost() -> Vec<CostTerm> {
 #[serde(deny_unknown_fields)]
 pub struct FitSpec {
     /// The measured swing: CSV with `pct_swing`, `thigh_deg`, `shank_deg` (path relative to the
-    /// working folder); `--swing` overrides it.
+    /// run file's folder); `--swing` (relative to the working folder) overrides it.
     pub swing: String,
     /// Fitted parameters: any of `anti_gravity[0..2]`, `hip_friction`, `knee_friction`.
     pub parameters: Vec<String>,

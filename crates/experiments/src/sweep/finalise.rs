@@ -125,7 +125,8 @@ pub(super) fn linked_file_hashes(variants: &[(usize, RunFile)]) -> Result<BTreeM
         ];
         for file in links.into_iter().flatten() {
             if !out.contains_key(file) {
-                let text = crate::input::read_text(file, crate::input::MAX_INPUT_BYTES)?;
+                let path = run.linked_path(file);
+                let text = crate::input::read_text(&path, crate::input::MAX_INPUT_BYTES)?;
                 out.insert(file.clone(), fnv1a(text.as_bytes()));
             }
         }
