@@ -551,8 +551,11 @@ fn an_absurd_point_time_limit_is_refused_not_a_panic() {
 #[test]
 fn fits_that_cannot_identify_their_parameters_are_refused_not_a_panic() {
     let dir = temp("fit-refusals");
-    let base: Value =
+    let mut base: Value =
         serde_json::from_str(&std::fs::read_to_string(repo().join("experiments/fit-winter.json")).unwrap()).unwrap();
+    // The copies are written elsewhere: the measured swing by its absolute path.
+    let swing = repo().join("data/swing/winter_tableA1_swing_mean_resampled.csv");
+    base["fit"]["swing"] = Value::String(swing.to_string_lossy().into_owned());
     let cases: [(&str, Value, &str); 4] = [
         (
             "none",
@@ -825,6 +828,31 @@ fn the_readme_examples_run_from_any_folder_the_linked_files_read_from_the_run_fi
     for d in [elsewhere, other] {
         let _ = std::fs::remove_dir_all(d);
     }
+}
+
+#[test]
+fn threads_sets_the_sweeps_workers_and_changes_no_result() {
+    let dir = temp("threads");
+    let run = r#"{"body": {"height_m": 1.72, "mass_kg": 70.2}, "anti_gravity": [0.0, 0.2, 0.7],
+        "hip_friction": 0.02, "knee_friction": 0.015, "speeds_m_s": [1.0, 1.1, 1.2, 1.3]}"#;
+    std::fs::write(dir.join("run.json"), run).unwrap();
+    run_in(&dir, &["sweep", "run.json", "--out", "one", "--threads", "1"]);
+    run_in(&dir, &["--threads", "2", "sweep", "run.json", "--out", "two"]);
+    let summary = |d: &str| std::fs::read_to_string(dir.join(d).join("summary.json")).unwrap();
+    assert_eq!(summary("one"), summary("two"));
+    for bad in ["0", "257", "many"] {
+        let out = gait()
+            .current_dir(&dir)
+            .args(["sweep", "run.json", "--out", "x", "--threads", bad])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && stderr.contains("--threads"),
+            "--threads {bad}: {stderr}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

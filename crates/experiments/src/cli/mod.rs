@@ -24,6 +24,10 @@ pub struct Cli {
     /// The subcommand.
     #[command(subcommand)]
     pub command: Command,
+    /// Worker threads of the parallel commands (`sweep`, `calibrate`), 1 to 256 (default:
+    /// `RAYON_NUM_THREADS`, else one per core). The results are the same whatever it is.
+    #[arg(long, global = true, value_name = "N")]
+    pub threads: Option<usize>,
 }
 
 /// The subcommands.
@@ -69,6 +73,18 @@ impl Cli {
     /// Runs the subcommand; returns what it prints on success.
     pub fn run(self) -> Result<String, GaitError> {
         check_thread_count(std::env::var("RAYON_NUM_THREADS").ok().as_deref())?;
+        if let Some(n) = self.threads {
+            if !(1..=MAX_THREADS).contains(&n) {
+                return Err(GaitError::field(
+                    "--threads",
+                    format!("{n}: give a thread count from 1 to {MAX_THREADS}"),
+                ));
+            }
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build_global()
+                .map_err(|e| GaitError::field("--threads", e.to_string()))?;
+        }
         match self.command {
             Command::Shoot(a) => shoot::run(a),
             Command::Optimize(a) => optimize::run(a),
