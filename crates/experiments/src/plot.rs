@@ -200,12 +200,11 @@ pub fn runs(points: &[Point], variant: &str, field: impl Fn(&OptimumRecord) -> O
     out
 }
 
-/// The hypotheses ranked: each variant's cadence relative RMSE against the data set `data`, over
-/// the speeds it covers and at the speeds every variant covers (`errors.svg`). Variants without
-/// a compared observation are left out; nothing is drawn if none has one.
-pub fn error_figure(path: &Path, summary: &Summary, data: &str) -> Result<bool, GaitError> {
-    init_font();
-    let rows: Vec<(String, f64, Option<f64>)> = summary
+/// `(name, error over the speeds it covers, error at the common speeds)` of every variant with a
+/// compared observation of `data`, lowest first, run-file order on ties: the rows of
+/// [`error_figure`], top to bottom.
+pub fn ranked_errors(summary: &Summary, data: &str) -> Vec<(String, f64, Option<f64>)> {
+    let mut rows: Vec<(String, f64, Option<f64>)> = summary
         .variants
         .iter()
         .filter_map(|v| {
@@ -214,6 +213,18 @@ pub fn error_figure(path: &Path, summary: &Summary, data: &str) -> Result<bool, 
             Some((v.name.clone(), all, common))
         })
         .collect();
+    // A stable sort keeps the run file's order among equal errors.
+    rows.sort_by(|a, b| a.1.total_cmp(&b.1));
+    rows
+}
+
+/// The hypotheses ranked: each variant's cadence relative RMSE against the data set `data`, over
+/// the speeds it covers and at the speeds every variant covers (`errors.svg`), the lowest error
+/// over the covered speeds at the top (run-file order on ties). Variants without a compared
+/// observation are left out; nothing is drawn if none has one.
+pub fn error_figure(path: &Path, summary: &Summary, data: &str) -> Result<bool, GaitError> {
+    init_font();
+    let rows = ranked_errors(summary, data);
     if rows.is_empty() {
         return Ok(false);
     }

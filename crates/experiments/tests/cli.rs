@@ -998,3 +998,34 @@ fn the_thesis_command_reports_a_figure_it_has_nothing_to_draw_for_instead_of_fai
     assert!(!dir.join("out/fig7_creeping.svg").exists());
     assert!(dir.join("out/results.json").exists());
 }
+
+#[test]
+fn the_committed_error_figure_ranks_the_hypotheses_as_the_report_does() {
+    use gait_experiments::sweep::report;
+    let read = |f: &str| std::fs::read_to_string(repo().join("results/optimal-gait").join(f)).unwrap();
+    let summary: gait_experiments::results::Summary = serde_json::from_str(&read("summary.json")).unwrap();
+    let rows = gait_experiments::plot::ranked_errors(&summary, "wbds_young_treadmill");
+    assert!(rows.len() > 20 && rows.windows(2).all(|w| w[0].1 <= w[1].1));
+    // The report's ranking, the variants with a compared observation.
+    let ranked: Vec<String> = report::ranked(&summary)
+        .into_iter()
+        .filter(|&i| report::ranking_error(&summary, i).is_some())
+        .map(|i| summary.variants[i].name.clone())
+        .collect();
+    let names: Vec<String> = rows.iter().map(|r| r.0.clone()).collect();
+    assert_eq!(names, ranked);
+    // The committed figure draws them top to bottom in that order: each label's y grows.
+    let svg = read("errors.svg");
+    let y_of = |name: &str| -> f64 {
+        // plotters writes each label on a line of its own inside its <text>.
+        let end = svg
+            .find(&format!(">\n{name}\n</text>"))
+            .unwrap_or_else(|| panic!("no label {name}"));
+        let start = svg[..end].rfind("<text").unwrap();
+        let tag = &svg[start..end];
+        let y = tag.split(" y=\"").nth(1).unwrap();
+        y[..y.find('"').unwrap()].parse().unwrap()
+    };
+    let ys: Vec<f64> = names.iter().map(|n| y_of(n)).collect();
+    assert!(ys.windows(2).all(|w| w[0] < w[1]), "{names:?} at {ys:?}");
+}
