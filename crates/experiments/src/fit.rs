@@ -237,11 +237,8 @@ pub fn run(loaded: &Loaded, swing: Option<&str>, out: &Path) -> Result<FitReport
     let data = read_swing(&read_from, duration)?;
     // The parameters not fitted keep the run's values; the free pendulum has none at all.
     let free = SwingParameters {
-        anti_gravity: [0.0; 3],
-        hip_friction: 0.0,
-        knee_friction: 0.0,
         gravity: r.gravity_m_s2,
-        hip_spring: 0.0,
+        ..SwingParameters::free()
     };
     let (body, shooting) = (r.body()?, r.shooting_settings()?);
     let fit_from =

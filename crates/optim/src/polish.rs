@@ -11,12 +11,16 @@ use crate::sqp::{run, Solution, SqpSettings, Status};
 /// added at the dip: the tolerance to which an optimum's path constraints hold everywhere.
 pub const DIP_TOLERANCE: f64 = 1e-6;
 
-/// The path constraint that dips furthest below `-DIP_TOLERANCE`, if any.
-pub(crate) fn worst_dip(e: &Evaluation) -> Option<&Margin> {
+/// The path constraints of `e` that dip below `-DIP_TOLERANCE` between samples.
+fn dips(e: &Evaluation) -> impl Iterator<Item = &Margin> {
     e.margins
         .iter()
         .filter(|m| m.sample.is_some() && m.value < -DIP_TOLERANCE)
-        .min_by(|a, b| a.value.total_cmp(&b.value))
+}
+
+/// The path constraint that dips furthest below `-DIP_TOLERANCE`, if any.
+pub(crate) fn worst_dip(e: &Evaluation) -> Option<&Margin> {
+    dips(e).min_by(|a, b| a.value.total_cmp(&b.value))
 }
 
 /// Whether a search ended at a feasible gait: optimal, or out of iterations.
@@ -65,9 +69,8 @@ pub const REFINEMENT_ROUNDS: usize = 4;
 /// constraint's refined minimum and splitting the interval around it (the exchange method of
 /// semi-infinite programming, with the interval split because an optimum pressed against a path
 /// constraint tends to slide its dip into the widest gap left), [`REFINEMENT_ROUNDS`] times at
-/// most. The
-/// state's samples are left with the additions; the caller restores them. Returns the
-/// evaluations spent.
+/// most. The state's samples are left with the additions; the caller restores them. Returns
+/// the evaluations spent.
 pub(crate) fn sample_where_dipping(
     problem: &GaitProblem,
     state: &mut GaitState,
@@ -81,12 +84,7 @@ pub(crate) fn sample_where_dipping(
         if !feasible(sol) {
             break;
         }
-        let dipping: Vec<_> = e
-            .margins
-            .iter()
-            .filter(|m| m.value < -DIP_TOLERANCE)
-            .filter_map(|m| m.sample)
-            .collect();
+        let dipping: Vec<_> = dips(e).filter_map(|m| m.sample).collect();
         let added: usize = dipping.into_iter().map(|p| state.add_samples_around(p)).sum();
         if added == 0 {
             break;

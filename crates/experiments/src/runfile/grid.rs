@@ -2,6 +2,7 @@
 //! combination laid over each variant, in a stable order.
 
 use super::field_path::set_path;
+use super::linked::LINKS;
 use super::parse::{from_value, parse_in, Loaded};
 use super::schema::RunFile;
 use super::validate::MAX_VARIANTS;
@@ -251,16 +252,6 @@ impl Loaded {
         Ok(out)
     }
 }
-
-/// A linked file's field and the fields it sets (MODEL.md: a calibration or a fit).
-const LINKS: [(&str, &[&str]); 3] = [
-    (
-        "parameters_from_fit",
-        &["anti_gravity", "hip_friction", "knee_friction"],
-    ),
-    ("kuo_calibration", &["kuo_coefficient"]),
-    ("hip_spring_calibration", &["hip_spring_coefficient"]),
-];
 
 /// What `variant` inherits of `base`: everything but the fields its own linked file sets
 /// (a variant with `parameters_from_fit` takes k, b and c from the fit, not from the base, so

@@ -7,6 +7,17 @@ use crate::error::GaitError;
 use serde_json::{Map, Value};
 use std::path::Path;
 
+/// Each run-file field that links a file, and the fields that file sets (the run may not set
+/// them itself, and a variant that links its own does not inherit them from the base).
+pub(super) const LINKS: [(&str, &[&str]); 3] = [
+    (
+        "parameters_from_fit",
+        &["anti_gravity", "hip_friction", "knee_friction"],
+    ),
+    ("kuo_calibration", &["kuo_coefficient"]),
+    ("hip_spring_calibration", &["hip_spring_coefficient"]),
+];
+
 /// A JSON file a run file links to, parsed; errors name `field`.
 fn read_linked(field: &str, file: &Path) -> Result<Value, GaitError> {
     let name = file.to_string_lossy();

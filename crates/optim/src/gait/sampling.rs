@@ -20,21 +20,28 @@ pub enum SamplePoint {
 /// Where the path constraints are sampled: `per_constraint` evenly spaced samples of the swing
 /// (cell centres) and half as many of double support, plus the points the refined path check
 /// added where a constraint dipped between them (the exchange method of semi-infinite
-/// programming), in increasing order.
+/// programming). Each list holds every sample as a fraction of its phase, in increasing order,
+/// so that an evaluation only scales it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sampling {
     per_constraint: usize,
-    swing_extra: Vec<f64>,
-    double_support_extra: Vec<f64>,
+    /// The swing's samples, fractions of the swing time.
+    swing: Vec<f64>,
+    /// Double support's nodes (both ends included) and cell centres, fractions of its span.
+    nodes: Vec<f64>,
+    centres: Vec<f64>,
 }
 
 impl Sampling {
     /// `n` evenly spaced samples per path constraint (at least 8), nothing added.
     pub fn even(n: usize) -> Self {
+        let n = n.max(8);
+        let m = double_support_samples(n);
         Sampling {
-            per_constraint: n.max(8),
-            swing_extra: Vec::new(),
-            double_support_extra: Vec::new(),
+            per_constraint: n,
+            swing: (0..n).map(|k| (k as f64 + 0.5) / n as f64).collect(),
+            nodes: (0..m).map(|k| k as f64 / (m - 1) as f64).collect(),
+            centres: (0..m).map(|k| (k as f64 + 0.5) / m as f64).collect(),
         }
     }
 
@@ -46,76 +53,62 @@ impl Sampling {
     /// The swing's sample times for a swing of `t_end` s, increasing: the cell centres
     /// `(k + 1/2) t_end / n` and the added fractions of `t_end`.
     pub fn swing_times(&self, t_end: f64) -> Vec<f64> {
-        let n = self.per_constraint;
-        merged((0..n).map(|k| (k as f64 + 0.5) / n as f64), &self.swing_extra)
-            .into_iter()
-            .map(|c| c * t_end)
-            .collect()
+        self.swing.iter().map(|c| c * t_end).collect()
     }
 
     /// The swing's samples per path constraint, the added ones included.
     pub fn swing_count(&self) -> usize {
-        self.per_constraint + self.swing_extra.len()
+        self.swing.len()
     }
 
     /// Double support's sample points over a span of `span` rad of `u`, increasing: the nodes
     /// (both ends included) and the cell centres of [`double_support_samples`] even cells, each
     /// with the added fractions of `span`.
     pub fn double_support_points(&self, span: f64) -> (Vec<f64>, Vec<f64>) {
-        let m = double_support_samples(self.per_constraint);
-        let nodes = merged((0..m).map(|k| k as f64 / (m - 1) as f64), &self.double_support_extra);
-        let centres = merged((0..m).map(|k| (k as f64 + 0.5) / m as f64), &self.double_support_extra);
-        let scale = |v: Vec<f64>| v.into_iter().map(|c| c * span).collect();
-        (scale(nodes), scale(centres))
+        let scale = |v: &[f64]| v.iter().map(|c| c * span).collect();
+        (scale(&self.nodes), scale(&self.centres))
     }
 
     /// Double support's samples per path constraint, the added ones included.
     pub fn double_support_count(&self) -> usize {
-        double_support_samples(self.per_constraint) + self.double_support_extra.len()
+        self.nodes.len()
     }
 
     /// Adds samples at `point` and splitting the interval between its neighbouring samples
     /// into [`SPLIT`] equal parts, so that a dip between samples shrinks with the square of
     /// the new spacing wherever the optimum moves it within the interval. Points outside
     /// `(0, 1)` or within 1e-9 of a sample are left out, where a row would only repeat another.
+    /// Double support's points go to both its nodes and its centres, judged against the nodes.
     /// Returns how many were added.
     pub fn add_around(&mut self, point: SamplePoint) -> usize {
-        let (c, fractions) = match point {
-            SamplePoint::Swing(c) => (c, self.swing_times(1.0)),
-            SamplePoint::DoubleSupport(c) => (c, self.double_support_points(1.0).0),
+        let (c, lists) = match point {
+            SamplePoint::Swing(c) => (c, vec![&mut self.swing]),
+            SamplePoint::DoubleSupport(c) => (c, vec![&mut self.nodes, &mut self.centres]),
         };
         if !(c > 0.0 && c < 1.0) {
             return 0;
         }
-        let below = fractions.iter().copied().filter(|&f| f <= c).fold(0.0, f64::max);
-        let above = fractions.iter().copied().filter(|&f| f >= c).fold(1.0, f64::min);
-        let list = match point {
-            SamplePoint::Swing(_) => &mut self.swing_extra,
-            SamplePoint::DoubleSupport(_) => &mut self.double_support_extra,
-        };
+        let known = lists[0].clone();
+        let below = known.iter().copied().filter(|&f| f <= c).fold(0.0, f64::max);
+        let above = known.iter().copied().filter(|&f| f >= c).fold(1.0, f64::min);
         let split = (1..SPLIT).map(|j| below + (above - below) * j as f64 / SPLIT as f64);
-        let mut added = 0;
+        let mut new: Vec<f64> = Vec::new();
         for f in std::iter::once(c).chain(split) {
-            let known = fractions.iter().chain(list.iter()).any(|e| (e - f).abs() < 1e-9);
-            if f > 0.0 && f < 1.0 && !known {
-                list.push(f);
-                added += 1;
+            let seen = known.iter().chain(&new).any(|e| (e - f).abs() < 1e-9);
+            if f > 0.0 && f < 1.0 && !seen {
+                new.push(f);
             }
         }
-        list.sort_by(f64::total_cmp);
-        added
+        for list in lists {
+            list.extend(&new);
+            list.sort_by(f64::total_cmp);
+        }
+        new.len()
     }
 }
 
 /// Into how many equal parts [`Sampling::add_around`] splits a dip's interval.
 pub const SPLIT: usize = 8;
-
-/// The even fractions `even` and the added `extra` (sorted), merged in increasing order.
-fn merged(even: impl Iterator<Item = f64>, extra: &[f64]) -> Vec<f64> {
-    let mut all: Vec<f64> = even.chain(extra.iter().copied()).collect();
-    all.sort_by(f64::total_cmp);
-    all
-}
 
 #[cfg(test)]
 mod tests {
