@@ -121,8 +121,11 @@ merge_and_compare() {
     local out=$1 committed=$2
     "$GAIT" merge "$out"/shard-* --out "$out/merged" >/dev/null || report_failure "gait merge of $out failed"
     log "merged $(ls -d "$out"/shard-* | wc -l) shards of $out"
-    cmp -s "$out/merged/summary.json" "$committed" || fail "$out/merged/summary.json differs from $committed"
-    log "identical: the merged summary.json is byte for byte $committed"
+    # The provenance's git block names the commit built, which differs from the one that made
+    # the committed result; everything else must be the same bytes.
+    cmp -s <(sed '/"git": {/,/}/d' "$out/merged/summary.json") <(sed '/"git": {/,/}/d' "$committed") \
+        || fail "$out/merged/summary.json differs from $committed"
+    log "identical: the merged summary.json is byte for byte $committed (but for the git commit)"
 }
 
 # 1. The parameter study as an array of 3 tasks.

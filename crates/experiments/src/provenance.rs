@@ -28,6 +28,39 @@ pub struct Provenance {
     /// one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variant: Option<String>,
+    /// The git commit the tool was built from, where the build had one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub git: Option<GitSource>,
+}
+
+/// The git commit a build was compiled from (recorded by `build.rs`).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GitSource {
+    /// The commit's full hash.
+    pub commit: String,
+    /// Whether the compiled sources (the crates' `src/`, the manifests, `Cargo.lock`) had
+    /// changes not in that commit.
+    pub dirty: bool,
+}
+
+impl GitSource {
+    /// This build's commit, or `None` where it was built outside a git repository.
+    pub fn of_build() -> Option<Self> {
+        Some(GitSource {
+            commit: option_env!("GAITOPT_GIT_COMMIT")?.into(),
+            dirty: option_env!("GAITOPT_GIT_DIRTY") != Some("false"),
+        })
+    }
+
+    /// `abc1234` or `abc1234 (with uncommitted changes)`: for reports.
+    pub fn describe(&self) -> String {
+        let short = &self.commit[..self.commit.len().min(12)];
+        if self.dirty {
+            format!("{short} (with uncommitted changes)")
+        } else {
+            short.to_string()
+        }
+    }
 }
 
 impl Provenance {
@@ -40,6 +73,7 @@ impl Provenance {
             run: loaded.source.clone(),
             overrides: loaded.overrides.clone(),
             variant: loaded.variant.clone(),
+            git: GitSource::of_build(),
         }
     }
 }

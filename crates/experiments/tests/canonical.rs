@@ -1,5 +1,8 @@
 //! The committed canonical results are what the code produces today.
 
+mod common;
+
+use common::without_git;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -36,7 +39,7 @@ fn committed_optimal_gait_summary_is_reproduced() {
         let fresh = std::fs::read_to_string(out.join(file)).unwrap();
         let committed = std::fs::read_to_string(repo.join("results/optimal-gait").join(file)).unwrap();
         assert!(
-            fresh == committed,
+            without_git(&fresh) == without_git(&committed),
             "results/optimal-gait/{file} is stale: run `make optimal-gait` and commit it"
         );
     }
@@ -150,7 +153,7 @@ fn check_calibration(run: &str, committed_path: &str, (link, field): (&str, &str
     let fresh = std::fs::read_to_string(out.join(file)).unwrap();
     let committed = std::fs::read_to_string(repo.join(committed_path)).unwrap();
     assert!(
-        fresh == committed,
+        without_git(&fresh) == without_git(&committed),
         "{committed_path} is stale: run `make calibrate` (then `make optimal-gait`) and commit"
     );
     let calibration: serde_json::Value = serde_json::from_str(&fresh).unwrap();

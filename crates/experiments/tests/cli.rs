@@ -1,5 +1,8 @@
 //! The `gait` command line as a user meets it: real processes, real files.
 
+mod common;
+
+use common::without_git;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -74,6 +77,39 @@ fn shoot_json_has_the_contract_fields_and_replays_the_target() {
         .unwrap();
     let text = String::from_utf8(text.stdout).unwrap();
     assert!(text.contains("Table 1") && text.contains("Table 2") && text.contains("Table 3"));
+}
+
+#[test]
+fn the_provenance_names_the_git_commit_the_tool_was_built_from() {
+    let out = gait()
+        .current_dir(repo())
+        .args(["shoot", "experiments/thesis-example.json", "--json"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    let v: Value = serde_json::from_str(&text).unwrap();
+    let git = |args: &[&str]| {
+        let o = Command::new("git").arg("-C").arg(repo()).args(args).output().ok()?;
+        o.status
+            .success()
+            .then(|| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    let Some(head) = git(&["rev-parse", "HEAD"]) else {
+        assert!(
+            v["provenance"]["git"].is_null(),
+            "a commit where there is no repository"
+        );
+        return;
+    };
+    assert_eq!(v["provenance"]["git"]["commit"], head.as_str());
+    if git(&["status", "--porcelain", "--untracked-files=no"]).as_deref() == Some("") {
+        assert_eq!(v["provenance"]["git"]["dirty"], false, "a clean tree built as dirty");
+    }
+    // The comparisons with committed results drop exactly that block and nothing else.
+    let mut expected = v.clone();
+    expected["provenance"].as_object_mut().unwrap().remove("git");
+    let stripped: Value = serde_json::from_str(&without_git(&text)).unwrap();
+    assert_eq!(stripped, expected);
 }
 
 #[test]
@@ -398,8 +434,8 @@ fn fitting_winters_swing_beats_the_free_pendulum() {
     assert!(out.join("fit.svg").exists());
     // The committed fit, which the canonical sweep's fitted variants read, is this one.
     assert_eq!(
-        std::fs::read_to_string(out.join("fit.json")).unwrap(),
-        std::fs::read_to_string(repo().join("results/fit/fit.json")).unwrap(),
+        without_git(&std::fs::read_to_string(out.join("fit.json")).unwrap()),
+        without_git(&std::fs::read_to_string(repo().join("results/fit/fit.json")).unwrap()),
         "results/fit/fit.json is stale: run `make fit`"
     );
 }

@@ -62,6 +62,9 @@ pub fn render(summary: &Summary) -> String {
     s += &unsolved(summary);
     s += "## Provenance\n\n";
     s += &format!("- made by `{}` (`gait {}`) from `{}`\n", p.tool, p.command, p.run_file);
+    if let Some(git) = &p.git {
+        s += &format!("- built from git commit `{}`\n", git.describe());
+    }
     if !p.overrides.is_empty() {
         let sets: Vec<String> = p.overrides.iter().map(|o| format!("`--set {o}`")).collect();
         s += &format!("- with {}\n", sets.join(", "));
