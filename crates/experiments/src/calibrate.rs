@@ -12,7 +12,7 @@
 //! ever written into code or a run file by hand.
 
 use crate::error::GaitError;
-use crate::observed::{compare, data_sets, CurvePoint, DataSet};
+use crate::observed::{compare, CurvePoint, DataSet};
 use crate::output::{sorted, write_json};
 use crate::plot::{self, Curve, Scatter};
 use crate::provenance::{ModelRecord, Provenance};
@@ -291,8 +291,9 @@ fn search(sweeps: &Sweeps, data: &DataSet, spec: &CalibrateSpec) -> Result<(f64,
 /// `data` restricted to the subjects for which `keep(subject)` holds.
 fn subset(data: &DataSet, keep: impl Fn(u32) -> bool) -> DataSet {
     DataSet {
-        name: data.name,
-        citation: data.citation,
+        name: data.name.clone(),
+        citation: data.citation.clone(),
+        csv: data.csv.clone(),
         observations: data
             .observations
             .iter()
@@ -304,7 +305,7 @@ fn subset(data: &DataSet, keep: impl Fn(u32) -> bool) -> DataSet {
 
 /// Checks the `calibrate` block `spec` of run `r`; returns the data set it names and the term
 /// calibrated.
-fn check(r: &RunFile, spec: &CalibrateSpec) -> Result<(DataSet, Calibrated), GaitError> {
+fn check(r: &RunFile, spec: &CalibrateSpec, sets: &[DataSet]) -> Result<(DataSet, Calibrated), GaitError> {
     let [lo, hi] = spec.coefficient_range;
     if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi && hi <= 1e6) {
         return Err(GaitError::field(
@@ -318,8 +319,8 @@ fn check(r: &RunFile, spec: &CalibrateSpec) -> Result<(DataSet, Calibrated), Gai
     if !(spec.tolerance > 0.0 && spec.tolerance < 0.5) {
         return Err(GaitError::field("calibrate.tolerance", "must lie in (0, 0.5)"));
     }
-    let data = data_sets().into_iter().find(|d| d.name == spec.data).ok_or_else(|| {
-        let names: Vec<&str> = data_sets().iter().map(|d| d.name).collect();
+    let data = sets.iter().find(|d| d.name == spec.data).cloned().ok_or_else(|| {
+        let names: Vec<&str> = sets.iter().map(|d| d.name.as_str()).collect();
         GaitError::field(
             "calibrate.data",
             format!("unknown data set `{}`: use one of {}", spec.data, names.join(", ")),
@@ -360,7 +361,7 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         .calibrate
         .clone()
         .ok_or_else(|| GaitError::field("calibrate", "required by `gait calibrate`"))?;
-    let (data, calibrated) = check(r, &spec)?;
+    let (data, calibrated) = check(r, &spec, &loaded.data_sets)?;
     let work = out.join("work");
     let sweeps = Sweeps {
         loaded,
@@ -448,8 +449,8 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         cadence_rel_rmse: chosen.cadence_rel_rmse,
         compared: chosen.compared,
         observations: data.observations.len(),
-        data: data.name.into(),
-        citation: data.citation.into(),
+        data: data.name,
+        citation: data.citation,
         without_term: without,
         cross_validation: folds,
         trials,

@@ -1,4 +1,5 @@
-//! Observed human gait data shipped in the repository (`data/observed/`, compiled in) and the
+//! Observed human gait data: the data sets shipped in the repository (`data/observed/`,
+//! compiled in) and a run file's own `data_sets` (CSV files read at load time), and the
 //! comparison of predictions with them: bias, RMSE and relative RMSE of cadence, step length and
 //! swing time at the observed speeds, the prediction interpolated linearly in speed.
 
@@ -7,15 +8,15 @@ use serde::{Deserialize, Serialize};
 /// One observed trial.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Observation {
-    /// The subject's number in the data set, if it has a `subject` column.
+    /// The subject's number in the data set, if it has a `subject` column of whole numbers.
     pub subject: Option<u32>,
     /// m/s.
     pub speed_m_s: f64,
-    /// m.
-    pub step_length_m: f64,
+    /// m, where the data set gives it.
+    pub step_length_m: Option<f64>,
     /// steps/min.
     pub cadence_steps_min: f64,
-    /// s, where published.
+    /// s, where the data set gives it.
     pub swing_time_s: Option<f64>,
 }
 
@@ -23,64 +24,110 @@ pub struct Observation {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DataSet {
     /// Short name used in summaries.
-    pub name: &'static str,
+    pub name: String,
     /// The source to cite.
-    pub citation: &'static str,
+    pub citation: String,
     /// The trials.
     pub observations: Vec<Observation>,
+    /// The CSV file as the run file names it, for a run's own data set; `None` for a shipped one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub csv: Option<String>,
 }
 
 const WBDS: &str = include_str!("../../../data/observed/wbds_young_treadmill.csv");
 const WINTER: &str = include_str!("../../../data/observed/winter_table_a1.csv");
 
-/// Parses a CSV with a header naming `speed_m_s`, `step_length_m`, `cadence_steps_min` and
-/// optionally `swing_time_s`; `#` lines are comments.
+/// The columns a data set's CSV may have: the two required, then the optional ones.
+pub const COLUMNS: [&str; 5] = [
+    "speed_m_s",
+    "cadence_steps_min",
+    "step_length_m",
+    "swing_time_s",
+    "subject",
+];
+
+/// Parses a data set's CSV: a header naming `speed_m_s` and `cadence_steps_min` and optionally
+/// `step_length_m`, `swing_time_s` and `subject` (other columns are ignored); `#` lines and
+/// blank lines are skipped. Every error names the line (1-based, as an editor counts them) and
+/// the column by name and number. Speeds, cadences, step lengths and swing times must be
+/// positive numbers; a `subject` that is not a whole number is kept as no number.
 pub fn parse_csv(text: &str) -> Result<Vec<Observation>, String> {
-    let mut lines = text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty());
-    let header: Vec<&str> = lines.next().ok_or("empty file")?.split(',').map(str::trim).collect();
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
+        .filter(|(_, l)| !l.trim_start().starts_with('#') && !l.trim().is_empty());
+    let (header_line, header) = lines.next().ok_or("no header line (the file has no data)")?;
+    let header: Vec<&str> = header
+        .split(',')
+        .map(|h| h.trim().trim_start_matches('\u{feff}'))
+        .collect();
+    for (k, h) in header.iter().enumerate() {
+        if header[..k].contains(h) {
+            return Err(format!(
+                "line {header_line}, column {}: `{h}` appears twice in the header",
+                k + 1
+            ));
+        }
+    }
     let col = |name: &str| header.iter().position(|h| *h == name);
-    let (s, l, c) = (
-        col("speed_m_s").ok_or("no speed_m_s column")?,
-        col("step_length_m").ok_or("no step_length_m column")?,
-        col("cadence_steps_min").ok_or("no cadence_steps_min column")?,
-    );
-    let sw = col("swing_time_s");
-    let subject = col("subject");
+    let required = |name: &str| {
+        col(name).ok_or(format!(
+            "line {header_line}: no `{name}` column (the header has {}; needs speed_m_s and cadence_steps_min)",
+            header.join(", ")
+        ))
+    };
+    let (s, c) = (required("speed_m_s")?, required("cadence_steps_min")?);
+    let (l, sw, subject) = (col("step_length_m"), col("swing_time_s"), col("subject"));
     let mut out = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+    for (line, text) in lines {
+        let cells: Vec<&str> = text.split(',').map(str::trim).collect();
+        if cells.len() != header.len() {
+            return Err(format!(
+                "line {line}: {} cells where the header has {} columns",
+                cells.len(),
+                header.len()
+            ));
+        }
         let num = |k: usize| -> Result<f64, String> {
-            cells
-                .get(k)
-                .and_then(|x| x.parse::<f64>().ok())
-                .filter(|x| x.is_finite())
-                .ok_or(format!("row {}: column {} is not a number", i + 1, header[k]))
+            let cell = cells[k];
+            cell.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite() && *x > 0.0)
+                .ok_or(format!(
+                    "line {line}, column {} ({}): `{cell}` is not a positive number",
+                    k + 1,
+                    header[k]
+                ))
         };
-        // A subject column of labels (not numbers) just has no number to split folds by.
-        let subject = subject.and_then(|k| cells.get(k)).and_then(|x| x.parse::<u32>().ok());
         out.push(Observation {
-            subject,
+            subject: subject.and_then(|k| cells[k].parse::<u32>().ok()),
             speed_m_s: num(s)?,
-            step_length_m: num(l)?,
+            step_length_m: l.map(num).transpose()?,
             cadence_steps_min: num(c)?,
             swing_time_s: sw.map(num).transpose()?,
         });
     }
+    if out.is_empty() {
+        return Err(format!("no data rows after the header (line {header_line})"));
+    }
     Ok(out)
 }
 
-/// The shipped data sets.
+/// The shipped data sets: the names every summary compares with.
 pub fn data_sets() -> Vec<DataSet> {
     vec![
         DataSet {
-            name: "wbds_young_treadmill",
-            citation: "Fukuchi CA, Fukuchi RK, Duarte M (2018) A public dataset of overground and treadmill walking kinematics and kinetics in healthy individuals. PeerJ 6:e4640 (young adults, treadmill, 6 speeds each)",
+            name: "wbds_young_treadmill".into(),
+            citation: "Fukuchi CA, Fukuchi RK, Duarte M (2018) A public dataset of overground and treadmill walking kinematics and kinetics in healthy individuals. PeerJ 6:e4640 (young adults, treadmill, 6 speeds each)".into(),
             observations: parse_csv(WBDS).expect("the shipped WBDS table parses (checked by a test)"),
+            csv: None,
         },
         DataSet {
-            name: "winter_table_a1",
-            citation: "Winter DA (2009) Biomechanics and Motor Control of Human Movement, 4th ed., Wiley, Appendix Table A.1 (one trial; derived from the raw markers)",
+            name: "winter_table_a1".into(),
+            citation: "Winter DA (2009) Biomechanics and Motor Control of Human Movement, 4th ed., Wiley, Appendix Table A.1 (one trial; derived from the raw markers)".into(),
             observations: parse_csv(WINTER).expect("the shipped Winter table parses (checked by a test)"),
+            csv: None,
         },
     ]
 }
@@ -164,7 +211,9 @@ pub fn compare(curve: &Curve, data: &DataSet) -> Comparison {
     let (mut cad, mut len, mut sw) = (Vec::new(), Vec::new(), Vec::new());
     for o in &data.observations {
         if let Some((l, c, t)) = interpolate(curve, o.speed_m_s) {
-            len.push((l, o.step_length_m));
+            if let Some(ol) = o.step_length_m {
+                len.push((l, ol));
+            }
             cad.push((c, o.cadence_steps_min));
             if let Some(ts) = o.swing_time_s {
                 sw.push((t, ts));
@@ -199,7 +248,8 @@ mod tests {
         // (the published speeds are rounded to 0.01 m/s, the other columns are trial means).
         for o in &sets[0].observations {
             let implied = 60.0 * o.speed_m_s / o.cadence_steps_min;
-            assert!((implied - o.step_length_m).abs() < 0.03 * o.step_length_m, "{o:?}");
+            let l = o.step_length_m.unwrap();
+            assert!((implied - l).abs() < 0.03 * l, "{o:?}");
         }
         assert_eq!(sets[1].observations[0].swing_time_s, Some(0.386));
         // 22 young adults, numbered, 6 speeds each: the folds of the calibration's
@@ -217,20 +267,21 @@ mod tests {
     fn metrics_of_a_known_offset() {
         // A prediction 10 steps/min above every observation: bias = RMSE = 10.
         let data = DataSet {
-            name: "t",
-            citation: "",
+            name: "t".into(),
+            citation: String::new(),
+            csv: None,
             observations: vec![
                 Observation {
                     subject: None,
                     speed_m_s: 1.0,
-                    step_length_m: 0.6,
+                    step_length_m: Some(0.6),
                     cadence_steps_min: 100.0,
                     swing_time_s: None,
                 },
                 Observation {
                     subject: None,
                     speed_m_s: 1.5,
-                    step_length_m: 0.7,
+                    step_length_m: Some(0.7),
                     cadence_steps_min: 120.0,
                     swing_time_s: None,
                 },

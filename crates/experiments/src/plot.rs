@@ -326,17 +326,25 @@ pub fn speed_figure(
         })
         .filter(|c| !c.runs.is_empty())
         .collect();
-    let colours = [RGBColor(150, 150, 150), RGBColor(0, 0, 0)];
+    // The shipped sets in grey and black, a run's own in colours the curves do not use.
+    let colours = [
+        RGBColor(150, 150, 150),
+        RGBColor(0, 0, 0),
+        RGBColor(204, 121, 167),
+        RGBColor(86, 180, 233),
+        RGBColor(230, 159, 0),
+        RGBColor(0, 158, 115),
+    ];
     let scatter: Vec<Scatter> = sets
         .iter()
-        .zip(colours)
+        .zip(colours.iter().copied().cycle())
         .map(|(d, c)| {
             let pts = d
                 .observations
                 .iter()
                 .filter_map(|o| {
                     let y = match observed {
-                        0 => Some(o.step_length_m),
+                        0 => o.step_length_m,
                         1 => Some(o.cadence_steps_min),
                         _ => o.swing_time_s,
                     };
@@ -344,7 +352,7 @@ pub fn speed_figure(
                 })
                 .collect();
             Scatter {
-                label: d.name,
+                label: &d.name,
                 points: pts,
                 colour: c,
             }

@@ -5,7 +5,7 @@
 //! file).
 
 use crate::error::GaitError;
-use crate::observed::{compare, data_sets, Comparison, CurvePoint};
+use crate::observed::{compare, Comparison, CurvePoint};
 use crate::provenance::{ModelRecord, Provenance};
 use crate::record::OptimumRecord;
 use crate::runfile::{Loaded, RunFile};
@@ -98,6 +98,9 @@ pub struct DataSetRecord {
     pub citation: String,
     /// How many observations it has.
     pub observations: usize,
+    /// The CSV file the run file names, for one of the run's own `data_sets`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub csv: Option<String>,
 }
 
 /// What a shard's summary records so that `gait merge` can refuse shards of different sweeps.
@@ -149,7 +152,7 @@ impl Summary {
         grid: &[f64],
         points: Vec<Point>,
     ) -> Result<Summary, GaitError> {
-        let sets = data_sets();
+        let sets = &loaded.data_sets;
         let curves: Vec<(&RunFile, Vec<CurvePoint>)> = variants
             .iter()
             .map(|(_, run)| {
@@ -198,9 +201,10 @@ impl Summary {
             data_sets: sets
                 .iter()
                 .map(|d| DataSetRecord {
-                    name: d.name.into(),
-                    citation: d.citation.into(),
+                    name: d.name.clone(),
+                    citation: d.citation.clone(),
                     observations: d.observations.len(),
+                    csv: d.csv.clone(),
                 })
                 .collect(),
             variants: summaries,

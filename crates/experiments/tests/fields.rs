@@ -172,8 +172,35 @@ fn change(field: &str, command: &str) -> Option<(Value, Value, Value)> {
         "fit" => (none, Value::Null, fit_block("hip_friction")),
         "calibrate" if calibrating => (none, calibrate_block(0.1), calibrate_block(0.2)),
         "calibrate" => (none, Value::Null, calibrate_block(0.2)),
+        // Two labs' cadences at the run's speeds under one name, which `calibrate` calibrates on.
+        "data_sets" => (
+            if calibrating {
+                let mut block = calibrate_block(0.1);
+                block["data"] = json!("lab");
+                json!({ "calibrate": block })
+            } else {
+                none
+            },
+            json!([{"name": "lab", "csv": lab_csv("a", [105.0, 108.0, 111.0])}]),
+            json!([{"name": "lab", "csv": lab_csv("b", [95.0, 100.0, 105.0])}]),
+        ),
         _ => return None,
     })
+}
+
+/// A data set's CSV with `cadences` (steps/min) at 1.2, 1.25 and 1.3 m/s, written to a
+/// temporary file named for `name`; its absolute path as a JSON string.
+fn lab_csv(name: &str, cadences: [f64; 3]) -> Value {
+    let dir = std::env::temp_dir().join(format!("gaitopt-fields-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.csv"));
+    let rows: Vec<String> = [1.2, 1.25, 1.3]
+        .iter()
+        .zip(cadences)
+        .map(|(v, c)| format!("{v},{c}"))
+        .collect();
+    std::fs::write(&path, format!("speed_m_s,cadence_steps_min\n{}\n", rows.join("\n"))).unwrap();
+    Value::String(path.to_string_lossy().into_owned())
 }
 
 /// `run` with `fields` set (`null`: removed).

@@ -147,10 +147,10 @@ impl Loaded {
         };
         let mut combos: Vec<Combination> = vec![(String::new(), Vec::new())];
         for (key, values) in grid {
-            if ["speeds_m_s", "variants", "name", "grid"].contains(&key.as_str()) {
+            if ["speeds_m_s", "variants", "name", "grid", "data_sets"].contains(&key.as_str()) {
                 return Err(GaitError::field(
                     format!("grid.{key}"),
-                    "a grid varies model fields; speeds, variants and names are set outside it",
+                    "a grid varies model fields; speeds, variants, names and data sets are set outside it",
                 ));
             }
             // Fields a sweep never reads: varying them would make identical variants.
@@ -232,9 +232,12 @@ impl Loaded {
                     format!("`{name}` is used twice"),
                 ));
             }
-            for key in ["variants", "speeds_m_s", "grid"] {
+            for key in ["variants", "speeds_m_s", "grid", "data_sets"] {
                 if obj.contains_key(key) {
-                    return Err(GaitError::field(format!("{field}.{key}"), "a variant may not set it"));
+                    return Err(GaitError::field(
+                        format!("{field}.{key}"),
+                        "a variant may not set it (it belongs to the whole run: set it in the base)",
+                    ));
                 }
             }
             let mut merged = inherited(&base, obj);

@@ -5,6 +5,7 @@ use super::field_path::{parse_assignment, set_path_with_defaults};
 use super::schema::{ExplicitBody, RunFile, ScaledBody};
 use super::unique_keys::first_duplicate_key;
 use crate::error::GaitError;
+use crate::observed::DataSet;
 use gait_optim::gait::{DoubleSupport, Timing};
 use serde_json::{Map, Value};
 use std::path::Path;
@@ -23,6 +24,9 @@ pub struct Loaded {
     /// The variant `run` is, when a single-model command chose one by name
     /// ([`Loaded::single`]); `None`: the base.
     pub variant: Option<String>,
+    /// The observed data sets predictions are compared with: the shipped ones, then the run's
+    /// own `data_sets`, read from their CSV files.
+    pub data_sets: Vec<DataSet>,
 }
 
 /// Reads and validates the run file at `path` (the base and every variant).
@@ -79,12 +83,14 @@ pub(crate) fn parse_in(folder: &Path, path: &str, text: &str, assignments: &[Str
     }
     let run = from_value(folder, path, "", &source)?;
     run.validate("")?;
+    let data_sets = super::data_sets::read(&run).map_err(|e| located(path, e))?;
     let loaded = Loaded {
         path: path.into(),
         source,
         run,
         overrides: assignments.to_vec(),
         variant: None,
+        data_sets,
     };
     for (i, run) in loaded.variants()? {
         let name = run.name.clone().unwrap_or_default();

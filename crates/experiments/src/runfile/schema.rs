@@ -196,6 +196,10 @@ pub struct RunFile {
     /// Calibration of the Kuo or hip-spring cost coefficient on observed cadence (`gait calibrate`).
     #[serde(default)]
     pub calibrate: Option<CalibrateSpec>,
+    /// Observed data sets of the user's own, compared beside the shipped ones in a sweep's
+    /// summary, REPORT.md and figures, and calibrated on by `gait calibrate` (`calibrate.data`).
+    #[serde(default)]
+    pub data_sets: Vec<DataSetSpec>,
     /// The folder the run's relative paths (its linked files, `fit.swing`) are read from: the
     /// run file's own folder (the working folder for a run given as text). Not a field of the
     /// file.
@@ -225,6 +229,21 @@ pub struct FitSpec {
     pub upper: Vec<f64>,
 }
 
+/// One of the run file's `data_sets`: a name and a CSV file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DataSetSpec {
+    /// The name summaries use (letters, digits and `- _ .`; not a shipped data set's).
+    pub name: String,
+    /// The CSV (path relative to the run file's folder): columns `speed_m_s` and
+    /// `cadence_steps_min`, optionally `step_length_m` (m), `swing_time_s` (s) and `subject`;
+    /// `#` lines are comments.
+    pub csv: String,
+    /// The source to cite. Default: the CSV's path.
+    #[serde(default)]
+    pub citation: Option<String>,
+}
+
 /// The run file's `calibrate` block.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -237,7 +256,8 @@ pub struct CalibrateSpec {
     /// Relative width of the final bracket (golden section), in (0, 0.5). Default 0.02.
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
-    /// The data set calibrated on. Default `wbds_young_treadmill`.
+    /// The data set calibrated on: a shipped one or one of the run's `data_sets`. Default
+    /// `wbds_young_treadmill`.
     #[serde(default = "default_data")]
     pub data: String,
 }

@@ -4,7 +4,7 @@
 
 use super::report;
 use crate::error::GaitError;
-use crate::observed::data_sets;
+use crate::observed::{data_sets, DataSet};
 use crate::optimize::problem;
 use crate::plot;
 use crate::results::{Point, Summary};
@@ -29,8 +29,8 @@ pub fn draw(
     // Curves against speed need two speeds at least; a figure per variant, a readable number.
     let many_speeds = summary.speeds_m_s.len() > 1;
     let mut files = if many_speeds {
-        let mut f = lead_figure(out, summary)?;
-        f.extend(plot::speed_figures(out, summary, &data_sets())?);
+        let mut f = lead_figure(out, summary, &loaded.data_sets)?;
+        f.extend(plot::speed_figures(out, summary, &loaded.data_sets)?);
         f
     } else {
         Vec::new()
@@ -51,7 +51,7 @@ pub fn draw(
 
 /// `cadence_best.svg`: the observed cadence with only the few best hypotheses (fourteen curves
 /// on one axis hide the answer; `cadence.svg` has them all).
-fn lead_figure(out: &Path, summary: &Summary) -> Result<Vec<String>, GaitError> {
+fn lead_figure(out: &Path, summary: &Summary, sets: &[DataSet]) -> Result<Vec<String>, GaitError> {
     let best: Vec<&str> = report::ranked(summary)
         .into_iter()
         .filter(|&i| report::ranking_error(summary, i).is_some())
@@ -64,7 +64,7 @@ fn lead_figure(out: &Path, summary: &Summary) -> Result<Vec<String>, GaitError> 
     let file = "cadence_best.svg";
     let title = format!("Observed cadence and the {} closest hypotheses", best.len());
     let quantity: (plot::Field, &str, usize) = (|o| o.cadence_steps_min, "cadence (steps/min)", 1);
-    plot::speed_figure(&out.join(file), &title, summary, &best, quantity, &data_sets())?;
+    plot::speed_figure(&out.join(file), &title, summary, &best, quantity, sets)?;
     Ok(vec![file.to_string()])
 }
 

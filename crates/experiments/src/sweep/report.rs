@@ -56,6 +56,7 @@ pub fn render(summary: &Summary) -> String {
         speeds.last().copied().unwrap_or(f64::NAN),
     );
     s += &ranking(summary);
+    s += &own_data_sets(summary);
     s += &super::timing::render(summary, RANKED_AGAINST);
     s += &figures(summary);
     s += &active_constraints(summary);
@@ -106,6 +107,34 @@ fn ranking(summary: &Summary) -> String {
         );
     }
     s + "\n"
+}
+
+/// The run's own `data_sets`, each a table of the hypotheses (in the ranking's order) against it.
+fn own_data_sets(summary: &Summary) -> String {
+    let mut s = String::new();
+    for d in summary.data_sets.iter().filter(|d| d.csv.is_some()) {
+        s += &format!(
+            "## Against `{}` (the run's own data, {} observations, `{}`)\n\n| variant | observations compared | cadence rel. RMSE | cadence bias (steps/min) | step length rel. RMSE | swing time rel. RMSE |\n|---|---|---|---|---|---|\n",
+            d.name,
+            d.observations,
+            cell(d.csv.as_deref().unwrap_or_default())
+        );
+        for i in ranked(summary) {
+            let v = &summary.variants[i];
+            let c = v.against.get(&d.name);
+            s += &format!(
+                "| `{}` | {} | {} | {} | {} | {} |\n",
+                v.name,
+                c.map_or(0, |c| c.compared),
+                number(c.and_then(|c| c.cadence_rel_rmse), 3),
+                number(c.and_then(|c| c.cadence_bias_steps_min), 1),
+                number(c.and_then(|c| c.step_length_rel_rmse), 3),
+                number(c.and_then(|c| c.swing_time_rel_rmse), 3),
+            );
+        }
+        s += "\n";
+    }
+    s
 }
 
 fn figures(summary: &Summary) -> String {

@@ -127,7 +127,7 @@ pub fn observed_trends(against: &str) -> Option<(f64, f64)> {
     let length: Vec<(f64, f64)> = d
         .observations
         .iter()
-        .map(|o| (o.speed_m_s.ln(), o.step_length_m.ln()))
+        .filter_map(|o| Some((o.speed_m_s.ln(), o.step_length_m?.ln())))
         .collect();
     Some((slope(&cadence)?, slope(&length)?))
 }
