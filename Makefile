@@ -4,7 +4,7 @@
 CARGO ?= cargo
 GAIT := target/release/gait
 
-.PHONY: optimal-gait parameter-study thesis fit calibrate test python-test cluster-test fuzz bench thesis-example periodic-step build
+.PHONY: optimal-gait parameter-study thesis fit calibrate test python-test wheel cluster-test fuzz bench thesis-example periodic-step build
 
 build:
 	$(CARGO) build --release --locked --bin gait
@@ -48,14 +48,29 @@ test:
 	PROPTEST_RNG_SEED=20261216 $(CARGO) test --workspace --release --locked
 	$(MAKE) python-test
 
-## The Python package: a virtual environment under target/ with maturin, numpy, pandas and
-## pytest from PyPI, the package built into it (sharing the workspace's target folder), pytest.
+## The Python wheel: abi3 (any CPython >= 3.9), in target/wheels/, with the example run files
+## and the data they link to inside the package; it installs with pip where there is no Rust.
+## maturin comes from PyPI into a build environment under target/.
+BUILD_VENV := target/maturin-venv
+wheel:
+	python3 -m venv $(BUILD_VENV)
+	$(BUILD_VENV)/bin/pip install -q --upgrade pip 'maturin>=1.9,<2'
+	bash python/bundle.sh
+	rm -f target/wheels/gaitopt-*.whl
+	cd python && CARGO_TARGET_DIR="$(CURDIR)/target" ../$(BUILD_VENV)/bin/maturin build --release --locked --quiet --out ../target/wheels
+	@ls target/wheels/gaitopt-*.whl
+
+## The Python package: the wheel installed into a fresh virtual environment (numpy, pandas,
+## pytest from PyPI) with no cargo or rustc on PATH, one optimisation run from outside the
+## repository, then the tests against the CLI.
 VENV := target/python-venv
-python-test: build
+NO_RUST_PATH := $(CURDIR)/$(VENV)/bin:/usr/bin:/bin
+python-test: build wheel
+	rm -rf $(VENV)
 	python3 -m venv $(VENV)
-	$(VENV)/bin/pip install -q --upgrade pip maturin numpy pandas pytest
-	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" CARGO_TARGET_DIR="$(CURDIR)/target" \
-		$(VENV)/bin/pip install -q --no-build-isolation ./python
+	$(VENV)/bin/pip install -q --upgrade pip numpy pandas pytest
+	env PATH="$(NO_RUST_PATH)" sh -c '! command -v cargo && ! command -v rustc && pip install -q target/wheels/gaitopt-*.whl'
+	cd /tmp && env PATH="$(NO_RUST_PATH)" python -c "import gaitopt; r = gaitopt.optimize(gaitopt.example('optimal-gait.json'), speed=1.3, variant='improved.thesis+kuo.fixed-fraction'); assert r['status'] == 'optimal', r['status']; print('installed wheel:', gaitopt.__file__, round(r['cadence_steps_min'], 1), 'steps/min')"
 	GAIT_BIN="$(CURDIR)/$(GAIT)" $(VENV)/bin/pytest -q python/tests
 
 ## The job array on a real SLURM scheduler: a throwaway one-node cluster (as root; installs

@@ -23,7 +23,34 @@ __version__: str = _gaitopt.__version__
 
 RunFile = Union[str, "os.PathLike[str]", Dict[str, Any]]
 
-__all__ = ["shoot", "optimize", "sweep", "fit", "data_sets", "to_jsonable", "points_frame", "__version__"]
+__all__ = [
+    "shoot",
+    "optimize",
+    "sweep",
+    "fit",
+    "calibrate",
+    "example",
+    "data_sets",
+    "to_jsonable",
+    "to_mot",
+    "points_frame",
+    "trajectory_frame",
+    "stride_frame",
+    "__version__",
+]
+
+
+def example(name: str = "optimal-gait.json") -> str:
+    """The path of one of the example run files (the repository's ``experiments/*.json``), with
+    the calibrations, the fit and the data they link to, as installed with the package:
+    ``gaitopt.optimize(gaitopt.example(), speed=1.3, variant=...)`` works from any folder. The
+    installed files are read-only copies; copy one to edit it."""
+    here = os.path.join(os.path.dirname(os.path.abspath(__file__)), "share", "experiments")
+    path = os.path.join(here, name)
+    if not os.path.isfile(path):
+        available = sorted(f for f in os.listdir(here) if f.endswith(".json")) if os.path.isdir(here) else []
+        raise ValueError(f"example: no run file `{name}` in the package (it has {', '.join(available) or 'none'})")
+    return path
 
 
 def _run_arg(run: RunFile) -> "tuple[str, bool]":
@@ -118,6 +145,76 @@ def fit(run: RunFile, swing: Optional[Union[str, "os.PathLike[str]"]] = None, ou
     return json.loads(_gaitopt.fit_json(text, is_text, measured, folder))
 
 
+def calibrate(run: RunFile, out: Optional[Union[str, "os.PathLike[str]"]] = None) -> Dict[str, Any]:
+    """Calibrates the cost coefficient that the run file's cost leaves open (``kuo_swing``'s or
+    ``hip_spring``'s) on observed cadence, as ``gait calibrate`` does: the ``calibrate`` block
+    gives the coefficient range, the scan and the data set (a shipped one or one of the run's
+    ``data_sets``). Its files (``kuo.json`` or ``hip_spring.json`` and the figure) go into ``out``
+    (a temporary folder, removed afterwards, if ``None``). Returns the calibration:
+    ``coefficient`` (dimensionless), ``cadence_rel_rmse``, every trial, the cross-validation."""
+    text, is_text = _run_arg(run)
+    folder = None if out is None else os.fspath(out)
+    return json.loads(_gaitopt.calibrate_json(text, is_text, folder))
+
+
+def to_mot(result: Dict[str, Any], path: Union[str, "os.PathLike[str]"]) -> "tuple[str, str]":
+    """Writes the stride of an :func:`optimize` result as ``gait optimize --mot`` does: ``path``
+    as an OpenSim Storage file (``time``, ``pelvis_tx``, ``pelvis_ty`` in m, ``hip_flexion_r/l``
+    and ``knee_angle_r/l`` in deg, OpenSim's signs: the knee negative in flexion) and, beside it
+    with the extension ``.csv``, the same over % of the gait cycle (knee flexion positive).
+    Returns the two paths. Raises ``ValueError`` naming ``--mot`` where the result has no gait."""
+    mot = os.fspath(path)
+    _gaitopt.to_mot_json(json.dumps(to_jsonable(result)), mot)
+    return mot, os.path.splitext(mot)[0] + ".csv"
+
+
+def trajectory_frame(result: Dict[str, Any]):
+    """The swing of a :func:`shoot` or :func:`optimize` result as a pandas DataFrame, one row per
+    sample from toe-off to heel strike: ``time_s`` (s), ``theta_deg``, ``phi_deg``,
+    ``sigma_deg`` (the stance leg, the swing thigh and shank, deg from the downward vertical,
+    positive forward), their rates ``*_rate_deg_s`` (deg/s) and ``knee_flexion_deg``
+    (``phi - sigma``). Needs pandas."""
+    import pandas as pd
+
+    t = result.get("trajectory")
+    if not isinstance(t, dict):
+        raise ValueError(f"result: no trajectory (status {result.get('status', 'unknown')})")
+    angles = np.asarray(t["angles_deg"], dtype=float).reshape(-1, 3)
+    rates = np.asarray(t["rates_deg_s"], dtype=float).reshape(-1, 3)
+    frame = {"time_s": np.asarray(t["time_s"], dtype=float)}
+    for i, name in enumerate(("theta", "phi", "sigma")):
+        frame[f"{name}_deg"] = angles[:, i]
+    for i, name in enumerate(("theta", "phi", "sigma")):
+        frame[f"{name}_rate_deg_s"] = rates[:, i]
+    frame["knee_flexion_deg"] = angles[:, 1] - angles[:, 2]
+    return pd.DataFrame(frame)
+
+
+def stride_frame(result: Dict[str, Any]):
+    """The stride of an :func:`optimize` result over the gait cycle as a pandas DataFrame, the
+    columns of the ``--mot`` CSV: ``pct_gait_cycle``, ``time_s``, ``pelvis_tx_m``,
+    ``pelvis_ty_m`` (the hip, m), ``hip_flexion_r_deg``, ``knee_flexion_r_deg``,
+    ``hip_flexion_l_deg``, ``knee_flexion_l_deg`` (deg, flexion positive), ``right_foot`` and
+    ``left_foot`` (``stance`` or ``swing``). Needs pandas."""
+    import pandas as pd
+
+    stride = result.get("stride")
+    if not isinstance(stride, dict):
+        raise ValueError(f"result: no stride (status {result.get('status', 'unknown')})")
+    rows = []
+    for p in stride["samples"]:
+        row = {"pct_gait_cycle": p["pct_gait_cycle"], "time_s": p["time_s"], "pelvis_tx_m": p["hip_m"][0], "pelvis_ty_m": p["hip_m"][1]}
+        for side in ("right", "left"):
+            leg = p[side]
+            s = side[0]
+            row[f"hip_flexion_{s}_deg"] = leg["thigh_deg"]
+            row[f"knee_flexion_{s}_deg"] = leg["thigh_deg"] - leg["shank_deg"]
+        for side in ("right", "left"):
+            row[f"{side}_foot"] = "stance" if p[side]["on_ground"] else "swing"
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def data_sets() -> List[Dict[str, Any]]:
     """The observed data shipped with gaitopt: a list of ``{name, citation, observations}``, each
     observation with ``speed_m_s`` (m/s), ``step_length_m`` (m), ``cadence_steps_min``
@@ -137,10 +234,16 @@ def to_jsonable(value: Any) -> Any:
 
 
 def points_frame(summary: Dict[str, Any]):
-    """A sweep's points as a pandas DataFrame, one row per (variant, speed): ``variant``,
-    ``speed_m_s``, ``status``, ``step_length_m``, ``cadence_steps_min``, ``swing_time_s``,
-    ``double_support_s``, ``cost_J_per_m`` (needs pandas)."""
+    """A sweep's points as a pandas DataFrame, one row per (variant, speed), with every column of
+    its ``points.csv``: ``variant``, then one column per grid field (``knee_friction``,
+    ``anti_gravity[2]``, ...) where the run has a grid, ``speed_m_s``, ``status``,
+    ``step_length_m``, ``cadence_steps_min``, ``swing_time_s``, ``double_support_s``,
+    ``swing_hip_speed_ratio``, ``cost_J_per_m``, ``cost_of_transport``, ``kkt_residual``,
+    ``evaluations``, the periodic step's ``duty_factor``, ``push_off_force_N_m``,
+    ``push_off_J``, ``toe_off_launch_J``, ``balance_residual_J`` (empty for the other closures),
+    and ``active_constraints``. Needs pandas."""
+    import io
+
     import pandas as pd
 
-    columns = ["variant", "speed_m_s", "status", "step_length_m", "cadence_steps_min", "swing_time_s", "double_support_s", "cost_J_per_m"]
-    return pd.DataFrame([{c: p.get(c) for c in columns} for p in summary["points"]], columns=columns)
+    return pd.read_csv(io.StringIO(_gaitopt.points_csv(json.dumps(to_jsonable(summary)))))

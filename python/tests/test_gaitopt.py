@@ -151,3 +151,93 @@ def test_the_example_runs_and_reports_both_hypotheses():
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("cadence relative RMSE") == 2
     pathlib.Path(REPO / "cadence_vs_speed.png").unlink(missing_ok=True)
+
+
+def test_to_mot_writes_what_the_cli_writes_and_stride_frame_reads_the_same_cycle(gait, tmp_path):
+    import pandas as pd
+
+    best = "improved.thesis+kuo.periodic"
+    gait("optimize", "experiments/optimal-gait.json", "--variant", best, "--speed", "1.3", "--mot", str(tmp_path / "cli.mot"))
+    result = gaitopt.optimize("experiments/optimal-gait.json", speed=1.3, variant=best)
+    mot, csv = gaitopt.to_mot(result, tmp_path / "py.mot")
+    assert pathlib.Path(mot).read_text() == (tmp_path / "cli.mot").read_text()
+    assert pathlib.Path(csv).read_text() == (tmp_path / "cli.csv").read_text()
+    written = pd.read_csv(csv, comment="#")
+    frame = gaitopt.stride_frame(result)
+    assert list(frame.columns) == list(written.columns)
+    for column in frame.columns:
+        if pd.api.types.is_numeric_dtype(frame[column]):
+            assert np.allclose(frame[column], written[column], atol=1e-7), column
+        else:
+            assert list(frame[column]) == list(written[column])
+    # The gait cycle runs 0 to 100 % over two steps: the right heel lands at 0 and 100 %.
+    assert frame["pct_gait_cycle"].iloc[0] == 0 and frame["pct_gait_cycle"].iloc[-1] == 100
+    assert abs(frame["time_s"].iloc[-1] - 120.0 / result["cadence_steps_min"]) < 1e-9
+    with pytest.raises(ValueError, match="--mot.*no gait to export"):
+        gaitopt.to_mot(gaitopt.optimize(SMALL, speed=0.05, variant="hip-travel"), tmp_path / "none.mot")
+
+
+def test_trajectory_frame_is_the_swing_with_its_knee_flexion():
+    result = gaitopt.shoot("experiments/thesis-example.json")
+    frame = gaitopt.trajectory_frame(result)
+    assert len(frame) == 101
+    assert np.array_equal(frame["time_s"].to_numpy(), result["trajectory"]["time_s"])
+    assert np.array_equal(frame["phi_deg"].to_numpy(), result["trajectory"]["angles_deg"][:, 1])
+    assert np.allclose(frame["knee_flexion_deg"], frame["phi_deg"] - frame["sigma_deg"], atol=0)
+    assert np.array_equal(frame["sigma_rate_deg_s"].to_numpy(), result["trajectory"]["rates_deg_s"][:, 2])
+
+
+def test_points_frame_has_every_points_csv_column_and_the_grid_fields(gait, tmp_path):
+    import pandas as pd
+
+    run = {
+        "body": {"height_m": 1.72, "mass_kg": 70.2},
+        "anti_gravity": [0.0, 0.2, 0.7],
+        "speeds_m_s": [1.2],
+        "grid": {"knee_friction": [0.0, 0.05], "anti_gravity[2]": [0.0, 0.6]},
+    }
+    (tmp_path / "grid.json").write_text(json.dumps(run))
+    gait("sweep", str(tmp_path / "grid.json"), "--out", str(tmp_path / "cli"))
+    frame = gaitopt.points_frame(gaitopt.sweep(run))
+    cli = pd.read_csv(tmp_path / "cli" / "points.csv")
+    assert list(frame.columns) == list(cli.columns)
+    assert list(frame.columns[:3]) == ["variant", "anti_gravity[2]", "knee_friction"]
+    assert sorted(zip(frame["anti_gravity[2]"], frame["knee_friction"])) == [(0.0, 0.0), (0.0, 0.05), (0.6, 0.0), (0.6, 0.05)]
+    pd.testing.assert_frame_equal(frame, cli)
+
+
+def test_calibrate_equals_the_cli_on_a_labs_own_data_set(gait, tmp_path):
+    (tmp_path / "lab.csv").write_text("speed_m_s,cadence_steps_min\n1.2,105\n1.25,108\n1.3,111\n")
+    run = {
+        "body": {"height_m": 1.72, "mass_kg": 70.2},
+        "anti_gravity": [0.0, 0.2, 0.7],
+        "hip_friction": 0.02,
+        "knee_friction": 0.015,
+        "timing": {"closure": "hip-travel"},
+        "speeds_m_s": [1.2, 1.3],
+        "cost": ["heel_strike", "knee_lock", "friction", "kuo_swing"],
+        "data_sets": [{"name": "lab", "csv": "lab.csv"}],
+        "calibrate": {"coefficient_range": [0.1, 1.0], "scan_points": 3, "tolerance": 0.45, "data": "lab"},
+    }
+    (tmp_path / "calibrate.json").write_text(json.dumps(run))
+    gait("calibrate", str(tmp_path / "calibrate.json"), "--out", str(tmp_path / "cli"))
+    cli = json.loads((tmp_path / "cli" / "kuo.json").read_text())
+    py = gaitopt.calibrate(tmp_path / "calibrate.json", out=tmp_path / "py")
+    assert (tmp_path / "py" / "kuo.json").read_text() == (tmp_path / "cli" / "kuo.json").read_text()
+    assert py["data"] == "lab" and py["observations"] == 3
+    assert 0.1 <= py["coefficient"] <= 1.0
+    assert canonical(py) == canonical(cli)
+
+
+def test_the_packaged_example_run_files_keep_their_links():
+    packaged = pathlib.Path(gaitopt.example("optimal-gait.json"))
+    assert packaged != REPO / "experiments/optimal-gait.json"
+    assert packaged.read_text() == (REPO / "experiments/optimal-gait.json").read_text()
+    best = "improved.thesis+kuo.split"
+    a = gaitopt.optimize(str(packaged), speed=1.2, variant=best)
+    b = gaitopt.optimize("experiments/optimal-gait.json", speed=1.2, variant=best)
+    for r in (a, b):
+        del r["provenance"]["run_file"]
+    assert canonical(gaitopt.to_jsonable(a)) == canonical(gaitopt.to_jsonable(b))
+    with pytest.raises(ValueError, match=r"example: no run file `nope.json`.*optimal-gait.json"):
+        gaitopt.example("nope.json")

@@ -36,5 +36,6 @@ pub mod record;
 pub mod results;
 pub mod runfile;
 pub mod shoot;
+pub mod stride;
 pub mod sweep;
 pub mod thesis;

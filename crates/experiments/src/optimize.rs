@@ -5,6 +5,7 @@ use crate::provenance::{ModelRecord, Provenance};
 use crate::record::OptimumRecord;
 use crate::runfile::{deg_vec, Loaded, RunFile};
 use crate::shoot::SwingSamples;
+use crate::stride::Stride;
 use gait_optim::cost::CostModel;
 use gait_optim::error::OptimError;
 use gait_optim::gait::{check_speed, GaitProblem, GaitState};
@@ -20,11 +21,18 @@ pub struct OptimizeReport {
     /// The optimal swing, 101 samples from toe-off to the knee lock (none without a gait).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trajectory: Option<SwingSamples>,
+    /// One stride of the optimal gait over the gait cycle, 201 samples from the right heel
+    /// strike to the next (none without a gait): what `--mot` exports.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stride: Option<Stride>,
     /// The model solved.
     pub model: ModelRecord,
     /// What produced this report.
     pub provenance: Provenance,
 }
+
+/// Intervals of the reported stride: a sample every 0.5 % of the gait cycle.
+pub const STRIDE_INTERVALS: usize = 200;
 
 /// The gait problem of `run` at `speed` (m/s).
 pub fn problem(run: &RunFile, speed: f64) -> Result<GaitProblem, GaitError> {
@@ -53,21 +61,75 @@ pub fn run(loaded: &Loaded, speed: Option<f64>) -> Result<OptimizeReport, GaitEr
     let mut state = GaitState::default();
     let optimum = OptimumRecord::from(&optimize(&p, &mut state, &OptimizeSettings::default(), &[]));
     // The optimal step solved again from its design and rates, for its trajectory.
-    let trajectory = optimum.design.as_ref().and_then(|d| {
+    let evaluation = optimum.design.as_ref().and_then(|d| {
         if let Some(r) = optimum.initial_rates_deg_s {
             state.warm_start(deg_vec(r));
         }
-        let e = p
-            .evaluate_gait(&mut state, &nalgebra::DVector::from_column_slice(d))
-            .ok()?;
-        Some(SwingSamples::of(&e.step.shot.trajectory, 100))
+        p.evaluate_gait(&mut state, &nalgebra::DVector::from_column_slice(d))
+            .ok()
     });
+    let trajectory = evaluation
+        .as_ref()
+        .map(|e| SwingSamples::of(&e.step.shot.trajectory, 100));
+    let stride = match &evaluation {
+        Some(e) => Some(Stride::of(&loaded.run.body()?, e, STRIDE_INTERVALS)?),
+        None => None,
+    };
     Ok(OptimizeReport {
         optimum,
         trajectory,
+        stride,
         model: ModelRecord::of(&loaded.run)?,
         provenance: Provenance::new("optimize", loaded),
     })
+}
+
+/// Writes the stride of `report` (an [`OptimizeReport`] as JSON, e.g. read back from `--json`
+/// or handed over from Python) to `mot` (OpenSim Storage) and beside it, with the extension
+/// `.csv`, over % of the gait cycle; both headed by its provenance. Refused, naming `--mot`,
+/// where the report has no gait, and where `mot` ends in `.csv`.
+pub fn export(report: &serde_json::Value, mot: &std::path::Path) -> Result<(), GaitError> {
+    let bad = |reason: String| GaitError::field("--mot", reason);
+    if mot.extension().is_some_and(|e| e == "csv") {
+        return Err(bad(format!(
+            "{}: name the .mot file; the CSV is written beside it",
+            mot.display()
+        )));
+    }
+    let text = |v: &serde_json::Value| match v {
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    let speed = text(&report["speed_m_s"]);
+    if report["stride"].is_null() {
+        return Err(bad(format!(
+            "no gait to export at {speed} m/s: {}",
+            text(&report["status"])
+        )));
+    }
+    let stride: Stride = serde_json::from_value(report["stride"].clone())
+        .map_err(|e| bad(format!("the report's stride is not one gaitopt wrote: {e}")))?;
+    let p: Provenance = serde_json::from_value(report["provenance"].clone())
+        .map_err(|e| bad(format!("the report's provenance is not one gaitopt wrote: {e}")))?;
+    let mut lines = vec![
+        ("tool", p.tool.clone()),
+        ("command", format!("gait {}", p.command)),
+        ("run_file", p.run_file.clone()),
+        ("speed_m_s", speed),
+        ("status", text(&report["status"])),
+        ("double_support", stride.double_support.clone()),
+    ];
+    if let Some(v) = &p.variant {
+        lines.push(("variant", v.clone()));
+    }
+    if !p.overrides.is_empty() {
+        lines.push(("overrides", p.overrides.join(" ")));
+    }
+    if let Some(git) = &p.git {
+        lines.push(("git_commit", git.describe()));
+    }
+    crate::output::write_atomic(mot, &crate::stride::to_mot(&stride, &lines))?;
+    crate::output::write_atomic(&mot.with_extension("csv"), &crate::stride::to_csv(&stride, &lines))
 }
 
 /// A short text summary of an optimum.

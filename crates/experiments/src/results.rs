@@ -87,6 +87,10 @@ pub struct VariantSummary {
     /// Against each data set, only at the speeds where every variant of the sweep has an
     /// optimal gait (`common_speeds_m_s`), so that variants are compared on the same observations.
     pub against_at_common_speeds: BTreeMap<String, Comparison>,
+    /// The grid's values this variant was made with, by field path (`knee_friction`,
+    /// `anti_gravity[2]`); empty without a grid.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub grid: BTreeMap<String, Value>,
 }
 
 /// A data set the summary compares with.
@@ -168,6 +172,8 @@ impl Summary {
             .copied()
             .filter(|&s| curves.iter().all(|(_, c)| c.iter().any(|p| p.0 == s && p.1.is_some())))
             .collect();
+        let grid_values: BTreeMap<String, crate::runfile::grid::Assignments> =
+            loaded.grid_values()?.into_iter().collect();
         let mut summaries = Vec::new();
         for (run, curve) in &curves {
             let name = run.name.clone().unwrap_or_default();
@@ -190,6 +196,12 @@ impl Summary {
                 against_at_common_speeds: sets
                     .iter()
                     .map(|d| (d.name.to_string(), compare(&restricted, d)))
+                    .collect(),
+                grid: grid_values
+                    .get(&name)
+                    .cloned()
+                    .unwrap_or_default()
+                    .into_iter()
                     .collect(),
                 name,
             });
@@ -244,19 +256,36 @@ impl Summary {
         best.map(|(_, i)| i)
     }
 
-    /// `points.csv`: one row per point, the main quantities and the active constraints.
+    /// `points.csv`: one row per point, the main quantities and the active constraints; after
+    /// `variant`, a column per grid field (its value as JSON) where the run has a grid.
     pub fn csv(&self) -> String {
         let number = |x: Option<f64>| x.map_or(String::new(), |v| Value::from(v).to_string());
-        let mut s = String::from(
-            "variant,speed_m_s,status,step_length_m,cadence_steps_min,swing_time_s,double_support_s,\
+        let quoted = |text: &str| format!("\"{}\"", text.replace('"', "'"));
+        let grid_keys: Vec<&String> = self
+            .variants
+            .first()
+            .map(|v| v.grid.keys().collect())
+            .unwrap_or_default();
+        let mut s = String::from("variant,");
+        for k in &grid_keys {
+            s += &quoted(k);
+            s += ",";
+        }
+        s += "speed_m_s,status,step_length_m,cadence_steps_min,swing_time_s,double_support_s,\
              swing_hip_speed_ratio,cost_J_per_m,cost_of_transport,kkt_residual,evaluations,duty_factor,\
-             push_off_force_N_m,push_off_J,toe_off_launch_J,balance_residual_J,active_constraints\n",
-        );
+             push_off_force_N_m,push_off_J,toe_off_launch_J,balance_residual_J,active_constraints\n";
+        let grid: BTreeMap<&str, &BTreeMap<String, Value>> =
+            self.variants.iter().map(|v| (v.name.as_str(), &v.grid)).collect();
         for p in &self.points {
             let o = &p.optimum;
             let periodic = o.periodic.as_ref();
+            let mut row = quoted(&p.variant) + ",";
+            for k in &grid_keys {
+                let value = grid.get(p.variant.as_str()).and_then(|g| g.get(*k));
+                row += &value.map_or(String::new(), |v| quoted(&v.to_string()));
+                row += ",";
+            }
             let cells = [
-                format!("\"{}\"", p.variant.replace('"', "'")),
                 number(Some(o.speed_m_s)),
                 format!("\"{}\"", o.status.to_string().replace('"', "'")),
                 number(o.step_length_m),
@@ -276,7 +305,7 @@ impl Summary {
                 number(periodic.map(|r| r.energy.balance_residual)),
                 o.active_constraints.join(" "),
             ];
-            s += &(cells.join(",") + "\n");
+            s += &(row + &cells.join(",") + "\n");
         }
         s
     }

@@ -4,9 +4,10 @@
 //! thread of its own, and Ctrl-C in Python stops it (`interruptible`).
 
 use gait_experiments::error::GaitError;
+use gait_experiments::results::Summary;
 use gait_experiments::runfile::{self, Loaded};
 use gait_experiments::sweep::SweepOptions;
-use gait_experiments::{fit, observed, optimize, shoot, sweep};
+use gait_experiments::{calibrate, fit, observed, optimize, shoot, sweep};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::path::Path;
@@ -195,6 +196,35 @@ fn fit_json(
     })
 }
 
+/// Calibrates the cost coefficient the run's `calibrate` block names (`gait calibrate`): the
+/// calibration as JSON text; its files are written into `out` (a temporary folder, removed
+/// afterwards, if `None`).
+#[pyfunction]
+#[pyo3(signature = (run, is_text, out=None))]
+fn calibrate_json(py: Python<'_>, run: String, is_text: bool, out: Option<String>) -> PyResult<String> {
+    interruptible(py, Arc::new(AtomicBool::new(false)), move || {
+        let loaded = load(&run, is_text)?;
+        json(&in_folder(out, |dir| calibrate::run(&loaded, dir))?)
+    })
+}
+
+/// Writes the stride of an optimisation's report (`report`, its JSON text) to `path` as an
+/// OpenSim Storage file and beside it as CSV over % of the gait cycle (`gait optimize --mot`).
+#[pyfunction]
+fn to_mot_json(report: String, path: String) -> PyResult<()> {
+    let value: serde_json::Value =
+        serde_json::from_str(&report).map_err(|e| PyValueError::new_err(format!("result: {e}")))?;
+    optimize::export(&value, Path::new(&path)).map_err(to_py_err)
+}
+
+/// A sweep's `points.csv` (one column per grid field after `variant`) from its summary's JSON.
+#[pyfunction]
+fn points_csv(summary: String) -> PyResult<String> {
+    let s: Summary = serde_json::from_str(&summary)
+        .map_err(|e| PyValueError::new_err(format!("summary: not a sweep's summary: {e}")))?;
+    Ok(s.csv())
+}
+
 /// The shipped observed data sets: JSON text, a list of `{name, citation, observations}`.
 #[pyfunction]
 fn data_sets_json() -> PyResult<String> {
@@ -209,6 +239,9 @@ fn _gaitopt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_json, m)?)?;
     m.add_function(wrap_pyfunction!(fit_json, m)?)?;
     m.add_function(wrap_pyfunction!(data_sets_json, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(to_mot_json, m)?)?;
+    m.add_function(wrap_pyfunction!(points_csv, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -19,11 +19,19 @@ pub struct Args {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Also write one stride of the optimal gait to FILE as an OpenSim Storage file (`.mot`:
+    /// time, pelvis_tx, pelvis_ty, hip_flexion_r/l, knee_angle_r/l in OpenSim's signs), and the
+    /// same over % of the gait cycle to FILE with the extension `.csv`.
+    #[arg(long, value_name = "FILE")]
+    pub mot: Option<std::path::PathBuf>,
 }
 
 /// The optimal gait at one speed, as text or JSON.
 pub fn run(args: Args) -> Result<String, GaitError> {
     let report = optimize::run(&args.run.load_single(args.variant.as_deref())?, args.speed)?;
+    if let Some(mot) = &args.mot {
+        optimize::export(&crate::output::sorted(&report)?, mot)?;
+    }
     if args.json {
         super::json(&report)
     } else {

@@ -86,6 +86,12 @@ impl Loaded {
             .collect()
     }
 
+    /// Each variant's name with the grid's values it was made with (field path to value, in
+    /// the grid's key order; empty without a grid), in file order.
+    pub fn grid_values(&self) -> Result<Vec<(String, Assignments)>, GaitError> {
+        Ok(self.expanded()?.into_iter().map(|v| (v.name, v.assignments)).collect())
+    }
+
     /// The variants in file order as JSON objects, each with its own `name`.
     fn expanded(&self) -> Result<Vec<Expanded>, GaitError> {
         let combos = self.grid_combinations()?;
@@ -133,6 +139,7 @@ impl Loaded {
                     located,
                     prefix: prefix.clone(),
                     object: merged,
+                    assignments: assignments.clone(),
                 });
             }
         }
@@ -282,7 +289,11 @@ struct Expanded {
     located: String,
     prefix: String,
     object: Map<String, Value>,
+    assignments: Assignments,
 }
 
+/// Field paths with the values a grid combination gives them, in the grid's key order.
+pub type Assignments = Vec<(String, Value)>;
+
 /// One grid combination: its label (`key=value,...`) and the field assignments.
-type Combination = (String, Vec<(String, Value)>);
+type Combination = (String, Assignments);
