@@ -292,6 +292,7 @@ fn search(sweeps: &Sweeps, data: &DataSet, spec: &CalibrateSpec) -> Result<(f64,
 fn subset(data: &DataSet, keep: impl Fn(u32) -> bool) -> DataSet {
     DataSet {
         name: data.name.clone(),
+        label: data.label.clone(),
         citation: data.citation.clone(),
         csv: data.csv.clone(),
         observations: data
@@ -423,11 +424,16 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         .collect();
     plot::line_chart(
         &out.join("calibration.svg"),
-        &format!("Cadence error against {} as {} varies", data.name, calibrated.label()),
+        Some(&format!(
+            "Cadence error against {} as {} varies",
+            data.name,
+            calibrated.label()
+        )),
         &format!("log10 of {}", calibrated.label()),
         "cadence relative RMSE",
         &[Curve {
             label: "optimal gait of the model".into(),
+            style: None,
             runs: vec![tried.clone()],
         }],
         &[Scatter {

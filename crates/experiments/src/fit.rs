@@ -164,6 +164,7 @@ fn figure(
 ) -> Result<(), GaitError> {
     let curve = |label: &str, traj: &Trajectory<SWING_LINKS>, j: usize| Curve {
         label: label.into(),
+        style: None,
         runs: vec![(0..=100)
             .filter_map(|k| {
                 let t = duration * k as f64 / 100.0;
@@ -174,7 +175,7 @@ fn figure(
     let measured = |j: &[f64]| data.times.iter().zip(j).map(|(t, a)| (*t, a * DEG)).collect::<Vec<_>>();
     plot::line_chart(
         path,
-        "Measured swing against the fitted model and the free pendulum",
+        Some("Measured swing against the fitted model and the free pendulum"),
         "time from toe-off (s)",
         "angle from vertical (deg)",
         &[

@@ -27,6 +27,7 @@ pub mod cli;
 pub mod error;
 pub mod fit;
 pub mod input;
+pub mod label;
 pub mod observed;
 pub mod optimize;
 pub mod output;

@@ -25,6 +25,8 @@ pub struct Observation {
 pub struct DataSet {
     /// Short name used in summaries.
     pub name: String,
+    /// Its label in figures.
+    pub label: String,
     /// The source to cite.
     pub citation: String,
     /// The trials.
@@ -114,17 +116,43 @@ pub fn parse_csv(text: &str) -> Result<Vec<Observation>, String> {
     Ok(out)
 }
 
+const WINTER_SWING: &str = include_str!("../../../data/swing/winter_tableA1_swing_mean_resampled.csv");
+
+/// Winter's (2009, Table A.1) measured right-leg swing, the mean of its two swings: `(% of the
+/// swing, thigh angle from the downward vertical (deg, positive forward), knee flexion (deg))`.
+/// With its trial's swing time 0.386 s and cadence 121.58 steps/min it spans the last 39.1 % of
+/// the gait cycle.
+pub fn winter_swing() -> Vec<(f64, f64, f64)> {
+    let mut lines = WINTER_SWING
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty());
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| h.trim() == n);
+    let (Some(p), Some(t), Some(s)) = (col("pct_swing"), col("thigh_deg"), col("shank_deg")) else {
+        return Vec::new();
+    };
+    lines
+        .filter_map(|l| {
+            let cells: Vec<f64> = l.split(',').map(|c| c.trim().parse().unwrap_or(f64::NAN)).collect();
+            let (pct, thigh, shank) = (*cells.get(p)?, *cells.get(t)?, *cells.get(s)?);
+            Some((pct, thigh, thigh - shank))
+        })
+        .collect()
+}
+
 /// The shipped data sets: the names every summary compares with.
 pub fn data_sets() -> Vec<DataSet> {
     vec![
         DataSet {
             name: "wbds_young_treadmill".into(),
+            label: "young adults, treadmill (WBDS; Fukuchi et al. 2018)".into(),
             citation: "Fukuchi CA, Fukuchi RK, Duarte M (2018) A public dataset of overground and treadmill walking kinematics and kinetics in healthy individuals. PeerJ 6:e4640 (young adults, treadmill, 6 speeds each)".into(),
             observations: parse_csv(WBDS).expect("the shipped WBDS table parses (checked by a test)"),
             csv: None,
         },
         DataSet {
             name: "winter_table_a1".into(),
+            label: "one adult, overground (Winter 2009, Table A.1)".into(),
             citation: "Winter DA (2009) Biomechanics and Motor Control of Human Movement, 4th ed., Wiley, Appendix Table A.1 (one trial; derived from the raw markers)".into(),
             observations: parse_csv(WINTER).expect("the shipped Winter table parses (checked by a test)"),
             csv: None,
@@ -252,6 +280,11 @@ mod tests {
             assert!((implied - l).abs() < 0.03 * l, "{o:?}");
         }
         assert_eq!(sets[1].observations[0].swing_time_s, Some(0.386));
+        // Winter's swing: 21 samples over 0-100 % of the swing, the knee flexed most early on.
+        let swing = winter_swing();
+        assert_eq!(swing.len(), 21);
+        assert_eq!((swing[0].0, swing[20].0), (0.0, 100.0));
+        assert!((swing[0].2 - 43.85).abs() < 1e-9, "{:?}", swing[0]);
         // 22 young adults, numbered, 6 speeds each: the folds of the calibration's
         // cross-validation split them 11 and 11.
         let odd = sets[0]
@@ -268,6 +301,7 @@ mod tests {
         // A prediction 10 steps/min above every observation: bias = RMSE = 10.
         let data = DataSet {
             name: "t".into(),
+            label: "t".into(),
             citation: String::new(),
             csv: None,
             observations: vec![

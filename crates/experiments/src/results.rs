@@ -76,6 +76,8 @@ pub struct OtherPoint {
 pub struct VariantSummary {
     /// Its name.
     pub name: String,
+    /// Its label in figures: the run file's `label`, or one made from the name.
+    pub label: String,
     /// The model it resolves to.
     pub model: ModelRecord,
     /// Speeds at which an optimal gait was found.
@@ -203,6 +205,7 @@ impl Summary {
                     .unwrap_or_default()
                     .into_iter()
                     .collect(),
+                label: run.label.clone().unwrap_or_else(|| crate::label::default_label(&name)),
                 name,
             });
         }

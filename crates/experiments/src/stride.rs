@@ -27,6 +27,10 @@ pub struct LegAngles {
     pub thigh_deg: f64,
     /// Shank, deg (equal to the thigh's when the knee is straight).
     pub shank_deg: f64,
+    /// The foot's sole-to-toe direction from the horizontal, deg (positive toe up): 0 for the
+    /// stance foot (drawn flat), the shank's angle for the swing foot (perpendicular to the
+    /// shank), the rear foot of double support as its toe-pinned path turns it.
+    pub foot_deg: f64,
     /// Whether the foot is on the ground.
     pub on_ground: bool,
 }
@@ -74,9 +78,10 @@ pub struct Stride {
 }
 
 /// The configuration of one step at a time from its heel strike, in the step's own frame (its
-/// stance foot at the origin): `[stance angle, the other leg's thigh, its shank]`, rad, and
-/// whether the other foot is on the ground (in double support) or not (in the swing).
-type StepPose = (Vector3<f64>, bool);
+/// stance foot at the origin): `[stance angle, the other leg's thigh, its shank]` and the other
+/// leg's foot angle, rad, and whether the other foot is on the ground (in double support) or
+/// not (in the swing).
+type StepPose = (Vector3<f64>, f64, bool);
 
 /// How one step's double support is traced.
 enum Support<'a> {
@@ -123,7 +128,7 @@ impl Stride {
                     .ok_or_else(|| {
                         GaitError::field("stride", format!("the swing has no state at {} s", t - ds_time))
                     })?;
-                Ok((q, false))
+                Ok((q, q[2], false))
             }
         };
         let mut samples = Vec::with_capacity(n + 1);
@@ -133,15 +138,17 @@ impl Stride {
             // stance foot j step lengths on, the right leg in stance when j is even.
             // Integer arithmetic places the steps' boundaries (0, 50 and 100 %) exactly.
             let j = 2 * k / n;
-            let (q, other_down) = pose(step_period * (2 * k - j * n) as f64 / n as f64)?;
+            let (q, foot, other_down) = pose(step_period * (2 * k - j * n) as f64 / n as f64)?;
             let stance = LegAngles {
                 thigh_deg: q[0].to_degrees(),
                 shank_deg: q[0].to_degrees(),
+                foot_deg: 0.0,
                 on_ground: true,
             };
             let other = LegAngles {
                 thigh_deg: q[1].to_degrees(),
                 shank_deg: q[2].to_degrees(),
+                foot_deg: foot.to_degrees(),
                 on_ground: other_down,
             };
             let (right, left) = if j.is_multiple_of(2) {
@@ -192,7 +199,7 @@ fn double_support_pose(support: &Support, t: f64, ds_time: f64) -> Result<StepPo
                 .path
                 .at(phase.path.landing_angle - 0.5 * (lo + hi))
                 .map_err(model)?;
-            Ok((p.q, true))
+            Ok((p.q, p.foot_angle, true))
         }
         Support::Kinematic(path, landing, toe_off) => {
             let w = t / ds_time;
@@ -201,9 +208,13 @@ fn double_support_pose(support: &Support, t: f64, ds_time: f64) -> Result<StepPo
                     // The hip's x = -L sin s moves at constant speed from s+ to theta_i.
                     let (a, b) = (path.landing_angle.sin(), path.toe_off_angle.sin());
                     let s = ((1.0 - w) * a + w * b).asin();
-                    Ok((path.at(s).map_err(model)?.q, true))
+                    let p = path.at(s).map_err(model)?;
+                    Ok((p.q, p.foot_angle, true))
                 }
-                None => Ok((landing + (toe_off - landing) * w, true)),
+                None => {
+                    let q = landing + (toe_off - landing) * w;
+                    Ok((q, q[2], true))
+                }
             }
         }
     }

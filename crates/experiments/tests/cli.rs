@@ -1062,6 +1062,8 @@ fn the_committed_error_figure_ranks_the_hypotheses_as_the_report_does() {
         let y = tag.split(" y=\"").nth(1).unwrap();
         y[..y.find('"').unwrap()].parse().unwrap()
     };
-    let ys: Vec<f64> = names.iter().map(|n| y_of(n)).collect();
+    // It draws each variant's label.
+    let label = |name: &str| summary.variants.iter().find(|v| v.name == name).unwrap().label.clone();
+    let ys: Vec<f64> = names.iter().map(|n| y_of(&label(n))).collect();
     assert!(ys.windows(2).all(|w| w[0] < w[1]), "{names:?} at {ys:?}");
 }

@@ -111,7 +111,7 @@ fn change(field: &str, command: &str) -> Option<(Value, Value, Value)> {
         |lowest: f64| json!({"coefficient_range": [lowest, 1.0], "scan_points": 3, "tolerance": 0.45});
     let none = json!({});
     Some(match field {
-        "description" | "name" => (none, json!("a"), json!("b")),
+        "description" | "name" | "label" => (none, json!("a"), json!("b")),
         "body" => (
             none,
             json!({"height_m": 1.72, "mass_kg": 70.2}),

@@ -32,6 +32,7 @@ pub fn read(run: &RunFile) -> Result<Vec<DataSet>, GaitError> {
             .map_err(|e| GaitError::field(field("csv"), format!("{}: {e}", path.display())))?;
         sets.push(DataSet {
             name: name.clone(),
+            label: spec.label.clone().unwrap_or_else(|| crate::label::default_label(name)),
             citation: spec.citation.clone().unwrap_or_else(|| spec.csv.clone()),
             observations,
             csv: Some(spec.csv.clone()),

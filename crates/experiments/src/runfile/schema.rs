@@ -103,6 +103,10 @@ pub struct RunFile {
     /// A variant's name (set on variants).
     #[serde(default)]
     pub name: Option<String>,
+    /// A variant's label in figures (free text); default: made from its name (`.` parts joined
+    /// by commas, `-` and `_` as spaces).
+    #[serde(default)]
+    pub label: Option<String>,
     /// The body.
     pub body: BodySpec,
     /// `[k_stance, k_thigh, k_shank]`, each in [0, 1). Default zeros.
@@ -242,6 +246,9 @@ pub struct DataSetSpec {
     /// The source to cite. Default: the CSV's path.
     #[serde(default)]
     pub citation: Option<String>,
+    /// Its label in figures. Default: made from the name (`_` as spaces).
+    #[serde(default)]
+    pub label: Option<String>,
 }
 
 /// The run file's `calibrate` block.

@@ -1,6 +1,8 @@
 //! A sweep's figures, drawn from its [`Summary`]: the curves against speed beside the data, the
-//! ranked errors, the cost by term per variant, the best variant's swings and step, the periodic
-//! step's timing, and a two-field study's cadence map.
+//! ranked errors, the cost by term per variant, the best hypotheses' joint angles over the gait
+//! cycle beside Winter's measured swing, the best variant's swings, step and animated stride,
+//! the periodic step's timing, and a two-field study's cadence map. No figure has a title: the
+//! captions are REPORT.md's ([`super::report::caption`]).
 
 use super::report;
 use crate::error::GaitError;
@@ -41,6 +43,7 @@ pub fn draw(
     if many_speeds && variants.len() <= MAX_COST_FIGURES {
         files.extend(cost_figures(out, variants, summary)?);
     }
+    files.extend(joint_angle_figure(out, variants, summary)?);
     if let Some(vi) = summary.best_against(LEAD_DATA) {
         files.extend(featured_figures(out, &variants[vi].1, summary)?);
     }
@@ -62,9 +65,8 @@ fn lead_figure(out: &Path, summary: &Summary, sets: &[DataSet]) -> Result<Vec<St
         return Ok(Vec::new());
     }
     let file = "cadence_best.svg";
-    let title = format!("Observed cadence and the {} closest hypotheses", best.len());
     let quantity: (plot::Field, &str, usize) = (|o| o.cadence_steps_min, "cadence (steps/min)", 1);
-    plot::speed_figure(&out.join(file), &title, summary, &best, quantity, sets)?;
+    plot::speed_figure(&out.join(file), summary, &best, quantity, sets)?;
     Ok(vec![file.to_string()])
 }
 
@@ -119,19 +121,19 @@ fn featured_figures(out: &Path, run: &RunFile, summary: &Summary) -> Result<Vec<
     }
     if !series.is_empty() {
         let file = "swing_angles.svg".to_string();
-        plot::angle_figure(&out.join(&file), &format!("Optimal swings of {name}"), &series)?;
+        plot::angle_figure(&out.join(&file), &series)?;
         files.push(file);
     }
     if let Some(p) = nearest(summary, &name, 1.3) {
         if let (Some(e), Ok(walker)) = (re_evaluate(run, p), run.walker()) {
             let file = "stick_figure.svg".to_string();
-            plot::stick_figure(
-                &out.join(&file),
-                &format!("One optimal step of {name} at {:.2} m/s (stance leg black)", p.speed()),
-                &walker,
-                &swing_frames(&e, 8, "t ="),
-            )?;
+            plot::stick_figure(&out.join(&file), &walker, &swing_frames(&e, 8, "t ="))?;
             files.push(file);
+            let body = &walker.body;
+            if let Ok(stride) = crate::stride::Stride::of(body, &e, crate::optimize::STRIDE_INTERVALS) {
+                plot::animated_stride(&out.join("stride.svg"), body, &stride)?;
+                files.push("stride.svg".into());
+            }
         }
     }
     Ok(files)
@@ -151,18 +153,33 @@ fn periodic_figures(out: &Path, variants: &[(usize, RunFile)], summary: &Summary
     let points = &summary.points;
     let mut times = Vec::new();
     let mut duty = Vec::new();
+    let styles = plot::style::styles(summary);
     for (_, run) in &periodic {
         let name = run.name.clone().unwrap_or_default();
+        let label = plot::variant_label(summary, &name);
+        let style = styles.get(&name).copied();
+        // Swing solid, double support dashed, in the variant's colour.
+        let solid = style.map(|s| plot::Style {
+            dash: plot::Dash::Solid,
+            ..s
+        });
+        let dashed = style.map(|s| plot::Style {
+            dash: plot::Dash::Dashed(8, 5),
+            ..s
+        });
         times.push(plot::Curve {
-            label: format!("{name}: swing"),
+            label: format!("{label}: swing"),
+            style: solid,
             runs: plot::runs(points, &name, |o| o.swing_time_s),
         });
         times.push(plot::Curve {
-            label: format!("{name}: double support"),
+            label: format!("{label}: double support"),
+            style: dashed,
             runs: plot::runs(points, &name, |o| o.double_support_s),
         });
         duty.push(plot::Curve {
-            label: name.clone(),
+            label,
+            style,
             runs: plot::runs(points, &name, |o| o.periodic.as_ref().map(|r| r.duty_factor)),
         });
     }
@@ -225,12 +242,7 @@ fn timing_figure(path: &Path, times: &[plot::Curve], duty: &[plot::Curve]) -> Re
         points: winter.iter().map(|w| (w.0, w.3)).collect(),
         colour: grey,
     }];
-    plot::timing_figure(
-        path,
-        "The periodic step's timing, predicted (MODEL.md section 9)",
-        (times, &scatter_times),
-        (duty, &scatter_duty),
-    )
+    plot::timing_figure(path, (times, &scatter_times), (duty, &scatter_duty))
 }
 
 /// One whole periodic step of `run` near 1.1 m/s, swing then double support, as a stick
@@ -254,16 +266,71 @@ fn periodic_step_figure(path: &Path, run: &RunFile, summary: &Summary) -> Result
             foot_angle: Some(s.path.foot_angle),
         });
     }
-    plot::stick_figure(
-        path,
-        &format!(
-            "One whole periodic step of {name} at {:.2} m/s: swing, then double support (rear leg grey) to the next toe-off",
-            p.speed()
-        ),
-        &walker,
-        &frames,
-    )?;
+    plot::stick_figure(path, &walker, &frames)?;
     Ok(true)
+}
+
+/// `joint_angles.svg`: hip flexion (the thigh's angle, the trunk upright) and knee flexion of
+/// the right leg over the gait cycle, for the [`report::LEAD_CURVES`] hypotheses closest to the
+/// data at the speed nearest Winter's trial (1.43 m/s), beside Winter's measured swing placed at
+/// its trial's share of the cycle.
+fn joint_angle_figure(out: &Path, variants: &[(usize, RunFile)], summary: &Summary) -> Result<Vec<String>, GaitError> {
+    const WINTER_SPEED: f64 = 1.4258;
+    // Winter's trial: swing 0.386 s of a 2 * 60 / 121.58 s stride.
+    let share = 0.386 / (120.0 / 121.58);
+    let styles = plot::style::styles(summary);
+    let (mut hip, mut knee) = (Vec::new(), Vec::new());
+    let best = report::ranked(summary)
+        .into_iter()
+        .filter(|&i| report::ranking_error(summary, i).is_some())
+        .take(report::LEAD_CURVES);
+    for i in best {
+        let (name, run) = (&summary.variants[i].name, &variants[i].1);
+        let Some(p) = nearest(summary, name, WINTER_SPEED) else {
+            continue;
+        };
+        let (Some(e), Ok(body)) = (re_evaluate(run, p), run.body()) else {
+            continue;
+        };
+        let Ok(stride) = crate::stride::Stride::of(&body, &e, 100) else {
+            continue;
+        };
+        let label = format!("{} ({:.2} m/s)", plot::variant_label(summary, name), p.speed());
+        let curve = |f: fn(&crate::stride::LegAngles) -> f64| plot::Curve {
+            label: label.clone(),
+            style: styles.get(name).copied(),
+            runs: vec![stride.samples.iter().map(|s| (s.pct_gait_cycle, f(&s.right))).collect()],
+        };
+        hip.push(curve(|l| l.hip_flexion_deg()));
+        knee.push(curve(|l| l.knee_flexion_deg()));
+    }
+    if hip.is_empty() {
+        return Ok(Vec::new());
+    }
+    let winter = crate::observed::winter_swing();
+    let at = |pct: f64| 100.0 * (1.0 - share) + share * pct;
+    let measured = |f: fn(&(f64, f64, f64)) -> f64| plot::Curve {
+        label: "Winter (2009), measured swing, 1.43 m/s".into(),
+        style: Some(plot::Style {
+            colour: plotters::style::BLACK,
+            dash: plot::Dash::Solid,
+        }),
+        runs: vec![winter.iter().map(|w| (at(w.0), f(w))).collect()],
+    };
+    hip.push(measured(|w| w.1));
+    knee.push(measured(|w| w.2));
+    let file = "joint_angles.svg";
+    plot::panels_figure(
+        &out.join(file),
+        ("gait cycle from right heel strike (%)", "hip flexion (deg)", &hip, &[]),
+        (
+            "gait cycle from right heel strike (%)",
+            "knee flexion (deg)",
+            &knee,
+            &[],
+        ),
+    )?;
+    Ok(vec![file.to_string()])
 }
 
 /// `n` stick-figure frames evenly over the swing of `e`, captioned `"{caption} {t} s"`.
@@ -324,17 +391,11 @@ fn study_figure(out: &Path, loaded: &Loaded, summary: &Summary) -> Result<Option
         }
         curves.push(plot::Curve {
             label: format!("{} = {second}", keys[1]),
+            style: None,
             runs: vec![run],
         });
     }
     let file = "study.svg".to_string();
-    plot::line_chart(
-        &out.join(&file),
-        &format!("Optimal cadence at {} m/s", speeds[0]),
-        keys[0],
-        "cadence (steps/min)",
-        &curves,
-        &[],
-    )?;
+    plot::line_chart(&out.join(&file), None, keys[0], "cadence (steps/min)", &curves, &[])?;
     Ok(Some(file))
 }

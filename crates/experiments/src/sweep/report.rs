@@ -137,11 +137,51 @@ fn own_data_sets(summary: &Summary) -> String {
     s
 }
 
+/// The caption of the sweep's figure `file` (the figures have no titles of their own).
+pub fn caption(file: &str, summary: &Summary) -> String {
+    let best = |i: usize| {
+        ranked(summary)
+            .get(i)
+            .map_or(String::new(), |&v| summary.variants[v].label.clone())
+    };
+    let data = "dots: the observed trials";
+    match file {
+        "cadence_best.svg" => format!(
+            "Cadence against speed: the {LEAD_CURVES} hypotheses closest to the observed cadence ({data}); colour: the model, shade: the cost, line style: the timing closure."
+        ),
+        "cadence.svg" => format!("Optimal cadence against speed, every hypothesis ({data})."),
+        "step_length.svg" => format!("Optimal step length against speed, every hypothesis ({data})."),
+        "swing_time.svg" => "Optimal swing time against speed, every hypothesis (dots: Winter's measured trial).".into(),
+        "errors.svg" => format!("The hypotheses ranked by their cadence relative RMSE against `{RANKED_AGAINST}`, the lowest at the top: over the speeds each covers, and at the speeds every one covers."),
+        "joint_angles.svg" => format!(
+            "Hip flexion (the thigh's angle from the vertical, the trunk upright) and knee flexion of the right leg over the gait cycle from its heel strike, for the {LEAD_CURVES} hypotheses closest to the data at the speed nearest Winter's trial, beside Winter's measured swing (black) placed at its trial's share of the cycle. The model's stance knee is straight."
+        ),
+        "swing_angles.svg" => format!("The swing's segment angles from the vertical over time near 0.8, 1.2 and 1.6 m/s, for the hypothesis closest to the data ({})." , best(0)),
+        "stick_figure.svg" => format!("One optimal swing near 1.3 m/s of the hypothesis closest to the data ({}), frame by frame; the stance leg black.", best(0)),
+        "stride.svg" => format!("One stride near 1.3 m/s of the hypothesis closest to the data ({}), animated in real time (open it in a browser): right leg blue, left orange.", best(0)),
+        "periodic_timing.svg" => "The periodic step's timing, predicted (MODEL.md section 9): swing and double-support time, and the duty factor, against speed, beside Winter's trial.".into(),
+        "periodic_step.svg" => "One whole periodic step near 1.1 m/s of the periodic hypothesis closest to the data: the swing, then double support (the rear leg grey) to the next toe-off.".into(),
+        "study.svg" => "Optimal cadence over the grid's first field, one line per value of the second.".into(),
+        f => match f.strip_prefix("cost_").and_then(|r| r.strip_suffix(".svg")) {
+            Some(name) => format!(
+                "Cost per metre by term against speed: {}.",
+                summary
+                    .variants
+                    .iter()
+                    .find(|v| v.name == name)
+                    .map_or(name.to_string(), |v| v.label.clone())
+            ),
+            None => f.to_string(),
+        },
+    }
+}
+
 fn figures(summary: &Summary) -> String {
     let mut s = String::new();
     let has = |f: &str| summary.figures.iter().any(|x| x == f);
+    let figure = |f: &str| format!("![{f}]({f})\n\n*{}*\n\n", cell(&caption(f, summary)));
     if has("cadence_best.svg") {
-        s += &format!("![Observed cadence and the {LEAD_CURVES} best hypotheses](cadence_best.svg)\n\n");
+        s += &figure("cadence_best.svg");
     }
     let rest: Vec<&String> = summary
         .figures
@@ -151,7 +191,7 @@ fn figures(summary: &Summary) -> String {
     if !rest.is_empty() {
         s += "## Every figure\n\n";
         for f in rest {
-            s += &format!("![{f}]({f})\n\n");
+            s += &figure(f);
         }
     }
     s

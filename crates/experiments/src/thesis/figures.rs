@@ -88,14 +88,17 @@ pub fn figure5_infeasible(charts: &mut Charts, walker: &Walker, free: &Step) -> 
         &[
             Curve {
                 label: "toe".into(),
+                style: None,
                 runs: vec![heights.iter().map(|h| (h.0, h.1)).collect()],
             },
             Curve {
                 label: "sole".into(),
+                style: None,
                 runs: vec![heights.iter().map(|h| (h.0, h.2)).collect()],
             },
             Curve {
                 label: "ground".into(),
+                style: None,
                 runs: vec![vec![(0.0, 0.0), (t_end, 0.0)]],
             },
         ],
@@ -121,6 +124,7 @@ pub fn figure6_blowup(charts: &mut Charts, run: &RunFile, walker: &Walker, free:
     };
     let curve = |label: &str, j: usize| Curve {
         label: label.into(),
+        style: None,
         runs: vec![knots.iter().map(|k| (k.t, k.x.q[j] * DEG)).collect()],
     };
     charts.line(

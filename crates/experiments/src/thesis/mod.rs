@@ -111,7 +111,7 @@ impl Charts<'_> {
         if curves.iter().all(|c| c.runs.iter().all(|r| r.is_empty())) {
             return Ok(());
         }
-        plot::line_chart(&self.out.join(file), title, x, y, curves, &[])?;
+        plot::line_chart(&self.out.join(file), Some(title), x, y, curves, &[])?;
         self.files.push(file.to_string());
         Ok(())
     }
@@ -143,6 +143,7 @@ fn angle_curves(label: &str, traj: &Trajectory<SWING_LINKS>, which: &[usize]) ->
         .iter()
         .map(|&j| Curve {
             label: format!("{label} {}", names[j]),
+            style: None,
             runs: vec![(0..=120)
                 .filter_map(|k| {
                     let t = t_end * k as f64 / 120.0;

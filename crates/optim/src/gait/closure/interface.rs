@@ -65,6 +65,12 @@ pub trait Closure: Kinematics<f64> + Kinematics<Dual64> + Debug + Send + Sync {
     /// The run-file name (`timing.closure`).
     fn name(&self) -> &'static str;
 
+    /// The closure with the options that make it a different hypothesis (the figures give each
+    /// its own line style): its name, unless an option changes what it predicts.
+    fn kind(&self) -> &'static str {
+        self.name()
+    }
+
     /// The run-file fields of `timing` the closure takes besides `closure` (each is refused
     /// elsewhere, naming the field).
     fn fields(&self) -> &'static [&'static str] {

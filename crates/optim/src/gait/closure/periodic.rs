@@ -59,6 +59,14 @@ impl Closure for Periodic {
         "periodic"
     }
 
+    /// `periodic-split` under the split push-off (MODEL.md section 11), else `periodic`.
+    fn kind(&self) -> &'static str {
+        match self.push_off {
+            PushOff::Split => "periodic-split",
+            PushOff::AfterHeelStrike => "periodic",
+        }
+    }
+
     fn fields(&self) -> &'static [&'static str] {
         &["push_off"]
     }

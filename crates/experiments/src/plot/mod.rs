@@ -1,56 +1,30 @@
 //! SVG figures: gait against speed beside observed data, cost by term, swing angles over time
-//! (the form of thesis Figure 4) and a stick-figure strip of one step. Text is measured with the
-//! bundled DejaVu Sans, so no system fonts are needed.
+//! (the form of thesis Figure 4), joint angles over the gait cycle, and the walker itself
+//! ([`stick`]). Figures carry no titles (captions go in the reports) and their legends sit
+//! beside the data ([`style`]). Text is measured with the bundled DejaVu Sans, so no system
+//! fonts are needed.
+
+pub mod stick;
+pub mod style;
+
+pub use stick::{animated_stride, stick_figure, StickFrame};
+pub use style::{Dash, Mark, Style};
 
 use crate::error::GaitError;
 use crate::observed::DataSet;
 use crate::record::OptimumRecord;
 use crate::results::{Point, Summary};
-use gait_model::walker::Walker;
 use plotters::prelude::*;
 use std::path::Path;
 
-const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-
-/// Sixteen distinguishable colours (Tableau 10 and six more).
-const PALETTE: [RGBColor; 16] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-    RGBColor(0, 0, 128),
-    RGBColor(128, 0, 0),
-    RGBColor(0, 128, 128),
-    RGBColor(199, 21, 133),
-    RGBColor(85, 107, 47),
-    RGBColor(72, 61, 139),
-];
-
-fn init_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        // The font is compiled in and valid; registering it cannot fail at run time.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    });
-}
-
-fn err(path: &Path, e: impl std::fmt::Display) -> GaitError {
-    GaitError::Plot {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    }
-}
+use style::{err, init_font, PALETTE};
 
 /// A named curve: `(x, y)` runs, broken where points are missing.
 pub struct Curve {
     /// Legend label.
     pub label: String,
+    /// How it is drawn; `None`: the next colour of the palette, solid.
+    pub style: Option<Style>,
     /// Consecutive runs of points.
     pub runs: Vec<Vec<(f64, f64)>>,
 }
@@ -68,20 +42,44 @@ pub struct Scatter<'a> {
 /// One swing's angles: a label and samples `(t in s, [theta, phi, sigma] in deg)`.
 pub type AngleSeries = (String, Vec<(f64, [f64; 3])>);
 
-/// Draws `curves` with observed `scatter` points on one chart.
+/// Draws `curves` with observed `scatter` points on one chart, the legend beside it, and
+/// `title` above it if given (the thesis's figures, the fit's and the calibration's, which have
+/// no report to carry a caption; a sweep's figures have none).
 pub fn line_chart(
     path: &Path,
-    title: &str,
+    title: Option<&str>,
     x_label: &str,
     y_label: &str,
     curves: &[Curve],
     scatter: &[Scatter],
 ) -> Result<(), GaitError> {
     init_font();
-    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    let height = legend_height(curves.len() + scatter.len(), 560);
+    let root = SVGBackend::new(path, (760 + legend_width(curves, scatter), height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
-    draw_chart(&root, path, title, x_label, y_label, curves, scatter)?;
+    let root = match title {
+        Some(t) => root.titled(t, ("sans-serif", 18)).map_err(|e| err(path, e))?,
+        None => root,
+    };
+    let (chart, legend) = root.split_horizontally(760);
+    let entries = draw_chart(&chart, path, x_label, y_label, curves, scatter)?;
+    style::draw_legend(&legend, &entries).map_err(|e| err(path, e))?;
     root.present().map_err(|e| err(path, e))
+}
+
+/// A figure's height, pixels: `least`, or more where a legend of `rows` entries needs it.
+fn legend_height(rows: usize, least: u32) -> u32 {
+    least.max(48 + 18 * rows as u32)
+}
+
+/// The legend panel's width for these curves and scatter sets, pixels.
+fn legend_width(curves: &[Curve], scatter: &[Scatter]) -> u32 {
+    let labels: Vec<&str> = scatter
+        .iter()
+        .map(|s| s.label)
+        .chain(curves.iter().map(|c| c.label.as_str()))
+        .collect();
+    style::legend_width(&labels)
 }
 
 /// Coordinates beyond this magnitude (or not finite) are not drawn and do not set the axes: a
@@ -94,16 +92,16 @@ fn drawable(&(x, y): &(f64, f64)) -> bool {
     x.is_finite() && y.is_finite() && x.abs() <= PLOT_LIMIT && y.abs() <= PLOT_LIMIT
 }
 
-/// Draws one chart on `area` (of the figure at `path`, named in errors).
+/// Draws one chart on `area` (of the figure at `path`, named in errors); returns its legend's
+/// entries, for the caller to draw beside it.
 fn draw_chart(
     area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
     path: &Path,
-    title: &str,
     x_label: &str,
     y_label: &str,
     curves: &[Curve],
     scatter: &[Scatter],
-) -> Result<(), GaitError> {
+) -> Result<Vec<(String, Mark)>, GaitError> {
     let all: Vec<(f64, f64)> = curves
         .iter()
         .flat_map(|c| c.runs.iter().flatten().copied())
@@ -123,7 +121,6 @@ fn draw_chart(
     let pad = |a: f64, b: f64| if b > a { 0.05 * (b - a) } else { 0.5 };
     let (px, py) = (pad(x0, x1), pad(y0, y1));
     let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(60)
@@ -136,6 +133,7 @@ fn draw_chart(
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(|e| err(path, e))?;
+    let mut legend = Vec::new();
     for Scatter {
         label,
         points: pts,
@@ -150,36 +148,28 @@ fn draw_chart(
                     .filter(drawable)
                     .map(|p| Circle::new(p, 3, c.mix(0.6).filled())),
             )
-            .map_err(|e| err(path, e))?
-            .label(*label)
-            .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+            .map_err(|e| err(path, e))?;
+        legend.push((label.to_string(), Mark::Dot(c)));
     }
     for (i, c) in curves.iter().enumerate() {
-        let colour = PALETTE[i % PALETTE.len()];
-        let mut first = true;
+        let style = c.style.unwrap_or(Style {
+            colour: PALETTE[i % PALETTE.len()],
+            dash: Dash::Solid,
+        });
         for run in &c.runs {
-            let s = chart
-                .draw_series(LineSeries::new(
-                    run.iter().copied().filter(drawable),
-                    colour.stroke_width(2),
-                ))
-                .map_err(|e| err(path, e))?;
-            if first {
-                s.label(c.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
-                first = false;
+            let points: Vec<(f64, f64)> = run.iter().copied().filter(drawable).collect();
+            let stroke = style.colour.stroke_width(2);
+            match style.dash {
+                Dash::Solid => chart.draw_series(LineSeries::new(points, stroke)).map(|_| ()),
+                Dash::Dashed(on, off) => chart
+                    .draw_series(DashedLineSeries::new(points, on as i32, off as i32, stroke))
+                    .map(|_| ()),
             }
+            .map_err(|e| err(path, e))?;
         }
+        legend.push((c.label.clone(), Mark::Line(style)));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 11))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(|e| err(path, e))?;
-    Ok(())
+    Ok(legend)
 }
 
 /// Runs of `(speed m/s, field(optimum))` over the optimal points of `variant` in the sweep's
@@ -230,26 +220,29 @@ pub fn error_figure(path: &Path, summary: &Summary, data: &str) -> Result<bool, 
     }
     let top = rows.iter().map(|r| r.1.max(r.2.unwrap_or(0.0))).fold(0.0, f64::max) * 1.1;
     let n = rows.len();
-    let root = SVGBackend::new(path, (900, 140 + 32 * n as u32)).into_drawing_area();
+    let labels: Vec<String> = rows.iter().map(|r| variant_label(summary, &r.0)).collect();
+    let label_room = (24 + 7 * labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as u32).min(520);
+    let root = SVGBackend::new(path, (600 + label_room, 150 + 32 * n as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(format!("Cadence relative RMSE against {data}"), ("sans-serif", 20))
+    let height = root.dim_in_pixel().1;
+    let (plot_area, legend_area) = root.split_vertically(height.saturating_sub(56));
+    let mut chart = ChartBuilder::on(&plot_area)
         .margin(12)
         .x_label_area_size(45)
-        .y_label_area_size(330)
+        .y_label_area_size(label_room)
         .build_cartesian_2d(0.0..top.max(1e-6), -0.5..(n as f64 - 0.5))
         .map_err(|e| err(path, e))?;
     let label_of = |y: &f64| {
         let i = y.round();
         if (y - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < n {
-            rows[n - 1 - i as usize].0.clone()
+            labels[n - 1 - i as usize].clone()
         } else {
             String::new()
         }
     };
     chart
         .configure_mesh()
-        .x_desc("cadence relative RMSE")
+        .x_desc(format!("cadence relative RMSE against {data}"))
         .y_labels(n)
         .y_label_formatter(&label_of)
         .disable_y_mesh()
@@ -265,26 +258,28 @@ pub fn error_figure(path: &Path, summary: &Summary, data: &str) -> Result<bool, 
                 .enumerate()
                 .map(|(i, r)| Rectangle::new([(0.0, y(i) + 0.02), (r.1, y(i) + 0.38)], covered.filled())),
         )
-        .map_err(|e| err(path, e))?
-        .label("over the speeds the variant covers")
-        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], covered.filled()));
+        .map_err(|e| err(path, e))?;
     chart
         .draw_series(rows.iter().enumerate().filter_map(|(i, r)| {
             r.2.map(|c| Rectangle::new([(0.0, y(i) - 0.38), (c, y(i) - 0.02)], common.filled()))
         }))
-        .map_err(|e| err(path, e))?
-        .label("at the speeds every variant covers")
-        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], common.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 11))
-        .draw()
         .map_err(|e| err(path, e))?;
+    let legend = [
+        ("over the speeds the variant covers".to_string(), Mark::Box(covered)),
+        ("at the speeds every variant covers".to_string(), Mark::Box(common)),
+    ];
+    style::draw_legend(&legend_area.margin(0, 0, label_room as i32, 0), &legend).map_err(|e| err(path, e))?;
     root.present().map_err(|e| err(path, e))?;
     Ok(true)
+}
+
+/// The label the summary gives the variant `name` (the name itself if it has none).
+pub fn variant_label(summary: &Summary, name: &str) -> String {
+    summary
+        .variants
+        .iter()
+        .find(|v| v.name == name)
+        .map_or(name.to_string(), |v| v.label.clone())
 }
 
 /// A quantity read off an optimum.
@@ -300,8 +295,7 @@ pub fn speed_figures(dir: &Path, summary: &Summary, sets: &[DataSet]) -> Result<
     let names: Vec<&str> = summary.variants.iter().map(|v| v.name.as_str()).collect();
     let mut written = Vec::new();
     for (field, file, label, observed) in fields {
-        let title = format!("Optimal {label} against speed");
-        speed_figure(&dir.join(file), &title, summary, &names, (field, label, observed), sets)?;
+        speed_figure(&dir.join(file), summary, &names, (field, label, observed), sets)?;
         written.push(file.to_string());
     }
     Ok(written)
@@ -312,16 +306,17 @@ pub fn speed_figures(dir: &Path, summary: &Summary, sets: &[DataSet]) -> Result<
 /// 1 cadence, 2 swing time) goes beside it.
 pub fn speed_figure(
     path: &Path,
-    title: &str,
     summary: &Summary,
     names: &[&str],
     (field, label, observed): (Field, &str, usize),
     sets: &[DataSet],
 ) -> Result<(), GaitError> {
+    let styles = style::styles(summary);
     let curves: Vec<Curve> = names
         .iter()
         .map(|n| Curve {
-            label: n.to_string(),
+            label: variant_label(summary, n),
+            style: styles.get(*n).copied(),
             runs: runs(&summary.points, n, field),
         })
         .filter(|c| !c.runs.is_empty())
@@ -352,14 +347,14 @@ pub fn speed_figure(
                 })
                 .collect();
             Scatter {
-                label: &d.name,
+                label: &d.label,
                 points: pts,
                 colour: c,
             }
         })
         .filter(|s| !s.points.is_empty())
         .collect();
-    line_chart(path, title, "speed (m/s)", label, &curves, &scatter)
+    line_chart(path, None, "speed (m/s)", label, &curves, &scatter)
 }
 
 /// Cost per metre against speed, split by term, for one variant.
@@ -367,6 +362,7 @@ pub fn cost_figure(path: &Path, summary: &Summary, variant: &str) -> Result<(), 
     let points = &summary.points;
     let mut curves = vec![Curve {
         label: "total (the cost)".into(),
+        style: None,
         runs: runs(points, variant, |o| o.cost_per_m),
     }];
     for term in [
@@ -385,34 +381,29 @@ pub fn cost_figure(path: &Path, summary: &Summary, variant: &str) -> Result<(), 
         let note = if in_cost { "" } else { ", not in this cost" };
         curves.push(Curve {
             label: format!("{term} (J/m{note})"),
+            style: None,
             runs: rs,
         });
     }
-    line_chart(
-        path,
-        &format!("Cost per metre by term: {variant}"),
-        "speed (m/s)",
-        "J/m",
-        &curves,
-        &[],
-    )
+    line_chart(path, None, "speed (m/s)", "J/m", &curves, &[])
 }
 
 /// Swing angles over time (thesis Figure 4 form): `series` of (label, samples `(t, [theta, phi, sigma])` in deg).
-pub fn angle_figure(path: &Path, title: &str, series: &[AngleSeries]) -> Result<(), GaitError> {
+pub fn angle_figure(path: &Path, series: &[AngleSeries]) -> Result<(), GaitError> {
     let names = ["theta (stance)", "phi (thigh)", "sigma (shank)"];
     let mut curves = Vec::new();
     for (label, samples) in series {
         for (j, n) in names.iter().enumerate() {
             curves.push(Curve {
                 label: format!("{label}: {n}"),
+                style: None,
                 runs: vec![samples.iter().map(|(t, q)| (*t, q[j])).collect()],
             });
         }
     }
     line_chart(
         path,
-        title,
+        None,
         "time from toe-off (s)",
         "angle from vertical (deg)",
         &curves,
@@ -420,100 +411,39 @@ pub fn angle_figure(path: &Path, title: &str, series: &[AngleSeries]) -> Result<
     )
 }
 
-/// One frame of a stick-figure strip: the walker's angles (rad) at a time, with the stance leg
-/// drawn from the origin and the other leg in the swing role. `foot_angle` is the other leg's
-/// foot angle from the horizontal (rad) when its foot is not perpendicular to its shank (the rear
-/// foot pivoting on its toe in double support), `None` in the swing.
-pub struct StickFrame {
-    /// Caption, e.g. `swing 0.120 s`.
-    pub label: String,
-    /// `(theta, phi, sigma)`, rad.
-    pub q: nalgebra::Vector3<f64>,
-    /// The other leg's foot angle, rad, if free.
-    pub foot_angle: Option<f64>,
-}
-
-/// A stick-figure strip of one step: the walker at each frame, side by side so the strip reads
-/// left to right; double-support frames (with a free rear foot) in grey.
-pub fn stick_figure(path: &Path, title: &str, walker: &Walker, frames: &[StickFrame]) -> Result<(), GaitError> {
-    init_font();
-    let l = walker.body.leg_length();
-    let spread = 1.6 * l;
-    let width = spread * frames.len() as f64;
-    let root = SVGBackend::new(path, (150 * frames.len().max(8) as u32, 360)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
-        .margin(10)
-        .build_cartesian_2d(-0.6 * l..width, -0.1..1.2 * l)
-        .map_err(|e| err(path, e))?;
-    chart
-        .draw_series(LineSeries::new(
-            vec![(-0.6 * l, 0.0), (width, 0.0)],
-            BLACK.stroke_width(1),
-        ))
-        .map_err(|e| err(path, e))?;
-    for (i, f) in frames.iter().enumerate() {
-        let x0 = i as f64 * spread;
-        let lm = walker.landmarks(&f.q);
-        let p = |v: nalgebra::Vector2<f64>| (x0 + v.x, v.y);
-        let (colour, toe) = match f.foot_angle {
-            None => (PALETTE[i % PALETTE.len()], lm.toe),
-            Some(a) => (
-                RGBColor(120, 120, 120),
-                lm.sole + walker.body.foot_length * nalgebra::Vector2::new(a.cos(), a.sin()),
-            ),
-        };
-        let stance = vec![(x0, 0.0), p(lm.hip)];
-        let other = vec![p(lm.hip), p(lm.knee), p(lm.sole), p(toe)];
-        chart
-            .draw_series(LineSeries::new(stance, BLACK.stroke_width(3)))
-            .map_err(|e| err(path, e))?;
-        chart
-            .draw_series(LineSeries::new(other, colour.stroke_width(3)))
-            .map_err(|e| err(path, e))?;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                f.label.clone(),
-                (x0 - 0.45 * l, 1.12 * l),
-                ("sans-serif", 12),
-            )))
-            .map_err(|e| err(path, e))?;
-    }
-    root.present().map_err(|e| err(path, e))
-}
-
 /// The periodic step's timing against speed (two panels): swing and double-support times, and
 /// the duty factor, for `curves` of each kind, beside the observed `scatter` points of each.
 pub fn timing_figure(
     path: &Path,
-    title: &str,
     times: (&[Curve], &[Scatter]),
     duty: (&[Curve], &[Scatter]),
 ) -> Result<(), GaitError> {
+    panels_figure(
+        path,
+        ("speed (m/s)", "swing and double-support time (s)", times.0, times.1),
+        ("speed (m/s)", "duty factor (stance / stride)", duty.0, duty.1),
+    )
+}
+
+/// One panel of [`panels_figure`]: its x and y axis labels, curves and observed points.
+pub type Panel<'a> = (&'a str, &'a str, &'a [Curve], &'a [Scatter<'a>]);
+
+/// Two charts side by side, one legend on their right with every entry of either (once).
+pub fn panels_figure(path: &Path, left: Panel, right: Panel) -> Result<(), GaitError> {
     init_font();
-    let root = SVGBackend::new(path, (1400, 600)).into_drawing_area();
+    let width = legend_width(left.2, left.3).max(legend_width(right.2, right.3));
+    let rows = left.2.len() + left.3.len() + right.2.len() + right.3.len();
+    let root = SVGBackend::new(path, (1240 + width, legend_height(rows, 520))).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let root = root.titled(title, ("sans-serif", 20)).map_err(|e| err(path, e))?;
-    let panels = root.split_evenly((1, 2));
-    draw_chart(
-        &panels[0],
-        path,
-        "Swing and double-support time",
-        "speed (m/s)",
-        "time (s)",
-        times.0,
-        times.1,
-    )?;
-    draw_chart(
-        &panels[1],
-        path,
-        "Duty factor (stance / stride)",
-        "speed (m/s)",
-        "duty factor",
-        duty.0,
-        duty.1,
-    )?;
+    let (charts, legend) = root.split_horizontally(1240);
+    let (a, b) = charts.split_horizontally(620);
+    let mut entries = draw_chart(&a, path, left.0, left.1, left.2, left.3)?;
+    for e in draw_chart(&b, path, right.0, right.1, right.2, right.3)? {
+        if !entries.iter().any(|x| x.0 == e.0) {
+            entries.push(e);
+        }
+    }
+    style::draw_legend(&legend, &entries).map_err(|e| err(path, e))?;
     root.present().map_err(|e| err(path, e))
 }
 
