@@ -216,7 +216,7 @@ def stride_frame(result: Dict[str, Any]):
 
 
 def data_sets() -> List[Dict[str, Any]]:
-    """The observed data shipped with gaitopt: a list of ``{name, citation, observations}``, each
+    """The observed data shipped with gaitopt: a list of ``{name, label, citation, observations}``, each
     observation with ``speed_m_s`` (m/s), ``step_length_m`` (m), ``cadence_steps_min``
     (steps/min), ``swing_time_s`` (s, or ``None``) and ``subject`` (or ``None``)."""
     return json.loads(_gaitopt.data_sets_json())

@@ -68,6 +68,7 @@ class OptimizeResult(TypedDict, total=False):
 
 class VariantSummary(TypedDict, total=False):
     name: str
+    label: str
     model: Dict[str, Any]
     optimal_points: int
     other_points: List[Dict[str, Any]]
