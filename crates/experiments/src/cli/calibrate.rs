@@ -10,7 +10,7 @@ pub struct Args {
     /// The run file and its `--set` overrides.
     #[command(flatten)]
     pub run: super::RunArgs,
-    /// Output folder (kuo.json, calibration.svg; sweeps cached under work/).
+    /// Output folder (kuo.json or hip_spring.json, calibration.svg; sweeps cached under work/).
     #[arg(long, default_value = "results/calibration")]
     pub out: String,
 }
@@ -18,5 +18,10 @@ pub struct Args {
 /// Calibrates the Kuo coefficient; the result in short.
 pub fn run(args: Args) -> Result<String, GaitError> {
     let r = calibrate::run(&args.run.load()?, Path::new(&args.out))?;
-    Ok(r.render() + &format!("wrote {0}/kuo.json and {0}/calibration.svg", args.out))
+    let file = if r.term == "hip_spring" {
+        "hip_spring.json"
+    } else {
+        "kuo.json"
+    };
+    Ok(r.render() + &format!("wrote {0}/{file} and {0}/calibration.svg", args.out))
 }
