@@ -128,9 +128,10 @@ pub fn animated_stride(path: &Path, body: &Body, stride: &Stride) -> Result<(), 
             values(&|p| leg(p.hip_m, &pick(p)))
         );
     }
-    let coordinate = |p: &crate::stride::StrideSample, i: usize| {
-        let v = px(p.hip_m[0], p.hip_m[1]);
-        v.split(',').nth(i).unwrap_or_default().to_string()
+    // The hip's pixel x and y, as `px` writes them.
+    let coordinate = |p: &crate::stride::StrideSample, i: usize| match i {
+        0 => format!("{:.1}", (p.hip_m[0] - x_min) * scale),
+        _ => format!("{:.1}", (top - p.hip_m[1]) * scale),
     };
     let _ = writeln!(
         s,

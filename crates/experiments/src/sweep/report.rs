@@ -165,11 +165,7 @@ pub fn caption(file: &str, summary: &Summary) -> String {
         f => match f.strip_prefix("cost_").and_then(|r| r.strip_suffix(".svg")) {
             Some(name) => format!(
                 "Cost per metre by term against speed: {}.",
-                summary
-                    .variants
-                    .iter()
-                    .find(|v| v.name == name)
-                    .map_or(name.to_string(), |v| v.label.clone())
+                crate::plot::variant_label(summary, name)
             ),
             None => f.to_string(),
         },
