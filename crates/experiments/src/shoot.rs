@@ -6,6 +6,7 @@ use crate::error::GaitError;
 use crate::provenance::{ModelRecord, Provenance};
 use crate::runfile::{deg_vec, Loaded};
 use gait_model::double_support::duty_factor;
+use gait_model::double_support::PushOffSolve;
 use gait_model::energy::{Ledger, PeriodicLedger};
 use gait_model::shooting::{solve, Boundary, CreepSettings, ShootingSettings, Shot};
 use gait_model::step::{complete_periodic_step, complete_step, Step};
@@ -184,15 +185,8 @@ fn periodic_step(
         duration: boundary.duration,
     };
     let (shot, creep) = solve(&walker.swing, &exact, guess, settings, &CreepSettings::default())?;
-    Ok(complete_periodic_step(
-        walker,
-        shot,
-        creep,
-        step_m,
-        0.0,
-        0.0,
-        &settings.integrator,
-    )?)
+    let how = PushOffSolve::adaptive(0.0, &settings.integrator);
+    Ok(complete_periodic_step(walker, shot, creep, (step_m, 0.0), &how)?)
 }
 
 fn double_support_report(walker: &Walker, step: &Step) -> Result<Option<DoubleSupportReport>, GaitError> {

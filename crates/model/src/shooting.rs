@@ -169,12 +169,36 @@ fn fire<const N: usize>(
 
 /// Damped Newton shooting from `guess` (rad/s). Line-search trials that blow up count as a
 /// failed trial and shrink the step; a failure of the first shot, a singular Jacobian or a
-/// stalled line search is an error value.
+/// stalled line search is an error value. The first shot, whose residual is not known yet, is
+/// integrated at a loose tolerance (see [`shoot_near`] for a guess known to be close).
 pub fn shoot<const N: usize>(
     swing: &Swing<N>,
     boundary: &Boundary<N>,
     guess: &SVector<f64, N>,
     settings: &ShootingSettings,
+) -> Result<Shot<N>, ModelError> {
+    shoot_from(swing, boundary, guess, settings, f64::INFINITY)
+}
+
+/// [`shoot`] from a guess known to be within about 1e-3 rad of the target (a first-order
+/// prediction from a neighbouring solution): the first shot is integrated at the full
+/// tolerance, so that it can be the converged one.
+pub fn shoot_near<const N: usize>(
+    swing: &Swing<N>,
+    boundary: &Boundary<N>,
+    guess: &SVector<f64, N>,
+    settings: &ShootingSettings,
+) -> Result<Shot<N>, ModelError> {
+    shoot_from(swing, boundary, guess, settings, 0.0)
+}
+
+/// [`shoot`] with the first shot integrated as after a residual of `expected` rad.
+fn shoot_from<const N: usize>(
+    swing: &Swing<N>,
+    boundary: &Boundary<N>,
+    guess: &SVector<f64, N>,
+    settings: &ShootingSettings,
+    expected: f64,
 ) -> Result<Shot<N>, ModelError> {
     if !(boundary.duration.is_finite() && boundary.duration > 0.0) {
         return Err(ModelError::InvalidInput {
@@ -184,8 +208,7 @@ pub fn shoot<const N: usize>(
         });
     }
     let full = settings.integrator.method.tolerance().unwrap_or(0.0);
-    let (mut end, mut evals, mut used, mut trajectory) =
-        fire(swing, boundary, guess, &settings.integrator, f64::INFINITY)?;
+    let (mut end, mut evals, mut used, mut trajectory) = fire(swing, boundary, guess, &settings.integrator, expected)?;
     let mut v0 = *guess;
     let residual = |e: &SwingState<N>| (e.q - boundary.target).amax();
     let mut log = vec![Iterate {

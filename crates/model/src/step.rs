@@ -3,11 +3,10 @@
 //! support and the double-support phase up to the next toe-off (section 9), with the energy
 //! ledger.
 
-use crate::double_support::{self, DoubleSupportPhase, RearLegPath};
+use crate::double_support::{self, DoubleSupportPhase, PushOffSolve, RearLegPath};
 use crate::energy::{anti_gravity_positive_work, hip_angle_peak, Ledger, PeriodicLedger, SwingIntegrals};
 use crate::error::ModelError;
 use crate::impact::{HeelStrike, ImpactEvent};
-use crate::integrate::IntegratorSettings;
 use crate::shooting::{solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
 use crate::walker::{Walker, STANCE, SWING_LINKS};
 use nalgebra::Vector3;
@@ -95,21 +94,19 @@ fn swing_integrals(walker: &Walker, shot: &Shot<SWING_LINKS>) -> SwingIntegrals 
     }
 }
 
-/// Completes a converged swing of a step of length `step_m` (m) into a periodic step: the knee
-/// lock, the pre-emptive impulse of `impulse_n_s` N s (0: none, MODEL.md section 11), the heel
-/// strike onto double support, and double support with the push-off force that
-/// makes it end at the swing's own stance rate at toe-off (integrated by `integrator`; its
-/// Newton iteration starts from the energy balance with `friction_guess` J of double-support
-/// friction, e.g. a neighbouring step's, or 0). The walker's stance leg must be its straight
-/// thigh + shank (MODEL.md section 9).
+/// Completes a converged swing of a step of length and pre-emptive impulse
+/// `(step_m, impulse_n_s)` (m, N s; 0: none, MODEL.md section 11) into a periodic step: the knee
+/// lock, the impulse, the heel strike onto double support, and double support with the push-off
+/// force that makes it end at the swing's own stance rate at toe-off, solved as `how` says (its
+/// Newton iteration starts from the energy balance with `how.friction_guess` J of
+/// double-support friction, e.g. a neighbouring step's, or 0). The walker's stance leg must be
+/// its straight thigh + shank (MODEL.md section 9).
 pub fn complete_periodic_step(
     walker: &Walker,
     shot: Shot<SWING_LINKS>,
     creep: Vec<CreepStep<SWING_LINKS>>,
-    step_m: f64,
-    impulse_n_s: f64,
-    friction_guess: f64,
-    integrator: &IntegratorSettings,
+    (step_m, impulse_n_s): (f64, f64),
+    how: &PushOffSolve,
 ) -> Result<Step, ModelError> {
     if let Some((field, value, expected)) = walker.body.stance_leg_mismatch() {
         return Err(ModelError::InvalidInput {
@@ -121,11 +118,6 @@ pub fn complete_periodic_step(
         });
     }
     let integrals = swing_integrals(walker, &shot);
-    let solve = PushOffSolve {
-        friction_guess,
-        integrator,
-        mesh: None,
-    };
     let knee_lock = walker.knee_lock(&shot.end.q, &shot.end.v)?;
     let (end, ledger) = periodic_end(
         walker,
@@ -134,7 +126,7 @@ pub fn complete_periodic_step(
         (&shot.end.q, &shot.end.v),
         &knee_lock,
         integrals,
-        &solve,
+        how,
     )?;
     Ok(Step {
         shot,
@@ -143,18 +135,6 @@ pub fn complete_periodic_step(
         landing: Landing::DoubleSupport(Box::new(end)),
         ledger,
     })
-}
-
-/// How [`periodic_end`] solves double support for its push-off force.
-#[derive(Clone, Copy, Debug)]
-pub struct PushOffSolve<'a> {
-    /// Double support's friction (J) the Newton iteration's first guess assumes.
-    pub friction_guess: f64,
-    /// The integrator.
-    pub integrator: &'a IntegratorSettings,
-    /// `None`: adaptive steps; else the steps at these fractions of the span (a replay of
-    /// another phase, see [`double_support::simulate`]).
-    pub mesh: Option<&'a [f64]>,
 }
 
 /// The pre-emptive impulse, the heel strike onto double support, double support and the ledgers
@@ -169,20 +149,12 @@ pub fn periodic_end(
     end: (&Vector3<f64>, &Vector3<f64>),
     knee_lock: &ImpactEvent,
     integrals: SwingIntegrals,
-    solve: &PushOffSolve,
+    how: &PushOffSolve,
 ) -> Result<(PeriodicEnd, Ledger), ModelError> {
     let (q0, v0) = start;
     let path = RearLegPath::new(&walker.body, step_m, q0)?;
     let landing = double_support::land(walker, &path, &knee_lock.after, impulse_n_s)?;
-    let phase = double_support::solve(
-        walker,
-        &path,
-        landing,
-        v0[STANCE],
-        solve.friction_guess,
-        solve.integrator,
-        solve.mesh,
-    )?;
+    let phase = double_support::solve(walker, &path, landing, v0[STANCE], how)?;
     let ledger = Ledger::of_step(walker, start, end, integrals, knee_lock, landing.loss);
     let launch = phase.launch_work(walker, q0, v0)?;
     let periodic = PeriodicLedger::of_step(&ledger, &phase, launch);

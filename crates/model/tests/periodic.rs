@@ -7,10 +7,10 @@
 //! with an impulse, and no impulse, no change.
 
 use gait_model::body::Body;
-use gait_model::double_support::{land, simulate, solve, RearLegPath};
+use gait_model::double_support::{land, simulate, solve, PathMemo, PushOffSolve, RearLegPath};
 use gait_model::integrate::IntegratorSettings;
 use gait_model::shooting::{solve as shoot, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
-use gait_model::step::complete_periodic_step;
+use gait_model::step::{complete_periodic_step, Step};
 use gait_model::walker::{SwingParameters, Walker, SHANK, STANCE, THIGH};
 use nalgebra::{Vector3, Vector5};
 
@@ -187,7 +187,7 @@ fn without_friction_or_push_off_double_support_conserves_energy() {
         0.0,
     )
     .unwrap();
-    let ds = solve(&w, &p, landing, -1.2, 0.0, &integrator, None).unwrap();
+    let ds = solve(&w, &p, landing, -1.2, &PushOffSolve::adaptive(0.0, &integrator)).unwrap();
     assert!((ds.end_rate + 1.2).abs() < 1e-10);
     let change =
         w.swing.effective_energy(&b.q, &(b.g * ds.end_rate)) - w.swing.effective_energy(&a.q, &(a.g * landing.rate));
@@ -205,7 +205,8 @@ fn periodic_steps_balance_their_energy() {
         let w = walker(parameters);
         for (step, theta, duration) in [(0.65, 0.1, 0.4), (0.75, 0.15, 0.38), (0.55, 0.05, 0.42)] {
             let (shot, creep) = swing(&w, step, theta, duration);
-            let s = complete_periodic_step(&w, shot, creep, step, 0.0, 0.0, &integrator).unwrap();
+            let s = complete_periodic_step(&w, shot, creep, (step, 0.0), &PushOffSolve::adaptive(0.0, &integrator))
+                .unwrap();
             let end = s.periodic().unwrap();
             let l = &end.ledger;
             let scale = l.supplied.abs() + l.dissipated.abs() + s.ledger.initial_energy.abs();
@@ -229,13 +230,19 @@ fn periodic_steps_balance_their_energy() {
     }
 }
 
-#[test]
-fn double_support_replayed_on_its_own_mesh_is_the_same_phase_and_smooth_nearby() {
-    let integrator = IntegratorSettings::default();
+/// The improved walker's periodic step of 0.7 m from 0.12 rad in 0.4 s, with its walker.
+fn reference_step(integrator: &IntegratorSettings) -> (Walker, Step) {
     let w = walker(SwingParameters::thesis_improved());
     let (step, theta, duration) = (0.7, 0.12, 0.4);
     let (shot, creep) = swing(&w, step, theta, duration);
-    let s = complete_periodic_step(&w, shot, creep, step, 0.0, 0.0, &integrator).unwrap();
+    let s = complete_periodic_step(&w, shot, creep, (step, 0.0), &PushOffSolve::adaptive(0.0, integrator)).unwrap();
+    (w, s)
+}
+
+#[test]
+fn double_support_replayed_on_its_own_mesh_is_the_same_phase_and_smooth_nearby() {
+    let integrator = IntegratorSettings::default();
+    let (w, s) = reference_step(&integrator);
     let phase = &s.periodic().unwrap().phase;
     let mesh = phase.mesh();
     assert!(mesh[0] == 0.0 && mesh[mesh.len() - 1] == 1.0 && mesh.windows(2).all(|m| m[1] > m[0]));
@@ -245,7 +252,17 @@ fn double_support_replayed_on_its_own_mesh_is_the_same_phase_and_smooth_nearby()
             rate: landing_rate,
             ..phase.landing
         };
-        solve(&w, &phase.path, landing, rate, phase.friction, &integrator, Some(&mesh)).unwrap()
+        solve(
+            &w,
+            &phase.path,
+            landing,
+            rate,
+            &PushOffSolve {
+                mesh: Some(&mesh),
+                ..PushOffSolve::adaptive(phase.friction, &integrator)
+            },
+        )
+        .unwrap()
     };
     let same = replay(phase.landing.rate);
     for (a, b) in [
@@ -266,12 +283,64 @@ fn double_support_replayed_on_its_own_mesh_is_the_same_phase_and_smooth_nearby()
 }
 
 #[test]
+fn double_support_solved_through_a_shared_memo_is_the_phase_solved_afresh() {
+    // The memo replays the first integration's mesh and path samples for every later solve of
+    // the same design; its error control must send a solution the mesh does not fit back to
+    // adaptive steps, so each solve still meets the tolerance on its own.
+    let integrator = IntegratorSettings::default();
+    let (w, s) = reference_step(&integrator);
+    let phase = &s.periodic().unwrap().phase;
+    let base_rate = s.shot.initial_rates[STANCE];
+    let memo = PathMemo::default();
+    // Nearby rates first (the mesh fits), then far ones (it must be refused and remade).
+    for (landing_shift, rate_shift) in [(0.0, 0.0), (1e-3, -2e-3), (-0.05, 0.04), (0.2, -0.3), (0.0, 0.0)] {
+        let landing = gait_model::double_support::Landing {
+            rate: phase.landing.rate + landing_shift,
+            ..phase.landing
+        };
+        let rate = base_rate + rate_shift;
+        let fresh = solve(
+            &w,
+            &phase.path,
+            landing,
+            rate,
+            &PushOffSolve::adaptive(phase.friction, &integrator),
+        )
+        .unwrap();
+        let shared = PushOffSolve {
+            memo: Some(&memo),
+            ..PushOffSolve::adaptive(phase.friction, &integrator)
+        };
+        let remembered = solve(&w, &phase.path, landing, rate, &shared).unwrap();
+        for (a, b) in [
+            (remembered.duration, fresh.duration),
+            (remembered.push_off_force, fresh.push_off_force),
+            (remembered.friction, fresh.friction),
+            (remembered.end_rate, fresh.end_rate),
+        ] {
+            assert!(
+                (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+                "shift {landing_shift}, {rate_shift}: {a} vs {b}"
+            );
+        }
+        assert!((remembered.end_rate - rate).abs() < 1e-9);
+    }
+}
+
+#[test]
 fn a_body_whose_stance_leg_is_not_its_thigh_and_shank_is_refused() {
     let w = Walker::new(Body::wbds_young_adult().unwrap(), SwingParameters::free()).unwrap();
     assert!(w.body.stance_leg_mismatch().is_some());
     let step = 0.7;
     let (shot, creep) = swing(&w, step, 0.1, 0.4);
-    let e = complete_periodic_step(&w, shot, creep, step, 0.0, 0.0, &IntegratorSettings::default()).unwrap_err();
+    let e = complete_periodic_step(
+        &w,
+        shot,
+        creep,
+        (step, 0.0),
+        &PushOffSolve::adaptive(0.0, &IntegratorSettings::default()),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("body.stance_leg"), "{e}");
 }
 
@@ -316,7 +385,14 @@ fn point_mass_errors(upper: f64) -> (f64, f64, f64, f64) {
         let landing = land(&w, &p, &before, 0.0).unwrap();
         let energy_before = 0.5 * m * v * v + m * g * l * alpha.cos();
         let toe_off_rate = -(2.0 * (energy_before - m * g * l * p.toe_off_angle.cos()) / (m * l * l)).sqrt();
-        let ds = solve(&w, &p, landing, toe_off_rate, 0.0, &IntegratorSettings::default(), None).unwrap();
+        let ds = solve(
+            &w,
+            &p,
+            landing,
+            toe_off_rate,
+            &PushOffSolve::adaptive(0.0, &IntegratorSettings::default()),
+        )
+        .unwrap();
         let push = 0.5 * m * v * v * (2.0 * alpha).sin().powi(2);
         let ratio = 1.0 / (4.0 * alpha.cos().powi(4));
         worst.0 = worst.0.max((kuo.impulse_work - pre).abs() / pre);
@@ -390,7 +466,14 @@ fn steps_with_an_impulse_balance_their_energy_and_without_one_are_unchanged() {
             let impulse = 30.0 * next();
             let solved = || swing(&w, step, theta, duration);
             let (shot, creep) = solved();
-            let s = complete_periodic_step(&w, shot, creep, step, impulse, 0.0, &integrator).unwrap();
+            let s = complete_periodic_step(
+                &w,
+                shot,
+                creep,
+                (step, impulse),
+                &PushOffSolve::adaptive(0.0, &integrator),
+            )
+            .unwrap();
             let end = s.periodic().unwrap();
             let l = &end.ledger;
             let scale = l.supplied.abs() + l.dissipated.abs() + s.ledger.initial_energy.abs();
@@ -400,9 +483,11 @@ fn steps_with_an_impulse_balance_their_energy_and_without_one_are_unchanged() {
             assert!((end.phase.end_rate - s.shot.initial_rates[STANCE]).abs() < 1e-9);
             // No impulse: the after-heel-strike step, bit for bit.
             let (shot, creep) = solved();
-            let zero = complete_periodic_step(&w, shot, creep, step, 0.0, 0.0, &integrator).unwrap();
+            let zero = complete_periodic_step(&w, shot, creep, (step, 0.0), &PushOffSolve::adaptive(0.0, &integrator))
+                .unwrap();
             let (shot, creep) = solved();
-            let same = complete_periodic_step(&w, shot, creep, step, 0.0, 0.0, &integrator).unwrap();
+            let same = complete_periodic_step(&w, shot, creep, (step, 0.0), &PushOffSolve::adaptive(0.0, &integrator))
+                .unwrap();
             assert_eq!(zero, same);
             let z = zero.periodic().unwrap();
             assert_eq!(z.ledger.pre_emptive_push_off, 0.0);

@@ -14,15 +14,19 @@
 //! (`s' -> 0`) shows as `e -> 0`.
 //!
 //! [`path`] is the rear leg's toe-pinned path, [`landing`] the heel strike onto double support,
-//! [`motion`] the reduced motion, the push-off's root solve and the feet's reactions.
+//! [`motion`] the reduced motion, the push-off's root solve and the feet's reactions, and
+//! `reduced` the mechanics reduced to the path with [`PathMemo`], which keeps them between the
+//! integrations of one design.
 
 pub mod landing;
 pub mod motion;
 pub mod path;
+mod reduced;
 
 pub use landing::{land, Landing};
-pub use motion::{simulate, solve, DoubleSupportPhase, DoubleSupportState, Sample};
+pub use motion::{simulate, solve, DoubleSupportPhase, DoubleSupportState, PushOffSolve, Sample};
 pub use path::{PathPoint, RearLegPath};
+pub use reduced::PathMemo;
 
 /// The share of a stride a foot spends on the ground (stance over stride) for a symmetric gait
 /// of swing time `swing_s` and double-support time `double_support_s` (s): each foot stands

@@ -3,48 +3,16 @@
 
 use super::landing::Landing;
 use super::path::{PathPoint, RearLegPath};
+use super::reduced::{MemoContents, PathMemo, PathSample, Recorder, Reduced};
 use crate::chain::{link_direction, link_direction_rate, position};
 use crate::dynamics::Swing;
 use crate::error::ModelError;
-use crate::integrate::{integrate, integrate_on_mesh, IntegratorSettings, Knot, OdeState, OdeSystem};
+use crate::integrate::{
+    integrate, integrate_on_mesh, integrate_on_mesh_checked, IntegratorSettings, Knot, OdeState, OdeSystem,
+};
 use crate::walker::{Walker, SWING_LINKS};
-use nalgebra::{SMatrix, Vector2, Vector3};
-
-/// The walker's mechanics reduced to the path at one point: `m s'' = grav + quad s'^2 + damp s' +
-/// tau` (MODEL.md section 9, with `m = G^T M G`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Reduced {
-    /// `G^T M G`, kg m^2.
-    mass: f64,
-    /// `G^T (1-k).*w.*sin q`, N m.
-    gravity: f64,
-    /// `-G^T (M H + C G.^2)`, kg m^2 (times `s'^2`).
-    quadratic: f64,
-    /// `G^T Q_f(G)`, N m s (times `s'`; <= 0: friction resists).
-    damping: f64,
-}
-
-impl Reduced {
-    /// At the path point `(q, G, H)`.
-    fn at(swing: &Swing<SWING_LINKS>, (q, g, h): (&Vector3<f64>, &Vector3<f64>, &Vector3<f64>)) -> Reduced {
-        // One sin_cos per angle gives every sin and cos of the differences.
-        let sc: [(f64, f64); 3] = std::array::from_fn(|i| q[i].sin_cos());
-        let m = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (sc[i].1 * sc[j].1 + sc[i].0 * sc[j].0));
-        let c = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (sc[i].0 * sc[j].1 - sc[i].1 * sc[j].0));
-        let gravity: f64 = (0..3).map(|i| g[i] * (1.0 - swing.k[i]) * swing.w[i] * sc[i].0).sum();
-        Reduced {
-            mass: g.dot(&(m * g)),
-            gravity,
-            quadratic: -g.dot(&(m * h + c * g.component_mul(g))),
-            damping: g.dot(&swing.friction_forces(g)),
-        }
-    }
-
-    /// `s''` (rad/s^2) at rate `rate` (rad/s) under push-off `tau` (N m).
-    fn acceleration(&self, rate: f64, tau: f64) -> f64 {
-        (self.gravity + self.quadratic * rate * rate + self.damping * rate + tau) / self.mass
-    }
-}
+use nalgebra::{Vector2, Vector3};
+use std::cell::RefCell;
 
 /// The state integrated along double support, in `u = s+ - s`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -87,13 +55,31 @@ impl DoubleSupportState {
     }
 }
 
-struct Flow<'a> {
+struct Flow<'a, 'm> {
     swing: &'a Swing<SWING_LINKS>,
     path: &'a RearLegPath,
     tau: f64,
+    recorder: Option<RefCell<Recorder<'m>>>,
 }
 
-impl OdeSystem for Flow<'_> {
+impl Flow<'_, '_> {
+    /// The path and its reduced mechanics at `u`, from the memo where it has them.
+    fn path_sample(&self, u: f64) -> Option<PathSample> {
+        let compute = || {
+            let (q, g, h) = self.path.motion_at(self.path.landing_angle - u).ok()?;
+            Some(PathSample {
+                u,
+                reduced: Reduced::at(self.swing, (&q, &g, &h)),
+            })
+        };
+        match &self.recorder {
+            Some(r) => r.borrow_mut().sample(u, compute),
+            None => compute(),
+        }
+    }
+}
+
+impl OdeSystem for Flow<'_, '_> {
     type State = DoubleSupportState;
 
     fn derivative(&self, u: f64, x: &DoubleSupportState) -> DoubleSupportState {
@@ -105,21 +91,19 @@ impl OdeSystem for Flow<'_> {
             return nan;
         }
         // Only the configuration and its derivatives: the rear foot's landmarks are not needed.
-        let Ok((q, g, h)) = self.path.motion_at(self.path.landing_angle - u) else {
+        let Some(PathSample { reduced: r, .. }) = self.path_sample(u) else {
             return nan;
         };
-        let r = Reduced::at(self.swing, (&q, &g, &h));
         let rate = x.rate();
         let speed = -rate;
-        let v = g * rate;
-        // d/du = -d/ds = -(1/s') d/dt.
+        // d/du = -d/ds = -(1/s') d/dt; the powers are those of the velocity `G s'`.
         let drate_dtau = x.de_dtau / rate;
         let dacc_dtau = ((2.0 * r.quadratic * rate + r.damping) * drate_dtau + 1.0) / r.mass;
         DoubleSupportState {
             e: -r.acceleration(rate, self.tau),
             t: 1.0 / speed,
-            friction: self.swing.dissipated_power(&v) / speed,
-            anti_gravity_work: self.swing.anti_gravity_powers(&q, &v).sum() / speed,
+            friction: r.dissipation * speed,
+            anti_gravity_work: -r.anti_gravity,
             de_dtau: -dacc_dtau,
         }
     }
@@ -208,39 +192,127 @@ pub fn simulate(
     mesh: Option<&[f64]>,
     knots: Option<&mut Vec<Knot<DoubleSupportState>>>,
 ) -> Result<crate::integrate::Integration<DoubleSupportState>, ModelError> {
-    let x0 = DoubleSupportState {
-        e: 0.5 * landing_rate * landing_rate,
-        ..DoubleSupportState::zero()
-    };
     let flow = Flow {
         swing: &walker.swing,
         path,
         tau,
+        recorder: None,
     };
-    let span = path.landing_angle - path.toe_off_angle;
+    let x0 = start_state(landing_rate);
     match mesh {
-        None => integrate(&flow, integrator, 0.0, x0, span, knots),
-        Some(fractions) => {
-            let times: Vec<f64> = fractions.iter().map(|f| f * span).collect();
-            integrate_on_mesh(&flow, &integrator.method, &times, x0, knots)
+        None => integrate(&flow, integrator, 0.0, x0, span(path), knots),
+        Some(fractions) => integrate_on_mesh(&flow, &integrator.method, &times(path, fractions), x0, knots),
+    }
+}
+
+/// The state at heel strike, landing rate `landing_rate` (rad/s).
+fn start_state(landing_rate: f64) -> DoubleSupportState {
+    DoubleSupportState {
+        e: 0.5 * landing_rate * landing_rate,
+        ..DoubleSupportState::zero()
+    }
+}
+
+/// The span of `u`, `s+ - theta_i` (rad).
+fn span(path: &RearLegPath) -> f64 {
+    path.landing_angle - path.toe_off_angle
+}
+
+/// The mesh `fractions` of the span as values of `u` (rad).
+fn times(path: &RearLegPath, fractions: &[f64]) -> Vec<f64> {
+    fractions.iter().map(|f| f * span(path)).collect()
+}
+
+/// [`simulate`] with the integrations of the same design remembered in `memo` (see
+/// [`PathMemo`]); `knots` receives the steps of the integration that is returned.
+fn simulate_remembered(
+    flow: (&Swing<SWING_LINKS>, &RearLegPath, f64),
+    landing_rate: f64,
+    how: &PushOffSolve,
+    memo: &mut MemoContents,
+    knots: &mut Vec<Knot<DoubleSupportState>>,
+) -> Result<crate::integrate::Integration<DoubleSupportState>, ModelError> {
+    let (swing, path, tau) = flow;
+    memo.keep_for(path);
+    let x0 = start_state(landing_rate);
+    if let Some(fractions) = how.mesh {
+        // A replay: the caller's steps, without error control.
+        let mesh = times(path, fractions);
+        if memo.mesh != mesh {
+            memo.mesh = mesh;
+        }
+    }
+    if !memo.mesh.is_empty() {
+        let flow = Flow {
+            swing,
+            path,
+            tau,
+            recorder: Some(RefCell::new(Recorder {
+                samples: &mut memo.samples,
+                next: 0,
+            })),
+        };
+        let method = &how.integrator.method;
+        let run = match how.mesh {
+            Some(_) => Some(integrate_on_mesh(&flow, method, &memo.mesh, x0, Some(knots))?),
+            None => integrate_on_mesh_checked(&flow, method, &memo.mesh, x0, Some(knots))?,
+        };
+        if let Some(run) = run {
+            return Ok(run);
+        }
+        // The mesh does not fit this solution: adaptive steps, and their mesh from now on.
+        knots.clear();
+    }
+    let flow = Flow {
+        swing,
+        path,
+        tau,
+        recorder: None,
+    };
+    let run = integrate(&flow, how.integrator, 0.0, x0, span(path), Some(knots))?;
+    memo.mesh = knots.iter().map(|k| k.t).collect();
+    Ok(run)
+}
+
+/// How [`solve`] solves double support for its push-off force.
+#[derive(Clone, Copy, Debug)]
+pub struct PushOffSolve<'a> {
+    /// Double support's friction (J) the Newton iteration's first guess assumes.
+    pub friction_guess: f64,
+    /// The integrator.
+    pub integrator: &'a IntegratorSettings,
+    /// `None`: adaptive steps (on the memo's mesh where it fits); else the steps at these
+    /// fractions of the span (a replay of another phase, see [`simulate`]).
+    pub mesh: Option<&'a [f64]>,
+    /// The integrations of the same design so far (see [`PathMemo`]); `None`: this solve's
+    /// own.
+    pub memo: Option<&'a PathMemo>,
+}
+
+impl<'a> PushOffSolve<'a> {
+    /// Adaptive steps from the energy balance's guess with `friction_guess` J of friction, and
+    /// a memo of this solve's own.
+    pub fn adaptive(friction_guess: f64, integrator: &'a IntegratorSettings) -> Self {
+        PushOffSolve {
+            friction_guess,
+            integrator,
+            mesh: None,
+            memo: None,
         }
     }
 }
 
 /// Solves double support on `path` after `landing`, so that it ends at `s = theta_i` with the
 /// stance rate `toe_off_rate` (rad/s, the swing's `theta'_i`): Newton on the push-off force, from
-/// the value the energy balance along the path gives when friction dissipates `friction_guess`
-/// J (exact without friction; a neighbouring solution's friction makes it nearly exact).
-/// `mesh` as for [`simulate`]: `None` in a gait's own solve, another phase's steps when the
-/// design sensitivities replay it.
+/// the value the energy balance along the path gives when friction dissipates
+/// `how.friction_guess` J (exact without friction; a neighbouring solution's friction makes it
+/// nearly exact).
 pub fn solve(
     walker: &Walker,
     path: &RearLegPath,
     landing: Landing,
     toe_off_rate: f64,
-    friction_guess: f64,
-    integrator: &IntegratorSettings,
-    mesh: Option<&[f64]>,
+    how: &PushOffSolve,
 ) -> Result<DoubleSupportPhase, ModelError> {
     let fail = |reason: String| ModelError::DoubleSupport { reason };
     if landing.rate.is_nan() || landing.rate >= 0.0 {
@@ -254,17 +326,19 @@ pub fn solve(
             "the swing starts with the stance leg rotating backwards (theta'_i = {toe_off_rate:.4} rad/s, not < 0)"
         )));
     }
+    let own = PathMemo::default();
+    let mut memo = how.memo.unwrap_or(&own).0.borrow_mut();
     let swing = &walker.swing;
     let (start, end) = (path.at(path.landing_angle)?, path.at(path.toe_off_angle)?);
     let effective = |p: &PathPoint, rate: f64| swing.effective_energy(&p.q, &(p.g * rate));
     let travel = path.toe_off_angle - path.landing_angle;
-    let mut tau = (effective(&end, toe_off_rate) - effective(&start, landing.rate) + friction_guess) / travel;
+    let mut tau = (effective(&end, toe_off_rate) - effective(&start, landing.rate) + how.friction_guess) / travel;
     let target = 0.5 * toe_off_rate * toe_off_rate;
     let mut rhs = 0;
     let mut last_good: Option<(f64, f64)> = None;
     for iteration in 1..=40 {
         let mut knots = Vec::new();
-        match simulate(walker, path, landing.rate, tau, integrator, mesh, Some(&mut knots)) {
+        match simulate_remembered((swing, path, tau), landing.rate, how, &mut memo, &mut knots) {
             Ok(run) => {
                 rhs += run.rhs_evaluations;
                 let x = run.x;

@@ -6,9 +6,11 @@ use super::problem::GaitProblem;
 use super::state::GaitState;
 use super::warm_start::{PeriodicWarmStart, MAX_DESIGN};
 use crate::error::OptimError;
-use gait_model::shooting::{Boundary, ShootingSettings};
+use gait_model::double_support::{PathMemo, PushOffSolve};
+use gait_model::shooting::{shoot_near, Boundary, ShootingSettings, Shot};
 use gait_model::step::{complete_periodic_step, Step};
-use nalgebra::DVector;
+use gait_model::walker::SWING_LINKS;
+use nalgebra::{DVector, Matrix3, Vector3};
 use std::cell::Cell;
 
 impl GaitProblem {
@@ -30,21 +32,31 @@ impl GaitProblem {
         let warm = state.warm_periodic;
         // Each push-off solve starts from the friction of the one before.
         let friction = Cell::new(warm.map_or(0.0, |w| w.friction));
+        // Every swing time tried shares the design's rear-leg path.
+        let memo = PathMemo::default();
+        // The last swing solved, which predicts the next one's initial rates.
+        let last: Cell<Option<SwingEnd>> = Cell::new(None);
         let mut residual = |t: f64| -> Result<(Step, f64), OptimError> {
             let b = Boundary {
                 duration: t,
                 ..gait.boundary
             };
-            let (shot, creep) = self.swing(state, &b, shooting)?;
-            let step = complete_periodic_step(
-                &self.walker,
-                shot,
-                creep,
-                gait.step_length,
-                gait.push_off_impulse,
-                friction.get(),
-                &shooting.integrator,
-            )?;
+            let near = last.get().and_then(|l| l.predict(&b)).and_then(|guess| {
+                let shot = shoot_near(&self.walker.swing, &b, &guess, shooting).ok()?;
+                state.warm = Some(shot.initial_rates);
+                Some((shot, Vec::new()))
+            });
+            let (shot, creep) = match near {
+                Some(solved) => solved,
+                None => self.swing(state, &b, shooting)?,
+            };
+            last.set(Some(SwingEnd::of(&shot)));
+            let how = PushOffSolve {
+                memo: Some(&memo),
+                ..PushOffSolve::adaptive(friction.get(), &shooting.integrator)
+            };
+            let design = (gait.step_length, gait.push_off_impulse);
+            let step = complete_periodic_step(&self.walker, shot, creep, design, &how)?;
             let t_ds = step.periodic().map_or(f64::NAN, |p| {
                 friction.set(p.phase.friction);
                 p.phase.duration
@@ -106,5 +118,37 @@ impl GaitProblem {
         gait.double_support_time = t_ds;
         gait.boundary.duration = t0;
         Ok(step)
+    }
+}
+
+/// What a solved swing tells of the swing with the same boundary angles and another duration:
+/// its duration (s), initial rates (rad/s), end angles (rad) and rates (rad/s), and the end
+/// angles' sensitivity to the initial rates `dq(T)/dv(0)` (s).
+#[derive(Clone, Copy, Debug)]
+struct SwingEnd {
+    duration: f64,
+    rates: Vector3<f64>,
+    angles: Vector3<f64>,
+    end_rates: Vector3<f64>,
+    sensitivity: Matrix3<f64>,
+}
+
+impl SwingEnd {
+    fn of(shot: &Shot<SWING_LINKS>) -> SwingEnd {
+        SwingEnd {
+            duration: shot.boundary.duration,
+            rates: shot.initial_rates,
+            angles: shot.end.q,
+            end_rates: shot.end.v,
+            sensitivity: shot.end.dq,
+        }
+    }
+
+    /// The initial rates (rad/s) that reach `b`'s target at `b`'s duration to first order:
+    /// `q(T + dT, v + dv) = q + q'(T) dT + dq/dv dv`. `None` if the sensitivity is singular.
+    fn predict(&self, b: &Boundary<SWING_LINKS>) -> Option<Vector3<f64>> {
+        let miss = b.target - self.angles - self.end_rates * (b.duration - self.duration);
+        let guess = self.rates + self.sensitivity.try_inverse()? * miss;
+        guess.iter().all(|r| r.is_finite()).then_some(guess)
     }
 }

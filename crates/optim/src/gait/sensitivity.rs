@@ -46,13 +46,14 @@ use super::warm_start::MAX_DESIGN;
 use crate::cost::{positive_part_slope, CostModel, CostTerm};
 use crate::error::OptimError;
 use crate::sqp::Derivatives;
+use gait_model::double_support::PushOffSolve;
 use gait_model::dynamics::Tangent;
 use gait_model::energy::{anti_gravity_positive_work_tangent, hip_peak_times, largest_magnitude, HIP_PEAK_SAMPLES};
 use gait_model::energy::{Ledger, PeriodicLedger, SwingIntegrals};
 use gait_model::impact::{HeelStrike, ImpactEvent};
 use gait_model::scalar::{Dual64, Scalar};
 use gait_model::shooting::{replay_with_tangents, TangentSwing};
-use gait_model::step::{periodic_end, PushOffSolve};
+use gait_model::step::periodic_end;
 use gait_model::walker::{Walker, STANCE, SWING_LINKS};
 use nalgebra::{DMatrix, DVector, Vector3};
 
@@ -547,6 +548,7 @@ impl GaitProblem {
                     friction_guess: base.friction,
                     integrator: &self.shooting.integrator,
                     mesh: Some(&base.mesh),
+                    memo: None,
                 };
                 let design = (step_length, self.push_off_impulse(l.design.as_slice()));
                 let (periodic, ledger) = periodic_end(w, design, start, end, &l.knee_lock, integrals, &solve)?;
