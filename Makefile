@@ -82,15 +82,17 @@ cluster-test:
 
 ## The property tests and the run-file fuzzer with many more cases than `make test` runs
 ## (GAIT_CASES: 20000 run files x 4 generators, 2000 swings, 250 optimisations, 100 periodic ones),
-## then the checks too long for `make test` (the hip spring's calibrations reproduced).
+## then the checks too long for `make test` (the hip spring's calibrations reproduced, and the
+## canonical sweep with central differences against the committed one with exact gradients).
 fuzz:
 	GAIT_CASES=20000 $(CARGO) test --workspace --release --locked --test runfile_fuzz
 	GAIT_CASES=2000 $(CARGO) test --workspace --release --locked --test properties --test periodic
 	$(CARGO) test --workspace --release --locked --test canonical -- --ignored
 
-## Benchmarks, before and after exact gradients in one run: criterion's shooting solve of the
-## thesis example and one optimisation at 1.3 m/s (exact and central differences), then the
-## canonical sweep (1 and 2 threads) and `make calibrate` with each (about 10 minutes).
+## Benchmarks: criterion's shooting solve of the thesis example and one optimisation at 1.3 m/s
+## (exact and central differences), then old against new in one run (experiments/bench/sweeps.sh:
+## one periodic point, the canonical sweep and `make calibrate`, with this checkout's binary and
+## one built from the commit before the speed work; OLD=<commit> chooses another).
 bench: build
 	$(CARGO) bench --workspace --locked
 	experiments/bench/sweeps.sh $(GAIT)

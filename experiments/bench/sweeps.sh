@@ -1,34 +1,86 @@
 #!/usr/bin/env bash
-# Wall-clock times of the canonical sweep (1 and 2 threads) and of `make calibrate`, with exact
-# gradients and with central differences (the method before issue 15), on this machine in one
-# run. Each sweep writes to a fresh folder under target/bench; nothing committed is touched.
-# Usage: experiments/bench/sweeps.sh [path to the gait binary]
+# Old against new in one run on this machine: wall-clock times of one periodic point, the
+# canonical sweep and `make calibrate` (its six calibrations), for the same run files, with the
+# gait binary given (new) and with one built from the commit OLD (default: the commit before the
+# speed work of issue 30) in a git worktree under target/bench. The two alternate, so that a drift
+# of the machine's speed falls on both. Every run writes into a fresh folder under target/bench;
+# nothing committed is touched. The outputs of old and new are compared and the differing points
+# listed (see docs/BENCHMARKS.md for what changed and why).
+# Usage: experiments/bench/sweeps.sh [path to the new gait binary]   (OLD=<commit> to choose)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-gait=${1:-target/release/gait}
+new=${1:-target/release/gait}
+old_commit=${OLD:-1cdbaaacbcbd0dbb246ded415c8997c61af494ee}
 out=target/bench
-rm -rf "$out" && mkdir -p "$out"
+rm -rf "$out/runs" && mkdir -p "$out/runs"
+
+# The old binary, built once per commit in its own worktree and target folder.
+old_src="$out/old-src"
+old="$out/old-target/release/gait"
+if [ "$(git -C "$old_src" rev-parse HEAD 2>/dev/null || true)" != "$(git rev-parse "$old_commit")" ]; then
+    git worktree remove --force "$old_src" 2>/dev/null || rm -rf "$old_src"
+    git worktree prune
+    git worktree add --detach "$old_src" "$old_commit" >/dev/null
+fi
+(cd "$old_src" && CARGO_TARGET_DIR="$PWD/../old-target" cargo build --release --locked --quiet --bin gait)
+
 seconds() { # seconds COMMAND...: runs COMMAND quietly, prints its wall-clock seconds
     local t0 t1
     t0=$(date +%s.%N)
     "$@" >/dev/null 2>&1
     t1=$(date +%s.%N)
-    awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }'
+    awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }'
 }
-echo "| what | gradients | wall-clock s |"
-echo "|---|---|---|"
-for gradients in exact central-differences; do
-    for threads in 2 1; do
-        s=$(RAYON_NUM_THREADS=$threads seconds "$gait" sweep experiments/optimal-gait.json \
-            --set gradients=$gradients --out "$out/sweep-$gradients-$threads")
-        echo "| canonical sweep, $threads thread(s) | $gradients | $s |"
+median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", b / a }'; }
+calibrations="kuo-fixed-fraction kuo-hip-travel kuo-periodic kuo-split hip-spring-split hip-spring-hip-travel"
+calibrate_all() { # calibrate_all BINARY FOLDER
+    local c
+    for c in $calibrations; do
+        "$1" calibrate "experiments/calibrate-$c.json" --out "$2/$c"
     done
-    total=0
-    for c in fixed-fraction hip-travel periodic; do
-        s=$(seconds "$gait" calibrate experiments/calibrate-kuo-$c.json \
-            --set gradients=$gradients --out "$out/calibrate-$gradients-$c")
-        echo "| calibrate $c, 2 threads | $gradients | $s |"
-        total=$(awk -v a="$total" -v b="$s" 'BEGIN { printf "%.1f", a + b }')
+}
+
+echo "old: $old_commit; new: $(git rev-parse HEAD)$(git diff --quiet HEAD -- crates || echo ' + uncommitted changes')"
+echo "machine: $(nproc) cores, $(awk '/MemTotal/ { printf "%.0f GiB", $2 / 1048576 }' /proc/meminfo)"
+echo
+echo "| what (same run file, 2 threads) | old s | new s | new / old |"
+echo "|---|---|---|---|"
+point=(optimize experiments/optimal-gait.json --speed 1.3 --variant improved.thesis.periodic)
+for bin in old new; do : >"$out/runs/point-$bin"; done
+for _ in 1 2 3 4 5; do
+    for bin in old new; do
+        b=$old && [ $bin = new ] && b=$new
+        seconds "$b" "${point[@]}" >>"$out/runs/point-$bin" && echo >>"$out/runs/point-$bin"
     done
-    echo "| make calibrate (the three), 2 threads | $gradients | $total |"
 done
+po=$(median <"$out/runs/point-old") pn=$(median <"$out/runs/point-new")
+echo "| one periodic point: improved.thesis.periodic at 1.3 m/s (median of 5) | $po | $pn | $(ratio "$po" "$pn") |"
+so=$(seconds "$old" sweep experiments/optimal-gait.json --out "$out/runs/sweep-old")
+sn=$(seconds "$new" sweep experiments/optimal-gait.json --out "$out/runs/sweep-new")
+echo "| canonical sweep (experiments/optimal-gait.json) | $so | $sn | $(ratio "$so" "$sn") |"
+co=$(seconds calibrate_all "$old" "$out/runs/calibrate-old")
+cn=$(seconds calibrate_all "$new" "$out/runs/calibrate-new")
+echo "| make calibrate (the six calibrations) | $co | $cn | $(ratio "$co" "$cn") |"
+echo
+# What changed between old and new: the canonical points whose status or optimum differ (beyond
+# 1e-8 relative), and the calibrated coefficients.
+python3 - "$out/runs" $calibrations <<'EOF'
+import json, sys
+runs, calibrations = sys.argv[1], sys.argv[2:]
+load = lambda p: json.load(open(p))
+old, new = (load(f"{runs}/sweep-{b}/summary.json")["points"] for b in ("old", "new"))
+changed = 0
+for a, b in zip(old, new):
+    ca, cb = a.get("cost_J_per_m"), b.get("cost_J_per_m")
+    moved = ca is not None and cb is not None and abs(ca - cb) > 1e-8 * abs(ca)
+    if a["status"] != b["status"] or moved or (ca is None) != (cb is None):
+        changed += 1
+        print(f"- {a['variant']} at {a['speed_m_s']} m/s: {a['status'][:60]} {ca} -> {b['status'][:60]} {cb} J/m")
+print(f"{changed} of {len(old)} canonical points differ in status or by more than 1e-8 in cost")
+for c in calibrations:
+    name = "hip_spring.json" if c.startswith("hip-spring") else "kuo.json"
+    field = "hip_spring_coefficient" if c.startswith("hip-spring") else "kuo_coefficient"
+    a, b = (load(f"{runs}/calibrate-{s}/{c}/{name}")[field] for s in ("old", "new"))
+    print(f"- calibration {c}: coefficient {a} -> {b} (relative change {abs(b - a) / abs(a):.1e})")
+EOF

@@ -299,14 +299,22 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Summar
     finalise(loaded, &variants, &grid, points, out, &ending)
 }
 
-/// The better of a point's two passes: the continuation's if it is optimal and cheaper (beyond
-/// rounding), else the first's, so ties choose deterministically; its evaluations count both.
+/// The better of a point's two passes: the continuation's if it is optimal and the first is not
+/// or costs more (beyond rounding), or if neither is optimal and the continuation is a cheaper
+/// gait (the best feasible gait found, as a user wants it); else the first's, so ties choose
+/// deterministically. Its evaluations count both.
 fn better_of(first: &Point, second: Option<Point>) -> Point {
     let spent = first.optimum.evaluations + second.as_ref().map_or(0, |b| b.optimum.evaluations);
+    // Any gait is cheaper than none (whose cost is infinite).
+    let cheaper = |b: &Point| !first.optimum.status.has_gait() || b.cost() < first.cost() - 1e-9 * first.cost().abs();
+    let wins = |b: &Point| match (b.is_optimal(), first.is_optimal()) {
+        (true, false) => true,
+        (true, true) => cheaper(b),
+        (false, false) => b.optimum.status.has_gait() && cheaper(b),
+        (false, true) => false,
+    };
     let mut chosen = match second {
-        Some(b) if b.is_optimal() && (!first.is_optimal() || b.cost() < first.cost() - 1e-9 * first.cost().abs()) => {
-            Point { pass: Some(2), ..b }
-        }
+        Some(b) if wins(&b) => Point { pass: Some(2), ..b },
         _ => Point {
             pass: Some(1),
             ..first.clone()
@@ -347,7 +355,7 @@ mod tests {
     }
 
     #[test]
-    fn the_continuation_wins_only_when_optimal_and_cheaper() {
+    fn the_continuation_wins_when_optimal_and_cheaper_or_the_cheaper_gait_without_an_optimum() {
         let point = |status: &str, cost: f64, evaluations: usize| {
             let mut optimum = OptimumRecord::failed(1.0, "");
             optimum.status = status.parse().unwrap();
@@ -368,6 +376,21 @@ mod tests {
         // A tie within rounding keeps the first pass, and so does a non-optimal continuation.
         assert_eq!(better_of(&first, Some(point("optimal", 10.0 - 1e-12, 3))).pass, Some(1));
         assert_eq!(better_of(&first, Some(point("max-iterations", 1.0, 3))).pass, Some(1));
+        // Without an optimum in either pass, the cheaper gait is the better, and any gait beats
+        // none.
+        let stalled = point("max-iterations", 10.0, 5);
+        assert_eq!(better_of(&stalled, Some(point("max-iterations", 9.0, 3))).pass, Some(2));
+        assert_eq!(
+            better_of(&stalled, Some(point("max-iterations", 11.0, 3))).pass,
+            Some(1)
+        );
+        let mut infeasible = point("infeasible: no step reduces the violation", 10.0, 5);
+        infeasible.optimum.cost_per_m = None;
+        assert_eq!(
+            better_of(&infeasible, Some(point("max-iterations", 11.0, 3))).pass,
+            Some(2)
+        );
+        assert_eq!(better_of(&stalled, Some(infeasible.clone())).pass, Some(1));
         let none = better_of(&first, None);
         assert_eq!((none.pass, none.optimum.evaluations), (Some(1), 5));
     }
