@@ -82,8 +82,7 @@ cluster-test:
 
 ## The property tests and the run-file fuzzer with many more cases than `make test` runs
 ## (GAIT_CASES: 20000 run files x 4 generators, 2000 swings, 250 optimisations, 100 periodic ones),
-## then the checks too long for `make test` (the hip spring's calibrations reproduced, and the
-## canonical sweep with central differences against the committed one with exact gradients).
+## then the checks too long for `make test` (the hip spring's calibrations reproduced).
 fuzz:
 	GAIT_CASES=20000 $(CARGO) test --workspace --release --locked --test runfile_fuzz
 	GAIT_CASES=2000 $(CARGO) test --workspace --release --locked --test properties --test periodic

@@ -46,10 +46,7 @@ fn committed_optimal_gait_summary_is_reproduced() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// A second canonical sweep, with central differences: two minutes of the test suite's five, so
-/// `make fuzz` runs it.
 #[test]
-#[ignore = "minutes: run by `make fuzz`"]
 fn exact_gradients_give_every_canonical_point_the_same_status_and_optimum_as_central_differences() {
     // The committed sweep (exact gradients) against the same sweep with central differences:
     // at every point the same status, or a feasible gait (an optimum first) where the differences
