@@ -24,14 +24,13 @@ if [ "$(git -C "$old_src" rev-parse HEAD 2>/dev/null || true)" != "$(git rev-par
 fi
 (cd "$old_src" && CARGO_TARGET_DIR="$PWD/../old-target" cargo build --release --locked --quiet --bin gait)
 
-seconds() { # seconds COMMAND...: runs COMMAND quietly, prints its wall-clock seconds
-    local t0 t1
-    t0=$(date +%s.%N)
-    "$@" >/dev/null 2>&1
-    t1=$(date +%s.%N)
-    awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }'
+seconds() { # seconds COMMAND...: runs COMMAND quietly, prints "wall-clock CPU" seconds (CPU: user + system, every thread)
+    local t
+    t=$(mktemp)
+    /usr/bin/time -f "%e %U %S" -o "$t" "$@" >/dev/null 2>&1
+    awk '{ printf "%.2f %.2f", $1, $2 + $3 }' "$t"
+    rm -f "$t"
 }
-median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", b / a }'; }
 calibrations="kuo-fixed-fraction kuo-hip-travel kuo-periodic kuo-split hip-spring-split hip-spring-hip-travel"
 calibrate_all() { # calibrate_all BINARY FOLDER
@@ -40,28 +39,37 @@ calibrate_all() { # calibrate_all BINARY FOLDER
         "$1" calibrate "experiments/calibrate-$c.json" --out "$2/$c"
     done
 }
+export -f calibrate_all
+export calibrations
 
 echo "old: $old_commit; new: $(git rev-parse HEAD)$(git diff --quiet HEAD -- crates || echo ' + uncommitted changes')"
 echo "machine: $(nproc) cores, $(awk '/MemTotal/ { printf "%.0f GiB", $2 / 1048576 }' /proc/meminfo)"
 echo
-echo "| what (same run file, 2 threads) | old s | new s | new / old |"
-echo "|---|---|---|---|"
 point=(optimize experiments/optimal-gait.json --speed 1.3 --variant improved.thesis.periodic)
+export point_args="${point[*]}"
+echo "| what (same run file, 2 threads) | old wall s | new wall s | new / old | old CPU s | new CPU s | new / old |"
+echo "|---|---|---|---|---|---|---|"
+row() { # row LABEL "OLD_WALL OLD_CPU" "NEW_WALL NEW_CPU"
+    set -- "$1" $2 $3
+    echo "| $1 | $2 | $4 | $(ratio "$2" "$4") | $3 | $5 | $(ratio "$3" "$5") |"
+}
+# The point: three rounds of 11 runs each, old and new alternating; the median round.
 for bin in old new; do : >"$out/runs/point-$bin"; done
-for _ in 1 2 3 4 5; do
+for _ in 1 2 3; do
     for bin in old new; do
         b=$old && [ $bin = new ] && b=$new
-        seconds "$b" "${point[@]}" >>"$out/runs/point-$bin" && echo >>"$out/runs/point-$bin"
+        seconds bash -c 'for _ in 1 2 3 4 5 6 7 8 9 10 11; do "$0" $point_args; done' "$b" >>"$out/runs/point-$bin"
+        echo >>"$out/runs/point-$bin"
     done
 done
-po=$(median <"$out/runs/point-old") pn=$(median <"$out/runs/point-new")
-echo "| one periodic point: improved.thesis.periodic at 1.3 m/s (median of 5) | $po | $pn | $(ratio "$po" "$pn") |"
-so=$(seconds "$old" sweep experiments/optimal-gait.json --out "$out/runs/sweep-old")
-sn=$(seconds "$new" sweep experiments/optimal-gait.json --out "$out/runs/sweep-new")
-echo "| canonical sweep (experiments/optimal-gait.json) | $so | $sn | $(ratio "$so" "$sn") |"
-co=$(seconds calibrate_all "$old" "$out/runs/calibrate-old")
-cn=$(seconds calibrate_all "$new" "$out/runs/calibrate-new")
-echo "| make calibrate (the six calibrations) | $co | $cn | $(ratio "$co" "$cn") |"
+per_point() { sort -g "$1" | sed -n 2p | awk '{ printf "%.4f %.4f", $1 / 11, $2 / 11 }'; }
+row "one periodic point: improved.thesis.periodic at 1.3 m/s (median of 3 rounds of 11)" "$(per_point "$out/runs/point-old")" "$(per_point "$out/runs/point-new")"
+row "canonical sweep (experiments/optimal-gait.json)" \
+    "$(seconds "$old" sweep experiments/optimal-gait.json --out "$out/runs/sweep-old")" \
+    "$(seconds "$new" sweep experiments/optimal-gait.json --out "$out/runs/sweep-new")"
+row "make calibrate (the six calibrations)" \
+    "$(seconds bash -c 'calibrate_all "$0" "$1"' "$old" "$out/runs/calibrate-old")" \
+    "$(seconds bash -c 'calibrate_all "$0" "$1"' "$new" "$out/runs/calibrate-new")"
 echo
 # What changed between old and new: the canonical points whose status or optimum differ (beyond
 # 1e-8 relative), and the calibrated coefficients.

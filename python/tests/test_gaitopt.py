@@ -4,6 +4,7 @@ same field paths in errors, and the same sweep whatever the thread count."""
 import _thread
 import json
 import pathlib
+import signal
 import threading
 
 import numpy as np
@@ -125,6 +126,9 @@ def test_a_bad_run_file_path_raises_with_the_file_and_field(tmp_path):
 
 def test_ctrl_c_stops_a_sweep_and_leaves_nothing_half_written(tmp_path):
     out = tmp_path / "sweep"
+    # Ctrl-C at an interactive Python: its default handler, even where the tests were started in
+    # the background with SIGINT ignored (interrupt_main then does nothing).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(1.0, _thread.interrupt_main)
     timer.start()
     try:
@@ -132,6 +136,7 @@ def test_ctrl_c_stops_a_sweep_and_leaves_nothing_half_written(tmp_path):
             gaitopt.sweep("experiments/optimal-gait.json", out=out)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert not (out / "summary.json").exists(), "an interrupted sweep writes no summary"
     files = [p for p in out.rglob("*") if p.is_file()]
     assert not [p for p in files if ".tmp." in p.name], "no temporary file is left behind"
