@@ -237,10 +237,7 @@ fn simulate_remembered(
     let x0 = start_state(landing_rate);
     if let Some(fractions) = how.mesh {
         // A replay: the caller's steps, without error control.
-        let mesh = times(path, fractions);
-        if memo.mesh != mesh {
-            memo.mesh = mesh;
-        }
+        memo.mesh = times(path, fractions);
     }
     if !memo.mesh.is_empty() {
         let flow = Flow {
