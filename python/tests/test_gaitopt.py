@@ -48,6 +48,19 @@ def test_a_sweep_equals_the_cli_summary(gait, tmp_path):
     assert len(frame) == 6 and set(frame["variant"]) == {"fixed-fraction", "hip-travel"}
 
 
+def test_the_cli_and_the_wheel_built_from_the_same_sources_share_their_point_files(gait, tmp_path):
+    # The point files' key names the compiled sources, not the running executable (inside
+    # Python that is the interpreter, so a rebuilt wheel would have resumed stale points): a
+    # Python sweep into the CLI's folder finds every point under its own key and rewrites none.
+    gait("sweep", SMALL, "--out", str(tmp_path))
+    def keys():
+        return {f.name: json.loads(f.read_text())["key"] for f in sorted((tmp_path / "points").rglob("*.json"))}
+    before = keys()
+    assert len(before) >= 6
+    gaitopt.sweep(SMALL, out=tmp_path)
+    assert keys() == before
+
+
 def test_fit_equals_the_cli_json(gait, tmp_path):
     cli = json.loads(gait("fit", "experiments/fit-winter.json", "--out", str(tmp_path / "cli")))
     py = gaitopt.fit("experiments/fit-winter.json", out=tmp_path / "py")

@@ -17,16 +17,12 @@ pub fn fnv1a(bytes: &[u8]) -> String {
     format!("{h:016x}")
 }
 
-/// A fingerprint of the running executable, so that a rebuilt tool never resumes from points an
-/// older build computed (the version number alone does not change with every edit).
+/// A fingerprint of the build: the hash of its compiled sources, compiler and target that
+/// `build.rs` records (`GAITOPT_SOURCE_HASH`), so that a rebuilt tool never resumes from points
+/// an older build computed. It is the same from the `gait` binary and from the Python extension
+/// (a hash of the running executable would be the interpreter's there).
 pub fn build() -> &'static str {
-    static BUILD: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    BUILD.get_or_init(|| {
-        std::env::current_exe()
-            .and_then(std::fs::read)
-            .map(|bytes| fnv1a(&bytes))
-            .unwrap_or_else(|_| "unknown-build".into())
-    })
+    env!("GAITOPT_SOURCE_HASH")
 }
 
 /// Writes `text` to `path` atomically: a temporary file in the same folder, then a rename. The
