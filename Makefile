@@ -2,12 +2,16 @@
 # Everything builds with cargo from crates.io; nothing else is installed.
 
 CARGO ?= cargo
-GAIT := target/release/gait
+## The cargo profile of `build` and `wheel`: `release` for the experiments. `make test` builds
+## with `release-tests` (Cargo.toml: the same numbers, a shorter build for its many binaries).
+PROFILE ?= release
+TEST_PROFILE := release-tests
+GAIT = target/$(PROFILE)/gait
 
 .PHONY: optimal-gait parameter-study thesis fit calibrate test python-test wheel cluster-test fuzz bench thesis-example periodic-step build
 
 build:
-	$(CARGO) build --release --locked --bin gait
+	$(CARGO) build --profile $(PROFILE) --locked --bin gait
 
 ## The main job: the optimal gait from 0.6 to 2.0 m/s, compared with observed cadence. Its
 ## fitted and calibrated variants read the committed results/fit/fit.json and
@@ -41,12 +45,12 @@ calibrate: build
 	$(GAIT) calibrate experiments/calibrate-hip-spring-split.json --out results/calibration/split-hip-spring
 	$(GAIT) calibrate experiments/calibrate-hip-spring-hip-travel.json --out results/calibration/hip-travel-hip-spring
 
-## Every test of the workspace (release build: the sweep tests run real optimisations), then
+## Every test of the workspace (optimised build: the sweep tests run real optimisations), then
 ## the Python package's. The property tests draw their cases from a fixed seed here, so that a
 ## run is reproducible; `make fuzz` draws new ones every time.
 test:
-	PROPTEST_RNG_SEED=20261216 $(CARGO) test --workspace --release --locked
-	$(MAKE) python-test
+	PROPTEST_RNG_SEED=20261216 $(CARGO) test --workspace --profile $(TEST_PROFILE) --locked
+	$(MAKE) python-test PROFILE=$(TEST_PROFILE)
 
 ## The Python wheel: abi3 (any CPython >= 3.9), in target/wheels/, with the example run files
 ## and the data they link to inside the package; it installs with pip where there is no Rust.
@@ -57,7 +61,7 @@ wheel:
 	$(BUILD_VENV)/bin/pip install -q --upgrade pip 'maturin>=1.9,<2'
 	bash python/bundle.sh
 	rm -f target/wheels/gaitopt-*.whl
-	cd python && CARGO_TARGET_DIR="$(CURDIR)/target" ../$(BUILD_VENV)/bin/maturin build --release --locked --quiet --out ../target/wheels
+	cd python && CARGO_TARGET_DIR="$(CURDIR)/target" ../$(BUILD_VENV)/bin/maturin build --profile $(PROFILE) --locked --quiet --out ../target/wheels
 	@ls target/wheels/gaitopt-*.whl
 
 ## The Python package: the wheel installed into a fresh virtual environment (numpy, pandas,
@@ -84,9 +88,9 @@ cluster-test:
 ## (GAIT_CASES: 20000 run files x 4 generators, 2000 swings, 250 optimisations, 100 periodic ones),
 ## then the checks too long for `make test` (the hip spring's calibrations reproduced).
 fuzz:
-	GAIT_CASES=20000 $(CARGO) test --workspace --release --locked --test runfile_fuzz
-	GAIT_CASES=2000 $(CARGO) test --workspace --release --locked --test properties --test periodic
-	$(CARGO) test --workspace --release --locked --test canonical -- --ignored
+	GAIT_CASES=20000 $(CARGO) test --workspace --profile $(TEST_PROFILE) --locked --test runfile_fuzz
+	GAIT_CASES=2000 $(CARGO) test --workspace --profile $(TEST_PROFILE) --locked --test properties --test periodic
+	$(CARGO) test --workspace --profile $(TEST_PROFILE) --locked --test canonical -- --ignored
 
 ## Benchmarks: criterion's shooting solve of the thesis example and one optimisation at 1.3 m/s
 ## (exact and central differences), then old against new in one run (experiments/bench/sweeps.sh:
