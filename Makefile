@@ -7,8 +7,11 @@ CARGO ?= cargo
 PROFILE ?= release
 TEST_PROFILE := release-tests
 GAIT = target/$(PROFILE)/gait
+## The crates cargo tests and benchmarks: the workspace but the Python extension module, which
+## maturin links (`make wheel`) and `make python-test` tests.
+RUST_CRATES := --workspace --exclude gaitopt-python
 
-.PHONY: optimal-gait parameter-study thesis fit calibrate test python-test wheel cluster-test fuzz bench thesis-example periodic-step build
+.PHONY: optimal-gait parameter-study thesis fit calibrate test python-test python-env wheel cluster-test fuzz bench thesis-example periodic-step build
 
 build:
 	$(CARGO) build --profile $(PROFILE) --locked --bin gait
@@ -45,12 +48,12 @@ calibrate: build
 	$(GAIT) calibrate experiments/calibrate-hip-spring-split.json --out results/calibration/split-hip-spring
 	$(GAIT) calibrate experiments/calibrate-hip-spring-hip-travel.json --out results/calibration/hip-travel-hip-spring
 
-## Every test of the workspace (optimised build: the sweep tests run real optimisations), then
+## Every test of the Rust crates (optimised build: the sweep tests run real optimisations), then
 ## the Python package's. The property tests draw their cases from a fixed seed here, so that a
 ## run is reproducible; `make fuzz` draws new ones every time.
 test:
-	PROPTEST_RNG_SEED=20261216 $(CARGO) test --workspace --profile $(TEST_PROFILE) --locked
-	$(MAKE) python-test PROFILE=$(TEST_PROFILE)
+	PROPTEST_RNG_SEED=20261216 $(CARGO) test $(RUST_CRATES) --profile $(TEST_PROFILE) --locked
+	$(MAKE) -j2 python-test PROFILE=$(TEST_PROFILE)
 
 ## The Python wheel: abi3 (any CPython >= 3.9), in target/wheels/, with the example run files
 ## and the data they link to inside the package; it installs with pip where there is no Rust.
@@ -69,13 +72,17 @@ wheel:
 ## repository, then the tests against the CLI.
 VENV := target/python-venv
 NO_RUST_PATH := $(CURDIR)/$(VENV)/bin:/usr/bin:/bin
-python-test: build wheel
-	rm -rf $(VENV)
-	python3 -m venv $(VENV)
-	$(VENV)/bin/pip install -q --upgrade pip numpy pandas pytest
+python-test: build wheel python-env
 	env PATH="$(NO_RUST_PATH)" sh -c '! command -v cargo && ! command -v rustc && pip install -q target/wheels/gaitopt-*.whl'
 	cd /tmp && env PATH="$(NO_RUST_PATH)" python -c "import gaitopt; r = gaitopt.optimize(gaitopt.example('optimal-gait.json'), speed=1.3, variant='improved.thesis+kuo.fixed-fraction'); assert r['status'] == 'optimal', r['status']; print('installed wheel:', gaitopt.__file__, round(r['cadence_steps_min'], 1), 'steps/min')"
 	GAIT_BIN="$(CURDIR)/$(GAIT)" $(VENV)/bin/pytest -q python/tests
+
+## The Python tests' fresh virtual environment (numpy, pandas, pytest from PyPI): a prerequisite of
+## `python-test` that needs no build, so `make -j2` fetches it while the wheel compiles.
+python-env:
+	rm -rf $(VENV)
+	python3 -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip numpy pandas pytest
 
 ## The job array on a real SLURM scheduler: a throwaway one-node cluster (as root; installs
 ## slurm-wlm and munge if missing) runs experiments/slurm/sweep-array.sh over the parameter study
@@ -88,16 +95,16 @@ cluster-test:
 ## (GAIT_CASES: 20000 run files x 4 generators, 2000 swings, 250 optimisations, 100 periodic ones),
 ## then the checks too long for `make test` (the hip spring's calibrations reproduced).
 fuzz:
-	GAIT_CASES=20000 $(CARGO) test --workspace --profile $(TEST_PROFILE) --locked --test runfile_fuzz
-	GAIT_CASES=2000 $(CARGO) test --workspace --profile $(TEST_PROFILE) --locked --test properties --test periodic
-	$(CARGO) test --workspace --profile $(TEST_PROFILE) --locked --test canonical -- --ignored
+	GAIT_CASES=20000 $(CARGO) test $(RUST_CRATES) --profile $(TEST_PROFILE) --locked --test runfile_fuzz
+	GAIT_CASES=2000 $(CARGO) test $(RUST_CRATES) --profile $(TEST_PROFILE) --locked --test properties --test periodic
+	$(CARGO) test $(RUST_CRATES) --profile $(TEST_PROFILE) --locked --test canonical -- --ignored
 
 ## Benchmarks: criterion's shooting solve of the thesis example and one optimisation at 1.3 m/s
 ## (exact and central differences), then old against new in one run (experiments/bench/sweeps.sh:
 ## one periodic point, the canonical sweep and `make calibrate`, with this checkout's binary and
 ## one built from the commit before the speed work; OLD=<commit> chooses another).
 bench: build
-	$(CARGO) bench --workspace --locked
+	$(CARGO) bench $(RUST_CRATES) --locked
 	experiments/bench/sweeps.sh $(GAIT)
 
 ## The thesis's Table 1-3 example.

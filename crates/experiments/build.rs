@@ -10,14 +10,20 @@
 //!   executable is the interpreter), and it changes with every edit, committed or not.
 //!
 //! The sources: each crate's `src/`, `assets/`, `build.rs` and `Cargo.toml` (model, optim,
-//! experiments, python), the workspace's `Cargo.toml` and `Cargo.lock`, and the Python crate's
-//! own `Cargo.lock`.
+//! experiments, python) and the workspace's `Cargo.toml` and `Cargo.lock`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+/// Runs git without its optional locks: `git status` would otherwise refresh the index (after a
+/// fresh clone it does), which the build watches, and so rerun this script and recompile the
+/// crate at the next cargo command.
 fn git(args: &[&str]) -> Option<String> {
-    let out = Command::new("git").args(args).output().ok()?;
+    let out = Command::new("git")
+        .env("GIT_OPTIONAL_LOCKS", "0")
+        .args(args)
+        .output()
+        .ok()?;
     out.status
         .success()
         .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
@@ -26,11 +32,7 @@ fn git(args: &[&str]) -> Option<String> {
 /// The compiled sources that exist, relative to the workspace root, in a fixed order.
 fn sources(top: &Path) -> Vec<String> {
     // Not the whole of `crates/`: the Python crate's own target folder lives there.
-    let mut sources = vec![
-        "Cargo.toml".to_string(),
-        "Cargo.lock".to_string(),
-        "crates/python/Cargo.lock".to_string(),
-    ];
+    let mut sources = vec!["Cargo.toml".to_string(), "Cargo.lock".to_string()];
     for krate in ["model", "optim", "experiments", "python"] {
         for part in ["src", "assets", "build.rs", "Cargo.toml"] {
             sources.push(format!("crates/{krate}/{part}"));
