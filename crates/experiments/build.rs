@@ -31,7 +31,8 @@ fn git(args: &[&str]) -> Option<String> {
 
 /// The compiled sources that exist, relative to the workspace root, in a fixed order.
 fn sources(top: &Path) -> Vec<String> {
-    // Not the whole of `crates/`: the Python crate's own target folder lives there.
+    // Not the whole of `crates/`: a target folder of the Python crate's own, from before it joined
+    // the workspace, may live there.
     let mut sources = vec!["Cargo.toml".to_string(), "Cargo.lock".to_string()];
     for krate in ["model", "optim", "experiments", "python"] {
         for part in ["src", "assets", "build.rs", "Cargo.toml"] {
