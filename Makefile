@@ -7,9 +7,6 @@ CARGO ?= cargo
 PROFILE ?= release
 TEST_PROFILE := release-tests
 GAIT = target/$(PROFILE)/gait
-## The crates cargo tests and benchmarks: the workspace but the Python extension module, which
-## maturin links (`make wheel`) and `make python-test` tests.
-RUST_CRATES := --workspace --exclude gaitopt-python
 
 .PHONY: optimal-gait parameter-study thesis fit calibrate test python-test python-env wheel cluster-test fuzz bench thesis-example periodic-step build
 
@@ -52,7 +49,7 @@ calibrate: build
 ## the Python package's. The property tests draw their cases from a fixed seed here, so that a
 ## run is reproducible; `make fuzz` draws new ones every time.
 test:
-	PROPTEST_RNG_SEED=20261216 $(CARGO) test $(RUST_CRATES) --profile $(TEST_PROFILE) --locked
+	PROPTEST_RNG_SEED=20261216 $(CARGO) test --profile $(TEST_PROFILE) --locked
 	$(MAKE) -j2 python-test PROFILE=$(TEST_PROFILE)
 
 ## The Python wheel: abi3 (any CPython >= 3.9), in target/wheels/, with the example run files
@@ -95,16 +92,16 @@ cluster-test:
 ## (GAIT_CASES: 20000 run files x 4 generators, 2000 swings, 250 optimisations, 100 periodic ones),
 ## then the checks too long for `make test` (the hip spring's calibrations reproduced).
 fuzz:
-	GAIT_CASES=20000 $(CARGO) test $(RUST_CRATES) --profile $(TEST_PROFILE) --locked --test runfile_fuzz
-	GAIT_CASES=2000 $(CARGO) test $(RUST_CRATES) --profile $(TEST_PROFILE) --locked --test properties --test periodic
-	$(CARGO) test $(RUST_CRATES) --profile $(TEST_PROFILE) --locked --test canonical -- --ignored
+	GAIT_CASES=20000 $(CARGO) test --profile $(TEST_PROFILE) --locked --test runfile_fuzz
+	GAIT_CASES=2000 $(CARGO) test --profile $(TEST_PROFILE) --locked --test properties --test periodic
+	$(CARGO) test --profile $(TEST_PROFILE) --locked --test canonical -- --ignored
 
 ## Benchmarks: criterion's shooting solve of the thesis example and one optimisation at 1.3 m/s
 ## (exact and central differences), then old against new in one run (experiments/bench/sweeps.sh:
 ## one periodic point, the canonical sweep and `make calibrate`, with this checkout's binary and
 ## one built from the commit before the speed work; OLD=<commit> chooses another).
 bench: build
-	$(CARGO) bench $(RUST_CRATES) --locked
+	$(CARGO) bench --locked
 	experiments/bench/sweeps.sh $(GAIT)
 
 ## The thesis's Table 1-3 example.
