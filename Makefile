@@ -96,12 +96,12 @@ fuzz:
 	GAIT_CASES=2000 $(CARGO) test --profile $(TEST_PROFILE) --locked --test properties --test periodic
 	$(CARGO) test --profile $(TEST_PROFILE) --locked --test canonical -- --ignored
 
-## Benchmarks: criterion's shooting solve of the thesis example and one optimisation at 1.3 m/s
+## Benchmarks (`crates/bench`): criterion's shooting solve of the thesis example and one optimisation at 1.3 m/s
 ## (exact and central differences), then old against new in one run (experiments/bench/sweeps.sh:
 ## one periodic point, the canonical sweep and `make calibrate`, with this checkout's binary and
 ## one built from the commit before the speed work; OLD=<commit> chooses another).
 bench: build
-	$(CARGO) bench --locked
+	$(CARGO) bench --locked -p gait-bench
 	experiments/bench/sweeps.sh $(GAIT)
 
 ## The thesis's Table 1-3 example.
