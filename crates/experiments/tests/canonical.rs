@@ -46,27 +46,112 @@ fn committed_optimal_gait_summary_is_reproduced() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// One variant of each timing closure and push-off, with and without the hip spring, Kuo's term
+/// and a free swing: the variants `make test` sweeps again with central differences (about a
+/// third of the canonical sweep's work; `make fuzz` sweeps them all), in the run file's order.
+/// The sweep solves each variant on its own, so these points are the ones the whole sweep gives
+/// them.
+const DIFFERENCES_SUBSET: [&str; 7] = [
+    "free.thesis.mochon-mcmahon",
+    "improved.thesis.hip-travel",
+    "improved.thesis+kuo.fixed-fraction",
+    "improved.thesis.periodic",
+    "improved.thesis.split",
+    "improved.thesis+hip-spring.split.hip-spring",
+    "improved.thesis+hip-spring.hip-travel.hip-spring",
+];
+
 #[test]
+fn exact_gradients_give_one_variant_of_each_closure_the_same_status_and_optimum_as_central_differences() {
+    let counts = compare_with_central_differences(Some(&DIFFERENCES_SUBSET));
+    assert_eq!(counts.points, DIFFERENCES_SUBSET.len() * 29);
+    assert!(counts.optimal > 140, "{counts:?}");
+    // The sprung split step at 2.0 m/s (docs/FINDINGS.md).
+    assert!(counts.uncertified.len() <= 1, "{counts:?}");
+    // `improved.thesis.split` at 0.6 m/s (docs/BENCHMARKS.md).
+    assert!(counts.above_on_edge.len() <= 1, "{counts:?}");
+}
+
+/// The whole canonical sweep with central differences: about 180 CPU-s on top of `make test`'s
+/// other checks, so `make fuzz` runs it.
+#[test]
+#[ignore = "minutes: run by `make fuzz`"]
 fn exact_gradients_give_every_canonical_point_the_same_status_and_optimum_as_central_differences() {
-    // The committed sweep (exact gradients) against the same sweep with central differences:
-    // at every point the same status, or a feasible gait (an optimum first) where the differences
-    // found less; and at every point both call optimal, the same optimum or a lower one.
-    let out = run_gait_with(
-        "sweep",
-        "experiments/optimal-gait.json",
-        "canonical-differences",
-        &["--set", "gradients=central-differences"],
-    );
+    let counts = compare_with_central_differences(None);
+    assert!(counts.points > 500);
+    assert!(counts.optimal > 400, "{counts:?}");
+    // Three since the path check tightened to 1e-6 (docs/FINDINGS.md): the fitted split step at
+    // 1.9 m/s under both costs (one problem: their optima are the same) and the sprung split
+    // step at 2.0 m/s.
+    assert!(counts.uncertified.len() <= 3, "{counts:?}");
+    assert!(counts.above_on_edge.len() <= 1, "{counts:?}");
+}
+
+/// What [`compare_with_central_differences`] counted.
+#[derive(Debug)]
+struct Comparison {
+    /// Points compared.
+    points: usize,
+    /// Points both call optimal (the exact optimum no costlier than the differences').
+    optimal: usize,
+    /// Points only exact gradients took to a feasible gait (an optimum first).
+    gained: usize,
+    /// The same optimum, certified by the differences only.
+    uncertified: Vec<String>,
+    /// Exact above the differences' optimum on the toe-off reach edge.
+    above_on_edge: Vec<String>,
+}
+
+/// Sweeps the canonical run file (only the variants `subset`, if given) with central differences
+/// and compares each point with the committed sweep (exact gradients): at every point the same
+/// status, or a feasible gait (an optimum first) where the differences found less; and at every
+/// point both call optimal, the same optimum or a lower one.
+fn compare_with_central_differences(subset: Option<&[&str]>) -> Comparison {
     let read =
         |path: PathBuf| -> serde_json::Value { serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap() };
+    let mut args = vec!["--set".to_string(), "gradients=central-differences".to_string()];
+    let mut label = "canonical-differences".to_string();
+    if let Some(names) = subset {
+        let run = read(repo().join("experiments/optimal-gait.json"));
+        let chosen: Vec<serde_json::Value> = names
+            .iter()
+            .map(|n| {
+                run["variants"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .find(|v| v["name"] == *n)
+                    .unwrap_or_else(|| panic!("no variant {n} in experiments/optimal-gait.json"))
+                    .clone()
+            })
+            .collect();
+        args.extend([
+            "--set".to_string(),
+            format!("variants={}", serde_json::Value::from(chosen)),
+        ]);
+        label.push_str("-subset");
+    }
+    let extra: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = run_gait_with("sweep", "experiments/optimal-gait.json", &label, &extra);
     let differences = read(out.join("summary.json"));
     let exact = read(repo().join("results/optimal-gait/summary.json"));
-    let points = |s: &serde_json::Value| -> Vec<serde_json::Value> { s["points"].as_array().unwrap().clone() };
-    let (a, b) = (points(&exact), points(&differences));
+    let b = differences["points"].as_array().unwrap().clone();
+    let a: Vec<serde_json::Value> = exact["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| subset.is_none_or(|names| names.iter().any(|n| p["variant"] == *n)))
+        .cloned()
+        .collect();
     assert_eq!(a.len(), b.len());
-    assert!(a.len() > 500);
     let kind = |p: &serde_json::Value| p["status"].as_str().unwrap().split(':').next().unwrap().to_string();
-    let (mut optimal, mut gained, mut uncertified, mut above_on_edge) = (0, 0, Vec::new(), Vec::new());
+    let mut counts = Comparison {
+        points: a.len(),
+        optimal: 0,
+        gained: 0,
+        uncertified: Vec::new(),
+        above_on_edge: Vec::new(),
+    };
     for (e, d) in a.iter().zip(&b) {
         let at = format!("{} at {} m/s", e["variant"], e["speed_m_s"]);
         assert_eq!((&e["variant"], &e["speed_m_s"]), (&d["variant"], &d["speed_m_s"]));
@@ -77,7 +162,7 @@ fn exact_gradients_give_every_canonical_point_the_same_status_and_optimum_as_cen
             _ => 0,
         };
         if rank(&kind(e)) > rank(&kind(d)) {
-            gained += 1;
+            counts.gained += 1;
             continue;
         }
         // The same optimum found by both, certified only by the differences: exact derivatives
@@ -99,14 +184,14 @@ fn exact_gradients_give_every_canonical_point_the_same_status_and_optimum_as_cen
                     (ce - cd) / cd <= 2e-3,
                     "{at}: exact on the reach edge {ce} J/m, over 0.2 % above the differences' optimum {cd}"
                 );
-                above_on_edge.push(at);
+                counts.above_on_edge.push(at);
                 continue;
             }
             assert!(
                 (ce - cd) / cd <= 1e-6,
                 "{at}: uncertified exact {ce} J/m above the differences' optimum {cd}"
             );
-            uncertified.push(at);
+            counts.uncertified.push(at);
             continue;
         }
         assert_eq!(kind(e), kind(d), "{at}");
@@ -116,24 +201,12 @@ fn exact_gradients_give_every_canonical_point_the_same_status_and_optimum_as_cen
                 (ce - cd) / cd <= 1e-6,
                 "{at}: exact {ce} J/m above central differences' {cd}"
             );
-            optimal += 1;
+            counts.optimal += 1;
         }
     }
-    assert!(optimal > 400, "{optimal} optimal points");
-    // Exact gradients reach a feasible gait on the toe-off reach edge where central differences
-    // stall (`improved.thesis+kuo.fixed-fraction` at 0.6 m/s).
-    println!(
-        "{optimal} optima in both, {gained} reached only with exact gradients, uncertified: {uncertified:?}, above on the reach edge: {above_on_edge:?}"
-    );
-    // Three since the path check tightened to 1e-6 (docs/FINDINGS.md): the fitted split step at
-    // 1.9 m/s under both costs (one problem: their optima are the same) and the sprung split
-    // step at 2.0 m/s.
-    assert!(uncertified.len() <= 3, "uncertified: {uncertified:?}");
-    assert!(
-        above_on_edge.len() <= 1,
-        "exact above the differences on the reach edge: {above_on_edge:?}"
-    );
+    println!("{counts:?}");
     let _ = std::fs::remove_dir_all(&out);
+    counts
 }
 
 #[test]
