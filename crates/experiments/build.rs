@@ -15,9 +15,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Runs git without its optional locks: `git status` would otherwise refresh the index (after a
-/// fresh clone it does), which the build watches, and so rerun this script and recompile the
-/// crate at the next cargo command.
+/// Runs git without its optional locks, so that a build never writes the repository: `git
+/// status` would otherwise refresh the index (after a fresh clone it does), and a git command of
+/// the user's running at the same time could find it locked.
 fn git(args: &[&str]) -> Option<String> {
     let out = Command::new("git")
         .env("GIT_OPTIONAL_LOCKS", "0")
@@ -103,14 +103,27 @@ fn main() {
     let Some(repo) = git(&["-C", &top.to_string_lossy(), "rev-parse", "--show-toplevel"]) else {
         return;
     };
+    // The build reruns when the commit changes: a checkout writes HEAD; a commit, a reset or a
+    // pull writes the branch's ref, a file under refs/heads (cargo scans a folder's files, new
+    // ones too) or, right after a clone or a gc, a line of packed-refs. Not the index, which any
+    // `git status` refreshes: the user's own would recompile this crate. An edit of a source
+    // reruns it through the source's own path above, so the dirty flag follows as well.
+    let git_dir = git(&["-C", &repo, "rev-parse", "--absolute-git-dir"]).unwrap_or_else(|| format!("{repo}/.git"));
+    // A worktree's refs are the main repository's (git 2.31 has `--path-format`).
+    let common = git(&["-C", &repo, "rev-parse", "--path-format=absolute", "--git-common-dir"])
+        .unwrap_or_else(|| git_dir.clone());
+    let mut watched = vec![format!("{git_dir}/HEAD"), format!("{common}/refs/heads")];
+    // A watched path that does not exist would rerun the script at every build.
+    let packed = format!("{common}/packed-refs");
+    if Path::new(&packed).exists() {
+        watched.push(packed);
+    }
+    for path in watched {
+        println!("cargo:rerun-if-changed={path}");
+    }
     let Some(commit) = git(&["-C", &repo, "rev-parse", "HEAD"]) else {
         return;
     };
-    // The build reruns when a commit, a checkout or `git add` writes HEAD or the index.
-    let git_dir = git(&["-C", &repo, "rev-parse", "--absolute-git-dir"]).unwrap_or_else(|| format!("{repo}/.git"));
-    for path in [format!("{git_dir}/HEAD"), format!("{git_dir}/index")] {
-        println!("cargo:rerun-if-changed={path}");
-    }
     // Pathspecs relative to this workspace's root, wherever the repository's top is.
     let top = top.to_string_lossy();
     let mut status = vec!["-C", &top, "status", "--porcelain", "--untracked-files=no", "--"];

@@ -8,8 +8,6 @@
 # listed (see docs/BENCHMARKS.md for what changed and why).
 # Usage: experiments/bench/sweeps.sh [path to the new gait binary]   (OLD=<commit> to choose)
 set -euo pipefail
-# git without optional locks: `git diff` would refresh the index, which the build watches.
-export GIT_OPTIONAL_LOCKS=0
 cd "$(dirname "$0")/../.."
 new=${1:-target/release/gait}
 old_commit=${OLD:-1cdbaaacbcbd0dbb246ded415c8997c61af494ee}

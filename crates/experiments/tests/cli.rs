@@ -89,15 +89,7 @@ fn the_provenance_names_the_git_commit_the_tool_was_built_from() {
     let text = String::from_utf8(out.stdout).unwrap();
     let v: Value = serde_json::from_str(&text).unwrap();
     let git = |args: &[&str]| {
-        // Without optional locks: `git status` would refresh the index, which the build watches
-        // (build.rs), and make the next cargo command recompile the experiments crate.
-        let o = Command::new("git")
-            .env("GIT_OPTIONAL_LOCKS", "0")
-            .arg("-C")
-            .arg(repo())
-            .args(args)
-            .output()
-            .ok()?;
+        let o = Command::new("git").arg("-C").arg(repo()).args(args).output().ok()?;
         o.status
             .success()
             .then(|| String::from_utf8_lossy(&o.stdout).trim().to_string())
