@@ -7,6 +7,7 @@
 
 use gait_experiments::runfile::{self, RunFile};
 use gait_experiments::{calibrate, fit, optimize, shoot, sweep};
+use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -286,21 +287,38 @@ fn every_run_file_field_is_read_by_the_commands_the_table_names_and_by_no_other(
         "docs/RUNFILE.md's table against the schema's fields"
     );
     let scratch = std::env::temp_dir().join(format!("gaitopt-fields-{}", std::process::id()));
-    let mut cache: BTreeMap<(String, String), Result<Value, String>> = BTreeMap::new();
+    // The two runs of each field and command: the base run with the field at two values.
+    let runs = |field: &str, command: &str| -> [Value; 2] {
+        let (context, a, b) = change(field, command)
+            .unwrap_or_else(|| panic!("no change defined for the field `{field}`: add one to change()"));
+        [a, b].map(|v| with(with(base(command), &context), &json!({ field: v })))
+    };
+    // Every distinct (command, run) solved once, in parallel: they are independent, and each
+    // writes only into its own scratch folder.
+    let mut jobs: Vec<(&str, Value)> = Vec::new();
+    for field in &schema {
+        for command in COMMANDS {
+            for run in runs(field, command) {
+                if !jobs.iter().any(|(c, r)| *c == command && *r == run) {
+                    jobs.push((command, run));
+                }
+            }
+        }
+    }
+    let cache: BTreeMap<(String, String), Result<Value, String>> = jobs
+        .par_iter()
+        .enumerate()
+        .map(|(k, (command, run))| {
+            let result = outcome(command, run, &scratch.join(format!("{command}-{k}")));
+            ((command.to_string(), run.to_string()), result)
+        })
+        .collect();
     let (mut wrong, mut seen_table) = (Vec::new(), Vec::new());
     for field in &schema {
         let row = &table[field];
         let mut observed = Vec::new();
         for (i, command) in COMMANDS.iter().enumerate() {
-            let (context, a, b) = change(field, command)
-                .unwrap_or_else(|| panic!("no change defined for the field `{field}`: add one to change()"));
-            let runs = [a, b].map(|v| with(with(base(command), &context), &json!({ field.as_str(): v })));
-            let [ra, rb] = runs.map(|run| {
-                cache
-                    .entry((command.to_string(), run.to_string()))
-                    .or_insert_with(|| outcome(command, &run, &scratch.join(command)))
-                    .clone()
-            });
+            let [ra, rb] = runs(field, command).map(|run| cache[&(command.to_string(), run.to_string())].clone());
             let seen = match (&ra, &rb) {
                 (Ok(x), Ok(y)) if x == y => "-".to_string(),
                 (Ok(_), Ok(_)) => "reads".to_string(),
