@@ -295,22 +295,21 @@ fn every_run_file_field_is_read_by_the_commands_the_table_names_and_by_no_other(
     };
     // Every distinct (command, run) solved once, in parallel: they are independent, and each
     // writes only into its own scratch folder.
-    let mut jobs: Vec<(&str, Value)> = Vec::new();
+    let mut jobs: BTreeMap<(String, String), Value> = BTreeMap::new();
     for field in &schema {
         for command in COMMANDS {
             for run in runs(field, command) {
-                if !jobs.iter().any(|(c, r)| *c == command && *r == run) {
-                    jobs.push((command, run));
-                }
+                jobs.entry((command.to_string(), run.to_string())).or_insert(run);
             }
         }
     }
+    let jobs: Vec<_> = jobs.into_iter().collect();
     let cache: BTreeMap<(String, String), Result<Value, String>> = jobs
-        .par_iter()
+        .into_par_iter()
         .enumerate()
-        .map(|(k, (command, run))| {
-            let result = outcome(command, run, &scratch.join(format!("{command}-{k}")));
-            ((command.to_string(), run.to_string()), result)
+        .map(|(k, ((command, text), run))| {
+            let result = outcome(&command, &run, &scratch.join(format!("{command}-{k}")));
+            ((command, text), result)
         })
         .collect();
     let (mut wrong, mut seen_table) = (Vec::new(), Vec::new());
