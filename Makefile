@@ -90,8 +90,9 @@ cluster-test:
 
 ## The property tests and the run-file fuzzer with many more cases than `make test` runs
 ## (GAIT_CASES: 20000 run files x 4 generators, 2000 swings, 250 optimisations, 100 periodic ones),
-## then the checks too long for `make test` (the hip spring's calibrations reproduced, and the
-## whole canonical sweep with central differences, of whose 27 variants `make test` sweeps 7).
+## then the checks too long for `make test` (the six calibrations' whole searches run again, of
+## which `make test` sweeps the trials either side of each chosen coefficient, and the whole
+## canonical sweep with central differences, of whose 27 variants `make test` sweeps 7).
 fuzz:
 	GAIT_CASES=20000 $(CARGO) test --profile $(TEST_PROFILE) --locked --test runfile_fuzz
 	GAIT_CASES=2000 $(CARGO) test --profile $(TEST_PROFILE) --locked --test properties --test periodic

@@ -209,49 +209,133 @@ fn compare_with_central_differences(subset: Option<&[&str]>) -> Comparison {
     counts
 }
 
+/// Kuo's four calibrations (results/calibration/*/kuo.json) and the hip spring's two
+/// (`hip_spring.json`, MODEL.md section 12), each with its run file, the run-file field that
+/// links it and the coefficient's field.
+const CALIBRATIONS: [(&str, &str, (&str, &str)); 6] = [
+    (
+        "experiments/calibrate-kuo-fixed-fraction.json",
+        "results/calibration/fixed-fraction/kuo.json",
+        KUO,
+    ),
+    (
+        "experiments/calibrate-kuo-hip-travel.json",
+        "results/calibration/hip-travel/kuo.json",
+        KUO,
+    ),
+    (
+        "experiments/calibrate-kuo-periodic.json",
+        "results/calibration/periodic/kuo.json",
+        KUO,
+    ),
+    (
+        "experiments/calibrate-kuo-split.json",
+        "results/calibration/split/kuo.json",
+        KUO,
+    ),
+    (
+        "experiments/calibrate-hip-spring-split.json",
+        "results/calibration/split-hip-spring/hip_spring.json",
+        HIP_SPRING,
+    ),
+    (
+        "experiments/calibrate-hip-spring-hip-travel.json",
+        "results/calibration/hip-travel-hip-spring/hip_spring.json",
+        HIP_SPRING,
+    ),
+];
+const KUO: (&str, &str) = ("kuo_calibration", "kuo_coefficient");
+const HIP_SPRING: (&str, &str) = ("hip_spring_calibration", "hip_spring_coefficient");
+
+/// `make test`'s check of every committed calibration without its whole search (280 CPU-s for
+/// Kuo's four alone, so `make fuzz` runs the searches, below): the committed file is consistent
+/// (its coefficient the best it tried, the canonical sweep's variant that links it using that
+/// coefficient and measuring the same error), and the trials either side of the chosen
+/// coefficient, the ones it had to beat, are reproduced by sweeping the calibration's run file
+/// at their coefficients. The chosen coefficient's own trial is reproduced by the canonical
+/// sweep (`committed_optimal_gait_summary_is_reproduced`), whose variant measures its error.
 #[test]
-fn committed_kuo_calibrations_are_reproduced_and_the_sweep_agrees_with_them() {
-    for closure in ["fixed-fraction", "hip-travel", "periodic", "split"] {
-        check_calibration(
-            &format!("experiments/calibrate-kuo-{closure}.json"),
-            &format!("results/calibration/{closure}/kuo.json"),
-            ("kuo_calibration", "kuo_coefficient"),
-        );
+fn committed_calibrations_agree_with_the_sweep_and_the_trials_either_side_are_reproduced() {
+    for (run, committed_path, (link, field)) in CALIBRATIONS {
+        let calibration = read_json(committed_path);
+        check_committed_calibration(&calibration, committed_path, link, field);
+        let trials = calibration["trials"].as_array().unwrap();
+        let chosen = trials
+            .iter()
+            .position(|t| t["coefficient"] == calibration["coefficient"])
+            .unwrap_or_else(|| panic!("{committed_path}: the chosen coefficient is among its trials"));
+        // The trial at 0 is `without_term`, outside the searched range.
+        let either_side = [chosen.checked_sub(1), Some(chosen + 1)]
+            .into_iter()
+            .flatten()
+            .filter_map(|i| trials.get(i))
+            .filter(|t| t["coefficient"] != 0.0);
+        let mut reproduced = 0;
+        for trial in either_side {
+            let c = trial["coefficient"].as_f64().unwrap();
+            let set = format!("{field}={c:?}");
+            let label = format!("{}-{c:?}", committed_path.replace('/', "-"));
+            let out = run_gait_with("sweep", run, &label, &["--set", &set]);
+            let summary: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+            let variant = &summary["variants"][0];
+            let against = &variant["against"][calibration["data"].as_str().unwrap()];
+            assert_eq!(
+                (&against["cadence_rel_rmse"], &against["compared"], &variant["optimal_points"]),
+                (&trial["cadence_rel_rmse"], &trial["compared"], &trial["optimal_points"]),
+                "{committed_path}: the trial at {c} is stale: run `make calibrate` (then `make optimal-gait`) and commit"
+            );
+            reproduced += 1;
+            let _ = std::fs::remove_dir_all(&out);
+        }
+        assert!(reproduced >= 1, "{committed_path}: no trial beside the chosen one");
     }
 }
 
-/// The hip spring's calibrations (MODEL.md section 12) take a few minutes: `make fuzz` runs them.
+/// Kuo's four calibrations run again in full (about 280 CPU-s): `make fuzz` runs them.
 #[test]
 #[ignore = "minutes: run by `make fuzz`"]
-fn committed_hip_spring_calibrations_are_reproduced_and_the_sweep_agrees_with_them() {
-    for closure in ["split", "hip-travel"] {
-        check_calibration(
-            &format!("experiments/calibrate-hip-spring-{closure}.json"),
-            &format!("results/calibration/{closure}-hip-spring/hip_spring.json"),
-            ("hip_spring_calibration", "hip_spring_coefficient"),
-        );
+fn committed_kuo_calibrations_are_reproduced_by_their_whole_search() {
+    for (run, committed_path, (link, field)) in &CALIBRATIONS[..4] {
+        reproduce_calibration(run, committed_path, link, field);
     }
 }
 
-/// Runs the calibration `run` and checks that it reproduces the committed file `committed_path`
-/// byte for byte, that its coefficient is the best it tried, and that the canonical sweep's
-/// variant which links it (run-file field `link`) uses its coefficient (`field`) and measures
-/// the same error.
-fn check_calibration(run: &str, committed_path: &str, (link, field): (&str, &str)) {
-    let repo = repo();
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(repo.join("results/optimal-gait/summary.json")).unwrap())
-            .unwrap();
+/// The hip spring's two calibrations run again in full (a few minutes): `make fuzz` runs them.
+#[test]
+#[ignore = "minutes: run by `make fuzz`"]
+fn committed_hip_spring_calibrations_are_reproduced_by_their_whole_search() {
+    for (run, committed_path, (link, field)) in &CALIBRATIONS[4..] {
+        reproduce_calibration(run, committed_path, link, field);
+    }
+}
+
+/// The committed JSON file at `path` (relative to the repository).
+fn read_json(path: &str) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(repo().join(path)).unwrap()).unwrap()
+}
+
+/// Runs the calibration `run` and checks that it reproduces the committed file
+/// `committed_path` byte for byte (apart from the commit that built it), and that the file is
+/// consistent ([`check_committed_calibration`]).
+fn reproduce_calibration(run: &str, committed_path: &str, link: &str, field: &str) {
     let file = Path::new(committed_path).file_name().unwrap();
-    let label = committed_path.replace('/', "-");
-    let out = run_gait("calibrate", run, &label);
+    let out = run_gait("calibrate", run, &committed_path.replace('/', "-"));
     let fresh = std::fs::read_to_string(out.join(file)).unwrap();
-    let committed = std::fs::read_to_string(repo.join(committed_path)).unwrap();
+    let committed = std::fs::read_to_string(repo().join(committed_path)).unwrap();
     assert!(
         without_git(&fresh) == without_git(&committed),
         "{committed_path} is stale: run `make calibrate` (then `make optimal-gait`) and commit"
     );
-    let calibration: serde_json::Value = serde_json::from_str(&fresh).unwrap();
+    check_committed_calibration(&serde_json::from_str(&fresh).unwrap(), committed_path, link, field);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Checks that the calibration `calibration` (committed at `committed_path`) chose the best
+/// coefficient it tried, and that the canonical sweep's variant which links it (run-file field
+/// `link`) uses its coefficient (`field`) and measures the same error.
+fn check_committed_calibration(calibration: &serde_json::Value, committed_path: &str, link: &str, field: &str) {
+    let summary = read_json("results/optimal-gait/summary.json");
     // The chosen coefficient is the best of every coefficient tried in the searched range (the
     // term switched off, coefficient 0, is outside it: reported as `without_term`).
     let best = calibration["cadence_rel_rmse"].as_f64().unwrap();
@@ -261,11 +345,12 @@ fn check_calibration(run: &str, committed_path: &str, (link, field): (&str, &str
             continue;
         }
         if let Some(r) = t["cadence_rel_rmse"].as_f64() {
-            assert!(best <= r, "trial {t} beats the chosen coefficient's {best}");
+            assert!(
+                best <= r,
+                "{committed_path}: trial {t} beats the chosen coefficient's {best}"
+            );
         }
     }
-    // The canonical sweep's variant that is the calibrated model reads this file and measures
-    // the same error.
     let variant = summary["variants"]
         .as_array()
         .unwrap()
@@ -291,10 +376,10 @@ fn check_calibration(run: &str, committed_path: &str, (link, field): (&str, &str
     assert_eq!(variant["model"][field], calibration[field]);
     assert_eq!(calibration[field], calibration["coefficient"]);
     assert_eq!(
-        variant["against"]["wbds_young_treadmill"]["cadence_rel_rmse"],
-        calibration["cadence_rel_rmse"]
+        variant["against"][calibration["data"].as_str().unwrap()]["cadence_rel_rmse"],
+        calibration["cadence_rel_rmse"],
+        "{committed_path}"
     );
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
