@@ -64,7 +64,12 @@ const DIFFERENCES_SUBSET: [&str; 7] = [
 #[test]
 fn exact_gradients_give_one_variant_of_each_closure_the_same_status_and_optimum_as_central_differences() {
     let counts = compare_with_central_differences(Some(&DIFFERENCES_SUBSET));
-    assert_eq!(counts.points, DIFFERENCES_SUBSET.len() * 29);
+    // Every speed of each variant compared.
+    let speeds = read_json("results/optimal-gait/summary.json")["speeds_m_s"]
+        .as_array()
+        .unwrap()
+        .len();
+    assert_eq!(counts.points, DIFFERENCES_SUBSET.len() * speeds);
     assert!(counts.optimal > 140, "{counts:?}");
     // The sprung split step at 2.0 m/s (docs/FINDINGS.md).
     assert!(counts.uncertified.len() <= 1, "{counts:?}");

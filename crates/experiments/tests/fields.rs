@@ -293,22 +293,25 @@ fn every_run_file_field_is_read_by_the_commands_the_table_names_and_by_no_other(
             .unwrap_or_else(|| panic!("no change defined for the field `{field}`: add one to change()"));
         [a, b].map(|v| with(with(base(command), &context), &json!({ field: v })))
     };
+    // Each field's two runs under each command, built once.
+    let planned: BTreeMap<(&str, &str), [Value; 2]> = schema
+        .iter()
+        .flat_map(|field| COMMANDS.iter().map(move |command| (field.as_str(), *command)))
+        .map(|(field, command)| ((field, command), runs(field, command)))
+        .collect();
+    let key = |command: &str, run: &Value| (command.to_string(), run.to_string());
     // Every distinct (command, run) solved once, in parallel: they are independent, and each
     // writes only into its own scratch folder.
-    let mut jobs: BTreeMap<(String, String), Value> = BTreeMap::new();
-    for field in &schema {
-        for command in COMMANDS {
-            for run in runs(field, command) {
-                jobs.entry((command.to_string(), run.to_string())).or_insert(run);
-            }
-        }
-    }
+    let jobs: BTreeMap<(String, String), &Value> = planned
+        .iter()
+        .flat_map(|((_, command), runs)| runs.iter().map(|run| (key(command, run), run)))
+        .collect();
     let jobs: Vec<_> = jobs.into_iter().collect();
     let cache: BTreeMap<(String, String), Result<Value, String>> = jobs
         .into_par_iter()
         .enumerate()
         .map(|(k, ((command, text), run))| {
-            let result = outcome(&command, &run, &scratch.join(format!("{command}-{k}")));
+            let result = outcome(&command, run, &scratch.join(format!("{command}-{k}")));
             ((command, text), result)
         })
         .collect();
@@ -317,7 +320,9 @@ fn every_run_file_field_is_read_by_the_commands_the_table_names_and_by_no_other(
         let row = &table[field];
         let mut observed = Vec::new();
         for (i, command) in COMMANDS.iter().enumerate() {
-            let [ra, rb] = runs(field, command).map(|run| cache[&(command.to_string(), run.to_string())].clone());
+            let [ra, rb] = planned[&(field.as_str(), *command)]
+                .each_ref()
+                .map(|run| cache[&key(command, run)].clone());
             let seen = match (&ra, &rb) {
                 (Ok(x), Ok(y)) if x == y => "-".to_string(),
                 (Ok(_), Ok(_)) => "reads".to_string(),
