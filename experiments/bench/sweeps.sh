@@ -64,12 +64,22 @@ for _ in 1 2 3; do
 done
 per_point() { sort -g "$1" | sed -n 2p | awk '{ printf "%.4f %.4f", $1 / 11, $2 / 11 }'; }
 row "one periodic point: improved.thesis.periodic at 1.3 m/s (median of 3 rounds of 11)" "$(per_point "$out/runs/point-old")" "$(per_point "$out/runs/point-new")"
-row "canonical sweep (experiments/optimal-gait.json)" \
-    "$(seconds "$old" sweep experiments/optimal-gait.json --out "$out/runs/sweep-old")" \
-    "$(seconds "$new" sweep experiments/optimal-gait.json --out "$out/runs/sweep-new")"
-row "make calibrate (the six calibrations)" \
-    "$(seconds bash -c 'calibrate_all "$0" "$1"' "$old" "$out/runs/calibrate-old")" \
-    "$(seconds bash -c 'calibrate_all "$0" "$1"' "$new" "$out/runs/calibrate-new")"
+sweep_one() { "$1" sweep experiments/optimal-gait.json --out "$2"; }
+export -f sweep_one
+mean() { awk -v a="$1" -v b="$2" 'BEGIN { split(a, x, " "); split(b, y, " "); printf "%.2f %.2f", (x[1] + y[1]) / 2, (x[2] + y[2]) / 2 }'; }
+# The sweep and the calibrations: old, new, new, old (a drift of the machine's speed that is
+# linear in time falls equally on both), the mean of each binary's two runs. The second runs
+# write into NAME-2 and must give the first runs' results.
+abba() { # abba LABEL FUNCTION NAME
+    local a1 b1 b2 a2
+    a1=$(seconds bash -c "$2 \"\$0\" \"\$1\"" "$old" "$out/runs/$3-old")
+    b1=$(seconds bash -c "$2 \"\$0\" \"\$1\"" "$new" "$out/runs/$3-new")
+    b2=$(seconds bash -c "$2 \"\$0\" \"\$1\"" "$new" "$out/runs/$3-new-2")
+    a2=$(seconds bash -c "$2 \"\$0\" \"\$1\"" "$old" "$out/runs/$3-old-2")
+    row "$1 (mean of 2, old-new-new-old; CPU s: old ${a1#* }, ${a2#* }, new ${b1#* }, ${b2#* })" "$(mean "$a1" "$a2")" "$(mean "$b1" "$b2")"
+}
+abba "canonical sweep (experiments/optimal-gait.json)" sweep_one sweep
+abba "make calibrate (the six calibrations)" calibrate_all calibrate
 echo
 # What changed between old and new: the canonical points whose status or optimum differ (beyond
 # 1e-8 relative), and the calibrated coefficients.
@@ -86,6 +96,17 @@ for a, b in zip(old, new):
         changed += 1
         print(f"- {a['variant']} at {a['speed_m_s']} m/s: {a['status'][:60]} {ca} -> {b['status'][:60]} {cb} J/m")
 print(f"{changed} of {len(old)} canonical points differ in status or by more than 1e-8 in cost")
+# Each binary's second runs repeat its first (everything but the provenance).
+def result(path):
+    value = load(path)
+    value.pop("provenance", None)
+    return value
+for b in ("old", "new"):
+    files = [f"sweep-{b}{{}}/summary.json"] + [
+        f"calibrate-{b}{{}}/{c}/{'hip_spring.json' if c.startswith('hip-spring') else 'kuo.json'}" for c in calibrations
+    ]
+    differ = [f.format("") for f in files if result(f"{runs}/{f.format('')}") != result(f"{runs}/{f.format('-2')}")]
+    print(f"- {b}: the second runs repeat the first" if not differ else f"- {b}: the second runs differ in {differ}")
 for c in calibrations:
     name = "hip_spring.json" if c.startswith("hip-spring") else "kuo.json"
     field = "hip_spring_coefficient" if c.startswith("hip-spring") else "kuo_coefficient"
