@@ -87,6 +87,8 @@ python3 - "$out/runs" $calibrations <<'EOF'
 import json, sys
 runs, calibrations = sys.argv[1], sys.argv[2:]
 load = lambda p: json.load(open(p))
+# A calibration's file and its coefficient's field.
+kind = lambda c: ("hip_spring.json", "hip_spring_coefficient") if c.startswith("hip-spring") else ("kuo.json", "kuo_coefficient")
 old, new = (load(f"{runs}/sweep-{b}/summary.json")["points"] for b in ("old", "new"))
 changed = 0
 for a, b in zip(old, new):
@@ -103,13 +105,12 @@ def result(path):
     return value
 for b in ("old", "new"):
     files = [f"sweep-{b}{{}}/summary.json"] + [
-        f"calibrate-{b}{{}}/{c}/{'hip_spring.json' if c.startswith('hip-spring') else 'kuo.json'}" for c in calibrations
+        f"calibrate-{b}{{}}/{c}/{kind(c)[0]}" for c in calibrations
     ]
     differ = [f.format("") for f in files if result(f"{runs}/{f.format('')}") != result(f"{runs}/{f.format('-2')}")]
     print(f"- {b}: the second runs repeat the first" if not differ else f"- {b}: the second runs differ in {differ}")
 for c in calibrations:
-    name = "hip_spring.json" if c.startswith("hip-spring") else "kuo.json"
-    field = "hip_spring_coefficient" if c.startswith("hip-spring") else "kuo_coefficient"
+    name, field = kind(c)
     a, b = (load(f"{runs}/calibrate-{s}/{c}/{name}")[field] for s in ("old", "new"))
     print(f"- calibration {c}: coefficient {a} -> {b} (relative change {abs(b - a) / abs(a):.1e})")
 EOF

@@ -65,10 +65,7 @@ const DIFFERENCES_SUBSET: [&str; 7] = [
 fn exact_gradients_give_one_variant_of_each_closure_the_same_status_and_optimum_as_central_differences() {
     let counts = compare_with_central_differences(Some(&DIFFERENCES_SUBSET));
     // Every speed of each variant compared.
-    let speeds = read_json("results/optimal-gait/summary.json")["speeds_m_s"]
-        .as_array()
-        .unwrap()
-        .len();
+    let speeds = committed_summary()["speeds_m_s"].as_array().unwrap().len();
     assert_eq!(counts.points, DIFFERENCES_SUBSET.len() * speeds);
     assert!(counts.optimal > 140, "{counts:?}");
     // The sprung split step at 2.0 m/s (docs/FINDINGS.md).
@@ -112,12 +109,10 @@ struct Comparison {
 /// status, or a feasible gait (an optimum first) where the differences found less; and at every
 /// point both call optimal, the same optimum or a lower one.
 fn compare_with_central_differences(subset: Option<&[&str]>) -> Comparison {
-    let read =
-        |path: PathBuf| -> serde_json::Value { serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap() };
     let mut args = vec!["--set".to_string(), "gradients=central-differences".to_string()];
     let mut label = "canonical-differences".to_string();
     if let Some(names) = subset {
-        let run = read(repo().join("experiments/optimal-gait.json"));
+        let run = read_json(&repo().join("experiments/optimal-gait.json"));
         let chosen: Vec<serde_json::Value> = names
             .iter()
             .map(|n| {
@@ -138,8 +133,8 @@ fn compare_with_central_differences(subset: Option<&[&str]>) -> Comparison {
     }
     let extra: Vec<&str> = args.iter().map(String::as_str).collect();
     let out = run_gait_with("sweep", "experiments/optimal-gait.json", &label, &extra);
-    let differences = read(out.join("summary.json"));
-    let exact = read(repo().join("results/optimal-gait/summary.json"));
+    let differences = read_json(&out.join("summary.json"));
+    let exact = committed_summary();
     let b = differences["points"].as_array().unwrap().clone();
     let a: Vec<serde_json::Value> = exact["points"]
         .as_array()
@@ -261,9 +256,10 @@ const HIP_SPRING: (&str, &str) = ("hip_spring_calibration", "hip_spring_coeffici
 /// sweep (`committed_optimal_gait_summary_is_reproduced`), whose variant measures its error.
 #[test]
 fn committed_calibrations_agree_with_the_sweep_and_the_trials_either_side_are_reproduced() {
+    let summary = committed_summary();
     for (run, committed_path, (link, field)) in CALIBRATIONS {
-        let calibration = read_json(committed_path);
-        check_committed_calibration(&calibration, committed_path, link, field);
+        let calibration = read_json(&repo().join(committed_path));
+        check_committed_calibration(&summary, &calibration, committed_path, link, field);
         let trials = calibration["trials"].as_array().unwrap();
         let chosen = trials
             .iter()
@@ -281,9 +277,8 @@ fn committed_calibrations_agree_with_the_sweep_and_the_trials_either_side_are_re
             let set = format!("{field}={c:?}");
             let label = format!("{}-{c:?}", committed_path.replace('/', "-"));
             let out = run_gait_with("sweep", run, &label, &["--set", &set]);
-            let summary: serde_json::Value =
-                serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-            let variant = &summary["variants"][0];
+            let swept = read_json(&out.join("summary.json"));
+            let variant = &swept["variants"][0];
             let against = &variant["against"][calibration["data"].as_str().unwrap()];
             assert_eq!(
                 (&against["cadence_rel_rmse"], &against["compared"], &variant["optimal_points"]),
@@ -301,8 +296,9 @@ fn committed_calibrations_agree_with_the_sweep_and_the_trials_either_side_are_re
 #[test]
 #[ignore = "minutes: run by `make fuzz`"]
 fn committed_kuo_calibrations_are_reproduced_by_their_whole_search() {
+    let summary = committed_summary();
     for (run, committed_path, (link, field)) in &CALIBRATIONS[..4] {
-        reproduce_calibration(run, committed_path, link, field);
+        reproduce_calibration(&summary, run, committed_path, link, field);
     }
 }
 
@@ -310,20 +306,26 @@ fn committed_kuo_calibrations_are_reproduced_by_their_whole_search() {
 #[test]
 #[ignore = "minutes: run by `make fuzz`"]
 fn committed_hip_spring_calibrations_are_reproduced_by_their_whole_search() {
+    let summary = committed_summary();
     for (run, committed_path, (link, field)) in &CALIBRATIONS[4..] {
-        reproduce_calibration(run, committed_path, link, field);
+        reproduce_calibration(&summary, run, committed_path, link, field);
     }
 }
 
-/// The committed JSON file at `path` (relative to the repository).
-fn read_json(path: &str) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(repo().join(path)).unwrap()).unwrap()
+/// The JSON file at `path`.
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The committed canonical sweep's `summary.json`.
+fn committed_summary() -> serde_json::Value {
+    read_json(&repo().join("results/optimal-gait/summary.json"))
 }
 
 /// Runs the calibration `run` and checks that it reproduces the committed file
 /// `committed_path` byte for byte (apart from the commit that built it), and that the file is
-/// consistent ([`check_committed_calibration`]).
-fn reproduce_calibration(run: &str, committed_path: &str, link: &str, field: &str) {
+/// consistent with the committed canonical `summary` ([`check_committed_calibration`]).
+fn reproduce_calibration(summary: &serde_json::Value, run: &str, committed_path: &str, link: &str, field: &str) {
     let file = Path::new(committed_path).file_name().unwrap();
     let out = run_gait("calibrate", run, &committed_path.replace('/', "-"));
     let fresh = std::fs::read_to_string(out.join(file)).unwrap();
@@ -332,15 +334,26 @@ fn reproduce_calibration(run: &str, committed_path: &str, link: &str, field: &st
         without_git(&fresh) == without_git(&committed),
         "{committed_path} is stale: run `make calibrate` (then `make optimal-gait`) and commit"
     );
-    check_committed_calibration(&serde_json::from_str(&fresh).unwrap(), committed_path, link, field);
+    check_committed_calibration(
+        summary,
+        &serde_json::from_str(&fresh).unwrap(),
+        committed_path,
+        link,
+        field,
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 
 /// Checks that the calibration `calibration` (committed at `committed_path`) chose the best
-/// coefficient it tried, and that the canonical sweep's variant which links it (run-file field
-/// `link`) uses its coefficient (`field`) and measures the same error.
-fn check_committed_calibration(calibration: &serde_json::Value, committed_path: &str, link: &str, field: &str) {
-    let summary = read_json("results/optimal-gait/summary.json");
+/// coefficient it tried, and that the variant of the canonical sweep `summary` which links it
+/// (run-file field `link`) uses its coefficient (`field`) and measures the same error.
+fn check_committed_calibration(
+    summary: &serde_json::Value,
+    calibration: &serde_json::Value,
+    committed_path: &str,
+    link: &str,
+    field: &str,
+) {
     // The chosen coefficient is the best of every coefficient tried in the searched range (the
     // term switched off, coefficient 0, is outside it: reported as `without_term`).
     let best = calibration["cadence_rel_rmse"].as_f64().unwrap();
@@ -389,9 +402,7 @@ fn check_committed_calibration(calibration: &serde_json::Value, committed_path: 
 
 #[test]
 fn every_committed_periodic_optimum_repeats_at_its_speed_and_balances_its_energy() {
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(repo().join("results/optimal-gait/summary.json")).unwrap())
-            .unwrap();
+    let summary: serde_json::Value = committed_summary();
     let mut checked = 0;
     for p in summary["points"].as_array().unwrap() {
         if p["status"] != "optimal" || p["periodic"].is_null() {
@@ -429,9 +440,7 @@ fn no_committed_periodic_optimum_has_a_foot_that_pulls_on_the_ground() {
     // MODEL.md section 11: both feet only push, in double support and at heel strike, and the
     // pre-emptive impulse is a push (>= 0) whose work is never negative. The bounds are the
     // SQP's constraint tolerance: the committed optima reach -6e-8 body weights and -3e-6 N s.
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(repo().join("results/optimal-gait/summary.json")).unwrap())
-            .unwrap();
+    let summary: serde_json::Value = committed_summary();
     let variants: std::collections::BTreeMap<&str, &serde_json::Value> = summary["variants"]
         .as_array()
         .unwrap()
@@ -479,9 +488,7 @@ fn no_committed_periodic_optimum_has_a_foot_that_pulls_on_the_ground() {
 
 #[test]
 fn no_committed_transfer_optimum_drives_the_released_foot_into_the_ground() {
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(repo().join("results/optimal-gait/summary.json")).unwrap())
-            .unwrap();
+    let summary: serde_json::Value = committed_summary();
     let mut checked = 0;
     for p in summary["points"].as_array().unwrap() {
         if let (Some("optimal"), Some(v)) = (p["status"].as_str(), p["released_foot_vertical_velocity_m_s"].as_f64()) {
@@ -514,8 +521,7 @@ fn the_interior_kuo_optimum_is_a_local_minimum_on_a_grid_around_it() {
         .find(|(_, r)| r.name.as_deref() == Some(name))
         .unwrap()
         .1;
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string("results/optimal-gait/summary.json").unwrap()).unwrap();
+    let summary = committed_summary();
     let point = summary["points"]
         .as_array()
         .unwrap()
