@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Old against new in one run on this machine: wall-clock times of one periodic point, the
-# canonical sweep and `make calibrate` (its six calibrations), for the same run files, with the
-# gait binary given (new) and with one built from the commit OLD (default: the commit before the
-# speed work of issue 30) in a git worktree under target/bench. The two alternate, so that a drift
-# of the machine's speed falls on both. Every run writes into a fresh folder under target/bench;
+# Old against new in one run on this machine: wall-clock times of one periodic point (and its
+# instruction count, where valgrind is installed), the canonical sweep and `make calibrate` (its
+# six calibrations), for the same run files, with the gait binary given (new) and with one built
+# from the commit OLD (default: the commit before the speed work of issue 30) in a git worktree
+# under target/bench. The two alternate, so that a drift of the machine's speed falls on both. Every run writes into a fresh folder under target/bench;
 # nothing committed is touched. The outputs of old and new are compared and the differing points
 # listed (see docs/BENCHMARKS.md for what changed and why).
 # Usage: experiments/bench/sweeps.sh [path to the new gait binary]   (OLD=<commit> to choose)
@@ -64,6 +64,22 @@ for _ in 1 2 3; do
 done
 per_point() { sort -g "$1" | sed -n 2p | awk '{ printf "%.4f %.4f", $1 / 11, $2 / 11 }'; }
 row "one periodic point: improved.thesis.periodic at 1.3 m/s (median of 3 rounds of 11)" "$(per_point "$out/runs/point-old")" "$(per_point "$out/runs/point-new")"
+# The same point's instructions (callgrind): the same count for the same binary and input
+# whatever else the machine is doing, where the timings above scatter by up to 30 %.
+instructions() { # instructions BINARY: millions of instructions of the point
+    local f
+    f=$(mktemp)
+    valgrind --tool=callgrind --callgrind-out-file="$f" "$1" $point_args >/dev/null 2>&1
+    awk '/^summary:/ { printf "%.1f", $2 / 1e6 }' "$f"
+    rm -f "$f"
+}
+if command -v valgrind >/dev/null; then
+    i_old=$(instructions "$old")
+    i_new=$(instructions "$new")
+    echo "| the same point, millions of instructions (callgrind) | $i_old | $i_new | $(ratio "$i_old" "$i_new") | | | |"
+else
+    echo "| the same point, millions of instructions | valgrind not installed | | | | | |"
+fi
 sweep_one() { "$1" sweep experiments/optimal-gait.json --out "$2"; }
 export -f sweep_one
 mean() { awk -v a="$1" -v b="$2" 'BEGIN { split(a, x, " "); split(b, y, " "); printf "%.2f %.2f", (x[1] + y[1]) / 2, (x[2] + y[2]) / 2 }'; }
