@@ -348,7 +348,7 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp<'_, O::State> {
         {
             return self.stop(state, self.stalled_status(feasible, &point));
         }
-        self.try_step(problem, d, predicted);
+        self.try_step(problem, d, predicted, (&lower, &upper), linear_violation);
         if self.radius < self.settings.min_radius {
             let point = self.point.clone();
             let status = self.stalled_status(point.violation() <= self.settings.feasibility_tolerance, &point);
@@ -446,12 +446,17 @@ impl<S> Sqp<'_, S> {
 
     /// Tries the step `d` whose merit reduction the model predicts as `predicted`: accepted (with
     /// a BFGS update, and a larger radius after a very good step) if it achieves a tenth of it,
-    /// otherwise the radius shrinks.
+    /// otherwise the radius shrinks. A trial point that violates the constraints more than their
+    /// linearisation did (`linear_violation`, their sum of violations) shows their curvature:
+    /// the step is corrected to second order within the step bounds `lower`, `upper`, and the
+    /// corrected step is taken instead if it does better.
     fn try_step<O: ConstrainedProblem<State = S>>(
         &mut self,
         problem: &mut Problem<O>,
         d: &DVector<f64>,
         predicted: f64,
+        (lower, upper): (&DVector<f64>, &DVector<f64>),
+        linear_violation: f64,
     ) {
         let trial_x = &self.x + d;
         let merit_now = self.merit(&self.point);
@@ -459,11 +464,22 @@ impl<S> Sqp<'_, S> {
             self.radius = 0.25 * d.amax();
             return;
         };
-        let ratio = (merit_now - self.merit(&trial)) / predicted;
+        let mut ratio = (merit_now - self.merit(&trial)) / predicted;
+        let mut step = (d.clone(), trial_x, trial);
+        if ratio < 0.75 && step.2.violation() > linear_violation + 1e-12 {
+            if let Some(corrected) = self.second_order_correction(problem, d, &step.2, (lower, upper)) {
+                let r = (merit_now - self.merit(&corrected.2)) / predicted;
+                if r > ratio {
+                    (step, ratio) = (corrected, r);
+                }
+            }
+        }
         if ratio < 0.1 {
+            // The radius shrinks from the model's own step, not from its correction.
             self.radius = 0.25 * d.amax();
             return;
         }
+        let (d, trial_x, trial) = step;
         let old_gradient = self.lagrangian_gradient(&self.gradient, &self.jacobian);
         let old = (
             self.x.clone(),
@@ -479,7 +495,7 @@ impl<S> Sqp<'_, S> {
             self.radius = 0.25 * d.amax();
         } else {
             let y0 = self.lagrangian_gradient(&self.gradient, &self.jacobian) - old_gradient;
-            self.bfgs_update(d, &y0);
+            self.bfgs_update(&d, &y0);
             if ratio > 0.75 && d.amax() > 0.9 * self.radius {
                 self.radius *= 2.0;
             }
@@ -488,6 +504,34 @@ impl<S> Sqp<'_, S> {
 }
 
 impl<S> Sqp<'_, S> {
+    /// A second-order correction of the step `d` whose trial point `trial` violates the
+    /// constraints more than their linearisation predicted (their curvature): the QP again, its
+    /// linearised constraints shifted by what the trial point showed, `c(x + d) - A d`, so that
+    /// the corrected step meets them to second order (Fletcher 1982; Nocedal and Wright, section
+    /// 18.3). The corrected step, its point and evaluation, or `None`.
+    fn second_order_correction<O: ConstrainedProblem<State = S>>(
+        &mut self,
+        problem: &mut Problem<O>,
+        d: &DVector<f64>,
+        trial: &Point,
+        (lower, upper): (&DVector<f64>, &DVector<f64>),
+    ) -> Option<(DVector<f64>, DVector<f64>, Point)> {
+        let shifted = &trial.constraints - &self.jacobian * d;
+        let sub = qp::Subproblem {
+            hessian: &self.hessian,
+            gradient: &self.gradient,
+            constraints: &shifted,
+            jacobian: &self.jacobian,
+            penalty: self.penalty,
+            lower,
+            upper,
+        };
+        let corrected = qp::solve(&sub).ok()?.step;
+        let x = &self.x + &corrected;
+        let point = self.evaluate(problem, &x).ok()?;
+        Some((corrected, x, point))
+    }
+
     /// The verdict when no further progress is possible: optimal at a feasible point whose KKT
     /// residual is within `acceptable_kkt` (the finite differences' noise floor), infeasible at
     /// an infeasible one, failed otherwise.
@@ -544,6 +588,60 @@ impl<S> Sqp<'_, S> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `max y` inside the unit disc: every step along the circle leaves it by the square of its
+    /// length, which the linearisation cannot see.
+    struct Disc;
+    impl ConstrainedProblem for Disc {
+        type State = ();
+        fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
+            (DVector::from_element(2, -2.0), DVector::from_element(2, 2.0))
+        }
+        fn constraint_names(&self, _: &()) -> Vec<String> {
+            vec!["disc".into()]
+        }
+        fn evaluate(&self, _: &mut (), x: &DVector<f64>) -> Result<Point, OptimError> {
+            Ok(Point {
+                objective: -x[1],
+                constraints: DVector::from_vec(vec![1.0 - x[0] * x[0] - x[1] * x[1]]),
+            })
+        }
+    }
+
+    #[test]
+    fn the_second_order_correction_meets_a_curved_constraint_to_higher_order() {
+        let mut none = ();
+        let mut problem = Problem::new(Disc);
+        for h in [1e-1, 1e-2, 1e-3] {
+            let mut sqp = Sqp::new(SqpSettings::default(), &mut none);
+            // On the circle at (1, 0), with the Lagrangian's exact Hessian (multiplier 1/2).
+            sqp.x = DVector::from_vec(vec![1.0, 0.0]);
+            sqp.gradient = DVector::from_vec(vec![0.0, -1.0]);
+            sqp.jacobian = DMatrix::from_row_slice(1, 2, &[-2.0, 0.0]);
+            sqp.hessian = DMatrix::identity(2, 2);
+            sqp.penalty = 10.0;
+            // The tangent step of length h: the linearisation holds, the circle does not.
+            let d = DVector::from_vec(vec![0.0, h]);
+            let trial = Disc.evaluate(&mut (), &(&sqp.x + &d)).unwrap();
+            assert!((trial.violation() - h * h).abs() < 1e-12 * h, "{}", trial.violation());
+            let bounds = (DVector::from_element(2, -h), DVector::from_element(2, h));
+            let (corrected, x, point) = sqp
+                .second_order_correction(&mut problem, &d, &trial, (&bounds.0, &bounds.1))
+                .unwrap();
+            assert_eq!(x, &sqp.x + &corrected);
+            // Back onto the circle to the order of h^4 (the correction moves x by about h^2 / 2
+            // inwards), keeping the step along it.
+            assert!(
+                point.violation() <= 2.0 * h.powi(4),
+                "h = {h}: violation {}",
+                point.violation()
+            );
+            assert!(
+                corrected[0] < 0.0 && (corrected[1] - h).abs() < 1e-3 * h,
+                "h = {h}: {corrected}"
+            );
+        }
+    }
 
     #[test]
     fn a_gradient_jump_across_a_tiny_step_leaves_the_hessian_model_positive_definite() {
