@@ -2,8 +2,9 @@
 //! bounds, kept apart from any gait: it sees only the [`ConstrainedProblem`] trait.
 //!
 //! Fletcher's Sl1QP: each step solves an elastic QP (clarabel, see [`crate::qp`]) inside a box
-//! trust region, is judged on the l1 merit `f + mu sum max(0, -c_i)`, and updates a damped BFGS
-//! model of the Lagrangian's Hessian. Gradients are the problem's own where it has them
+//! trust region, is judged on the l1 merit `f + mu sum max(0, -c_i)` (with a second-order
+//! correction where curved constraints undo what their linearisation promised), and updates a
+//! damped BFGS model of the Lagrangian's Hessian. Gradients are the problem's own where it has them
 //! ([`ConstrainedProblem::derivatives`]), else central finite differences (one-sided at a bound). A failed evaluation is an infeasible trial point: the step is rejected and the trust
 //! region shrinks. The iteration is driven by argmin's `Executor`, and [`multistart`] runs it from
 //! several screened starting points.
