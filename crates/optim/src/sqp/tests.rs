@@ -41,7 +41,7 @@ fn convex_problem_reaches_its_kkt_point() {
 }
 
 /// Rosenbrock inside the disc x^2 + y^2 <= 1.5: optimum near (0.9072, 0.8228) on the circle.
-struct Rosenbrock;
+pub(crate) struct Rosenbrock;
 impl ConstrainedProblem for Rosenbrock {
     type State = ();
     fn bounds(&self) -> (DVector<f64>, DVector<f64>) {

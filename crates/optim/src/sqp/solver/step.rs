@@ -119,49 +119,34 @@ impl<S> Sqp<'_, S> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// `max y` inside the unit disc: every step along the circle leaves it by the square of its
-    /// length, which the linearisation cannot see.
-    struct Disc;
-    impl ConstrainedProblem for Disc {
-        type State = ();
-        fn bounds(&self) -> (DVector<f64>, DVector<f64>) {
-            (DVector::from_element(2, -2.0), DVector::from_element(2, 2.0))
-        }
-        fn constraint_names(&self, _: &()) -> Vec<String> {
-            vec!["disc".into()]
-        }
-        fn evaluate(&self, _: &mut (), x: &DVector<f64>) -> Result<Point, OptimError> {
-            Ok(Point {
-                objective: -x[1],
-                constraints: DVector::from_vec(vec![1.0 - x[0] * x[0] - x[1] * x[1]]),
-            })
-        }
-    }
+    use crate::sqp::tests::Rosenbrock;
 
     #[test]
     fn the_second_order_correction_meets_a_curved_constraint_to_higher_order() {
+        // The disc x^2 + y^2 <= 1.5 of the constrained Rosenbrock problem: every step along its
+        // circle leaves it by the square of its length, which the linearisation cannot see.
+        let r = 1.5_f64.sqrt();
         let mut none = ();
-        let mut problem = Problem::new(Disc);
+        let mut problem = Problem::new(Rosenbrock);
         for h in [1e-1, 1e-2, 1e-3] {
             let mut sqp = Sqp::new(SqpSettings::default(), &mut none);
-            // On the circle at (1, 0), with the Lagrangian's exact Hessian (multiplier 1/2).
-            sqp.x = DVector::from_vec(vec![1.0, 0.0]);
+            // On the circle at (r, 0), with a model that pulls along it (up).
+            sqp.x = DVector::from_vec(vec![r, 0.0]);
             sqp.gradient = DVector::from_vec(vec![0.0, -1.0]);
-            sqp.jacobian = DMatrix::from_row_slice(1, 2, &[-2.0, 0.0]);
+            sqp.jacobian = DMatrix::from_row_slice(1, 2, &[-2.0 * r, 0.0]);
             sqp.hessian = DMatrix::identity(2, 2);
             sqp.penalty = 10.0;
             // The tangent step of length h: the linearisation holds, the circle does not.
             let d = DVector::from_vec(vec![0.0, h]);
-            let trial = Disc.evaluate(&mut (), &(&sqp.x + &d)).unwrap();
+            let trial = Rosenbrock.evaluate(&mut (), &(&sqp.x + &d)).unwrap();
             assert!((trial.violation() - h * h).abs() < 1e-12 * h, "{}", trial.violation());
             let bounds = (DVector::from_element(2, -h), DVector::from_element(2, h));
             let (corrected, x, point) = sqp
                 .second_order_correction(&mut problem, &d, &trial, (&bounds.0, &bounds.1))
                 .unwrap();
             assert_eq!(x, &sqp.x + &corrected);
-            // Back onto the circle to the order of h^4 (the correction moves x by about h^2 / 2
-            // inwards), keeping the step along it.
+            // Back onto the circle to the order of h^4 (the correction moves x inwards by about
+            // h^2 / 2r), keeping the step along it.
             assert!(
                 point.violation() <= 2.0 * h.powi(4),
                 "h = {h}: violation {}",
