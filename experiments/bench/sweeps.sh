@@ -3,9 +3,10 @@
 # instruction count, where valgrind is installed), the canonical sweep and `make calibrate` (its
 # six calibrations), for the same run files, with the gait binary given (new) and with one built
 # from the commit OLD (default: the commit before the speed work of issue 30) in a git worktree
-# under target/bench. The two alternate, so that a drift of the machine's speed falls on both. Every run writes into a fresh folder under target/bench;
-# nothing committed is touched. The outputs of old and new are compared and the differing points
-# listed (see docs/BENCHMARKS.md for what changed and why).
+# under target/bench. The two alternate, so that a drift of the machine's speed falls on both.
+# Every run writes into a fresh folder under target/bench; nothing committed is touched. The
+# outputs of old and new are compared and the differing points listed (see docs/BENCHMARKS.md for
+# what changed and why).
 # Usage: experiments/bench/sweeps.sh [path to the new gait binary]   (OLD=<commit> to choose)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
