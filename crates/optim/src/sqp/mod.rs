@@ -4,7 +4,8 @@
 //! Fletcher's Sl1QP: each step solves an elastic QP (clarabel, see [`crate::qp`]) inside a box
 //! trust region, is judged on the l1 merit `f + mu sum max(0, -c_i)` (with a second-order
 //! correction where curved constraints undo what their linearisation promised), and updates a
-//! damped BFGS model of the Lagrangian's Hessian. Gradients are the problem's own where it has them
+//! damped BFGS model of the Lagrangian's Hessian. Where the steps stall, the KKT residual is also
+//! taken with least-squares multipliers, which do not depend on the trust region's size. Gradients are the problem's own where it has them
 //! ([`ConstrainedProblem::derivatives`]), else central finite differences (one-sided at a bound). A failed evaluation is an infeasible trial point: the step is rejected and the trust
 //! region shrinks. The iteration is driven by argmin's `Executor`, and [`multistart`] runs it from
 //! several screened starting points.

@@ -7,6 +7,7 @@ use crate::qp;
 use argmin::core::{Error as ArgminError, IterState, Problem, Solver, State, TerminationReason, KV};
 use nalgebra::{DMatrix, DVector};
 
+mod kkt;
 mod step;
 
 /// How an optimisation ended.
@@ -348,12 +349,15 @@ impl<O: ConstrainedProblem> Solver<O, SqpState> for Sqp<'_, O::State> {
                 && point.violation() - linear_violation <= 1e-12 * point.violation()
                 && d.amax() < 0.5 * self.radius)
         {
+            self.certify(feasible);
             return self.stop(state, self.stalled_status(feasible, &point));
         }
         self.try_step(problem, d, predicted, (&lower, &upper), linear_violation);
         if self.radius < self.settings.min_radius {
             let point = self.point.clone();
-            let status = self.stalled_status(point.violation() <= self.settings.feasibility_tolerance, &point);
+            let feasible = point.violation() <= self.settings.feasibility_tolerance;
+            self.certify(feasible);
+            let status = self.stalled_status(feasible, &point);
             return self.stop(state, status);
         }
         let merit = self.merit(&self.point);
@@ -444,6 +448,21 @@ impl<S> Sqp<'_, S> {
             .fold(0.0, f64::max);
         let scale = 1.0 + self.gradient.amax();
         (lg.amax() / scale).max(point.violation()).max(complementarity / scale)
+    }
+
+    /// Where the search stalls at a feasible point its QP multipliers do not certify (the
+    /// trust-region box may bind), the least-squares multipliers' residual replaces theirs if it
+    /// is smaller: the residual belongs to the point, whichever multipliers attain it.
+    fn certify(&mut self, feasible: bool) {
+        if !feasible || self.kkt <= self.settings.acceptable_kkt {
+            return;
+        }
+        if let Some((kkt, multipliers)) = self.least_squares_kkt() {
+            if kkt < self.kkt {
+                self.kkt = kkt;
+                self.multipliers = multipliers;
+            }
+        }
     }
 
     /// The verdict when no further progress is possible: optimal at a feasible point whose KKT
