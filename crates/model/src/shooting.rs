@@ -5,7 +5,7 @@
 
 use crate::dynamics::{Flow, Swing, SwingState, Tangent, TangentFlow, TangentState};
 use crate::error::ModelError;
-use crate::integrate::{hermite5, hermite5_weights, integrate, IntegratorSettings, Knot};
+use crate::integrate::{hermite5_weights, integrate, Hermite5, IntegratorSettings, Knot};
 use nalgebra::{SMatrix, SVector};
 
 /// Shooting settings. Defaults: residual tolerance 1e-10 rad, 30 Newton iterations, step
@@ -494,15 +494,9 @@ impl<const N: usize, S: AsRef<SwingState<N>>> Trajectory<N, S> {
         );
         let mut q = SVector::zeros();
         let mut v = SVector::zeros();
+        let basis = Hermite5::at(a.0, b.0, t);
         for j in 0..N {
-            let (qj, vj) = hermite5(
-                a.0,
-                b.0,
-                [a.1.q[j], b.1.q[j]],
-                [a.1.v[j], b.1.v[j]],
-                [a.2.v[j], b.2.v[j]],
-                t,
-            );
+            let (qj, vj) = basis.apply([a.1.q[j], b.1.q[j]], [a.1.v[j], b.1.v[j]], [a.2.v[j], b.2.v[j]]);
             q[j] = qj;
             v[j] = vj;
         }

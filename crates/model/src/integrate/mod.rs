@@ -393,25 +393,55 @@ fn adaptive<S: OdeSystem>(
 /// Quintic Hermite interpolation on `[t0, t1]` of a coordinate with values `p`, first
 /// derivatives `d` and second derivatives `a` at both ends; returns value and first derivative.
 pub fn hermite5(t0: f64, t1: f64, p: [f64; 2], d: [f64; 2], a: [f64; 2], t: f64) -> (f64, f64) {
-    let h = t1 - t0;
-    let s = (t - t0) / h;
-    let (s2, s3) = (s * s, s * s * s);
-    let (s4, s5) = (s3 * s, s3 * s2);
-    let h00 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5;
-    let h10 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
-    let h20 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5);
-    let h01 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
-    let h11 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5;
-    let h21 = 0.5 * (s3 - 2.0 * s4 + s5);
-    let dh00 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4;
-    let dh10 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4;
-    let dh20 = 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4);
-    let dh01 = -dh00;
-    let dh11 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4;
-    let dh21 = 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4);
-    let value = h00 * p[0] + h * h10 * d[0] + h * h * h20 * a[0] + h01 * p[1] + h * h11 * d[1] + h * h * h21 * a[1];
-    let rate = dh00 * p[0] / h + dh10 * d[0] + h * dh20 * a[0] + dh01 * p[1] / h + dh11 * d[1] + h * dh21 * a[1];
-    (value, rate)
+    Hermite5::at(t0, t1, t).apply(p, d, a)
+}
+
+/// The basis of [`hermite5`] at one time: computed once, applied to every coordinate of a
+/// state (the basis is most of the work, and it is the same for all of them).
+#[derive(Clone, Copy, Debug)]
+pub struct Hermite5 {
+    h: f64,
+    value: [f64; 6],
+    rate: [f64; 6],
+}
+
+impl Hermite5 {
+    /// The basis at `t` on `[t0, t1]` (s).
+    pub fn at(t0: f64, t1: f64, t: f64) -> Self {
+        let h = t1 - t0;
+        let s = (t - t0) / h;
+        let (s2, s3) = (s * s, s * s * s);
+        let (s4, s5) = (s3 * s, s3 * s2);
+        let dh00 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4;
+        Hermite5 {
+            h,
+            value: [
+                1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5,
+                s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5,
+                0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5),
+                10.0 * s3 - 15.0 * s4 + 6.0 * s5,
+                -4.0 * s3 + 7.0 * s4 - 3.0 * s5,
+                0.5 * (s3 - 2.0 * s4 + s5),
+            ],
+            rate: [
+                dh00,
+                1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4,
+                0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4),
+                -dh00,
+                -12.0 * s2 + 28.0 * s3 - 15.0 * s4,
+                0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4),
+            ],
+        }
+    }
+
+    /// Value and first derivative of the coordinate with end values `p`, first derivatives `d`
+    /// and second derivatives `a`.
+    pub fn apply(&self, p: [f64; 2], d: [f64; 2], a: [f64; 2]) -> (f64, f64) {
+        let (h, [h00, h10, h20, h01, h11, h21], [dh00, dh10, dh20, dh01, dh11, dh21]) = (self.h, self.value, self.rate);
+        let value = h00 * p[0] + h * h10 * d[0] + h * h * h20 * a[0] + h01 * p[1] + h * h11 * d[1] + h * h * h21 * a[1];
+        let rate = dh00 * p[0] / h + dh10 * d[0] + h * dh20 * a[0] + dh01 * p[1] / h + dh11 * d[1] + h * dh21 * a[1];
+        (value, rate)
+    }
 }
 
 /// The weights of [`hermite5`] at `t` on `[t0, t1]`: value and first derivative are
