@@ -7,7 +7,7 @@ use crate::provenance::{ModelRecord, Provenance};
 use crate::runfile::{deg_vec, Loaded};
 use gait_model::double_support::duty_factor;
 use gait_model::double_support::PushOffSolve;
-use gait_model::energy::{Ledger, PeriodicLedger};
+use gait_model::energy::{Ledger, PeriodicLedger, PositiveWork};
 use gait_model::shooting::{solve, Boundary, CreepSettings, ShootingSettings, Shot};
 use gait_model::step::{complete_periodic_step, complete_step, Step};
 use gait_model::walker::{Walker, STANCE, SWING_LINKS};
@@ -186,7 +186,14 @@ fn periodic_step(
     };
     let (shot, creep) = solve(&walker.swing, &exact, guess, settings, &CreepSettings::default())?;
     let how = PushOffSolve::adaptive(0.0, &settings.integrator);
-    Ok(complete_periodic_step(walker, shot, creep, (step_m, 0.0), &how)?)
+    Ok(complete_periodic_step(
+        walker,
+        shot,
+        creep,
+        (step_m, 0.0),
+        &how,
+        PositiveWork::Integrated,
+    )?)
 }
 
 fn double_support_report(walker: &Walker, step: &Step) -> Result<Option<DoubleSupportReport>, GaitError> {
@@ -271,7 +278,7 @@ pub fn run(loaded: &Loaded) -> Result<ShootReport, GaitError> {
         periodic_step(&walker, &settings, &boundary, &guess)?
     } else {
         let (shot, creep) = solve(&walker.swing, &boundary, &guess, &settings, &CreepSettings::default())?;
-        complete_step(&walker, shot, creep, r.heel_strike)?
+        complete_step(&walker, shot, creep, r.heel_strike, PositiveWork::Integrated)?
     };
     if r.heel_strike == gait_model::impact::HeelStrike::ThesisEuclidean && step.ledger.heel_strike < 0.0 {
         warnings.push(format!(

@@ -39,6 +39,7 @@ pub struct Ledger {
     /// Positive work of the anti-gravity forces over the swing, summed per link (each link's
     /// muscle delivers `-k_i w_i sin q_i q_i'`; only its positive part counts): the mechanical
     /// work the muscles must supply, which negative work elsewhere cannot refund. `>= muscle_work`.
+    /// NaN in a step completed with [`PositiveWork::Skipped`].
     #[serde(rename = "anti_gravity_positive_work_J")]
     pub anti_gravity_positive_work: f64,
     /// `|E_k(0) - E_k(T) + W_h - friction|`: must sit at the integrator's tolerance.
@@ -108,12 +109,26 @@ pub fn largest_magnitude(angles: impl Iterator<Item = f64>) -> f64 {
     })
 }
 
+/// Whether completing a step integrates the anti-gravity muscles' positive work over its swing
+/// ([`anti_gravity_positive_work`]: a quadrature along the dense swing, about a twentieth of a
+/// periodic step's evaluation). A search whose cost does not charge that work can skip it; a
+/// step that is reported must have it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PositiveWork {
+    /// Integrated into the ledger.
+    Integrated,
+    /// Not integrated: the ledger's `anti_gravity_positive_work` is NaN, so that a cost which
+    /// reads it anyway fails loudly rather than charging a wrong number.
+    Skipped,
+}
+
 /// What a swing's ledger takes from its whole path besides its ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SwingIntegrals {
     /// Friction over the swing, J.
     pub friction: f64,
-    /// Positive work of the anti-gravity muscles over the swing, J.
+    /// Positive work of the anti-gravity muscles over the swing, J (NaN where
+    /// [`PositiveWork::Skipped`]).
     pub anti_gravity_positive_work: f64,
     /// The largest `|phi - theta|` over the swing, rad ([`hip_angle_peak`]).
     pub hip_angle_peak: f64,

@@ -4,7 +4,7 @@
 //! ledger.
 
 use crate::double_support::{self, DoubleSupportPhase, PushOffSolve, RearLegPath};
-use crate::energy::{anti_gravity_positive_work, hip_angle_peak, Ledger, PeriodicLedger, SwingIntegrals};
+use crate::energy::{anti_gravity_positive_work, hip_angle_peak, Ledger, PeriodicLedger, PositiveWork, SwingIntegrals};
 use crate::error::ModelError;
 use crate::impact::{HeelStrike, ImpactEvent};
 use crate::shooting::{solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
@@ -57,18 +57,19 @@ pub fn solve_step(
     creep: &CreepSettings,
 ) -> Result<Step, ModelError> {
     let (shot, creep_steps) = solve(&walker.swing, boundary, guess, shooting, creep)?;
-    complete_step(walker, shot, creep_steps, model)
+    complete_step(walker, shot, creep_steps, model, PositiveWork::Integrated)
 }
 
 /// Completes a converged swing into a step: the knee lock, the heel strike of `model` and the
-/// ledger.
+/// ledger, with or without the swing's positive anti-gravity work as `work` says.
 pub fn complete_step(
     walker: &Walker,
     shot: Shot<SWING_LINKS>,
     creep: Vec<CreepStep<SWING_LINKS>>,
     model: HeelStrike,
+    work: PositiveWork,
 ) -> Result<Step, ModelError> {
-    let integrals = swing_integrals(walker, &shot);
+    let integrals = swing_integrals(walker, &shot, work);
     let (q1, v1) = (&shot.end.q, &shot.end.v);
     let knee_lock = walker.knee_lock(q1, v1)?;
     let heel_strike = walker.heel_strike(model, q1, &knee_lock.after)?;
@@ -83,12 +84,15 @@ pub fn complete_step(
     })
 }
 
-/// What the ledger takes from the shot's path: the swing's friction and its anti-gravity
-/// muscles' positive work (J), the hip angle's peak (rad) and the swing time (s).
-fn swing_integrals(walker: &Walker, shot: &Shot<SWING_LINKS>) -> SwingIntegrals {
+/// What the ledger takes from the shot's path: the swing's friction and, as `work` says, its
+/// anti-gravity muscles' positive work (J), the hip angle's peak (rad) and the swing time (s).
+fn swing_integrals(walker: &Walker, shot: &Shot<SWING_LINKS>, work: PositiveWork) -> SwingIntegrals {
     SwingIntegrals {
         friction: shot.end.friction,
-        anti_gravity_positive_work: anti_gravity_positive_work(&walker.swing, &shot.trajectory),
+        anti_gravity_positive_work: match work {
+            PositiveWork::Integrated => anti_gravity_positive_work(&walker.swing, &shot.trajectory),
+            PositiveWork::Skipped => f64::NAN,
+        },
         hip_angle_peak: hip_angle_peak(&shot.trajectory, &shot.boundary.start, &shot.end.q),
         duration: shot.boundary.duration,
     }
@@ -100,13 +104,15 @@ fn swing_integrals(walker: &Walker, shot: &Shot<SWING_LINKS>) -> SwingIntegrals 
 /// force that makes it end at the swing's own stance rate at toe-off, solved as `how` says (its
 /// Newton iteration starts from the energy balance with `how.friction_guess` J of
 /// double-support friction, e.g. a neighbouring step's, or 0). The walker's stance leg must be
-/// its straight thigh + shank (MODEL.md section 9).
+/// its straight thigh + shank (MODEL.md section 9). The ledger has the swing's positive
+/// anti-gravity work as `work` says.
 pub fn complete_periodic_step(
     walker: &Walker,
     shot: Shot<SWING_LINKS>,
     creep: Vec<CreepStep<SWING_LINKS>>,
     (step_m, impulse_n_s): (f64, f64),
     how: &PushOffSolve,
+    work: PositiveWork,
 ) -> Result<Step, ModelError> {
     if let Some((field, value, expected)) = walker.body.stance_leg_mismatch() {
         return Err(ModelError::InvalidInput {
@@ -117,7 +123,7 @@ pub fn complete_periodic_step(
             ),
         });
     }
-    let integrals = swing_integrals(walker, &shot);
+    let integrals = swing_integrals(walker, &shot, work);
     let knee_lock = walker.knee_lock(&shot.end.q, &shot.end.v)?;
     let (end, ledger) = periodic_end(
         walker,

@@ -6,6 +6,7 @@
 use gait_model::body::Body;
 use gait_model::chain::{Chain, Link};
 use gait_model::dynamics::{Spring, Swing};
+use gait_model::energy::PositiveWork;
 use gait_model::integrate::{IntegratorSettings, Method};
 use gait_model::shooting::{shoot, Boundary, ShootingSettings};
 use gait_model::step::complete_step;
@@ -100,7 +101,14 @@ fn sprung_step(kappa: f64) -> (Walker, gait_model::step::Step) {
         ..Default::default()
     };
     let shot = shoot(&w.swing, &b, &b.straight_guess(), &settings).unwrap();
-    let step = complete_step(&w, shot, Vec::new(), gait_model::impact::HeelStrike::Transfer).unwrap();
+    let step = complete_step(
+        &w,
+        shot,
+        Vec::new(),
+        gait_model::impact::HeelStrike::Transfer,
+        PositiveWork::Integrated,
+    )
+    .unwrap();
     (w, step)
 }
 

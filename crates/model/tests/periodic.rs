@@ -8,6 +8,7 @@
 
 use gait_model::body::Body;
 use gait_model::double_support::{land, simulate, solve, PathMemo, PushOffSolve, RearLegPath};
+use gait_model::energy::PositiveWork;
 use gait_model::integrate::IntegratorSettings;
 use gait_model::shooting::{solve as shoot, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
 use gait_model::step::{complete_periodic_step, Step};
@@ -205,8 +206,15 @@ fn periodic_steps_balance_their_energy() {
         let w = walker(parameters);
         for (step, theta, duration) in [(0.65, 0.1, 0.4), (0.75, 0.15, 0.38), (0.55, 0.05, 0.42)] {
             let (shot, creep) = swing(&w, step, theta, duration);
-            let s = complete_periodic_step(&w, shot, creep, (step, 0.0), &PushOffSolve::adaptive(0.0, &integrator))
-                .unwrap();
+            let s = complete_periodic_step(
+                &w,
+                shot,
+                creep,
+                (step, 0.0),
+                &PushOffSolve::adaptive(0.0, &integrator),
+                PositiveWork::Integrated,
+            )
+            .unwrap();
             let end = s.periodic().unwrap();
             let l = &end.ledger;
             let scale = l.supplied.abs() + l.dissipated.abs() + s.ledger.initial_energy.abs();
@@ -235,7 +243,15 @@ fn reference_step(integrator: &IntegratorSettings) -> (Walker, Step) {
     let w = walker(SwingParameters::thesis_improved());
     let (step, theta, duration) = (0.7, 0.12, 0.4);
     let (shot, creep) = swing(&w, step, theta, duration);
-    let s = complete_periodic_step(&w, shot, creep, (step, 0.0), &PushOffSolve::adaptive(0.0, integrator)).unwrap();
+    let s = complete_periodic_step(
+        &w,
+        shot,
+        creep,
+        (step, 0.0),
+        &PushOffSolve::adaptive(0.0, integrator),
+        PositiveWork::Integrated,
+    )
+    .unwrap();
     (w, s)
 }
 
@@ -339,6 +355,7 @@ fn a_body_whose_stance_leg_is_not_its_thigh_and_shank_is_refused() {
         creep,
         (step, 0.0),
         &PushOffSolve::adaptive(0.0, &IntegratorSettings::default()),
+        PositiveWork::Integrated,
     )
     .unwrap_err();
     assert!(e.to_string().contains("body.stance_leg"), "{e}");
@@ -472,6 +489,7 @@ fn steps_with_an_impulse_balance_their_energy_and_without_one_are_unchanged() {
                 creep,
                 (step, impulse),
                 &PushOffSolve::adaptive(0.0, &integrator),
+                PositiveWork::Integrated,
             )
             .unwrap();
             let end = s.periodic().unwrap();
@@ -483,11 +501,25 @@ fn steps_with_an_impulse_balance_their_energy_and_without_one_are_unchanged() {
             assert!((end.phase.end_rate - s.shot.initial_rates[STANCE]).abs() < 1e-9);
             // No impulse: the after-heel-strike step, bit for bit.
             let (shot, creep) = solved();
-            let zero = complete_periodic_step(&w, shot, creep, (step, 0.0), &PushOffSolve::adaptive(0.0, &integrator))
-                .unwrap();
+            let zero = complete_periodic_step(
+                &w,
+                shot,
+                creep,
+                (step, 0.0),
+                &PushOffSolve::adaptive(0.0, &integrator),
+                PositiveWork::Integrated,
+            )
+            .unwrap();
             let (shot, creep) = solved();
-            let same = complete_periodic_step(&w, shot, creep, (step, 0.0), &PushOffSolve::adaptive(0.0, &integrator))
-                .unwrap();
+            let same = complete_periodic_step(
+                &w,
+                shot,
+                creep,
+                (step, 0.0),
+                &PushOffSolve::adaptive(0.0, &integrator),
+                PositiveWork::Integrated,
+            )
+            .unwrap();
             assert_eq!(zero, same);
             let z = zero.periodic().unwrap();
             assert_eq!(z.ledger.pre_emptive_push_off, 0.0);

@@ -1,7 +1,7 @@
 //! The gait's constraints: sampled along the dense swing and double support for the SQP, and
 //! their tightest margins for the report.
 
-use super::evaluation::{Gait, Margin};
+use super::evaluation::{Gait, Margin, Measure};
 use super::names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, DOUBLE_SUPPORT_SCALAR_UNITS, DOUBLE_SUPPORT_UNITS,
     END_CONSTRAINTS, PATH_CONSTRAINTS, PATH_UNITS, PRE_EMPTIVE_ANKLE, RELEASED_FOOT, TOE_REACH,
@@ -18,8 +18,16 @@ use std::borrow::Cow;
 
 impl GaitProblem {
     /// The constraint margins along the swing, and the path constraints sampled for the SQP at
-    /// `sampling`'s points.
-    pub(super) fn margins(&self, sampling: &Sampling, gait: &Gait, step: &Step) -> Result<Margins, OptimError> {
+    /// `sampling`'s points; for a [`Measure::Search`] the sampled constraints only (no margins,
+    /// the lowest foot height NaN).
+    pub(super) fn margins(
+        &self,
+        sampling: &Sampling,
+        gait: &Gait,
+        step: &Step,
+        measure: Measure,
+    ) -> Result<Margins, OptimError> {
+        let report = measure == Measure::Report;
         let w = &self.walker;
         let t_end = gait.swing_time;
         let traj = &step.shot.trajectory;
@@ -36,6 +44,9 @@ impl GaitProblem {
         for (c, f) in functions.iter().enumerate() {
             let values: Vec<f64> = times.iter().map(|&t| f(t)).collect();
             path[c * n..(c + 1) * n].copy_from_slice(&values);
+            if !report {
+                continue;
+            }
             let h = t_end / sampling.per_constraint() as f64;
             let (value, time) = refine_minimum(*f, &times, &values, 1e-3 * h, t_end - 1e-3 * h);
             margins.push(Margin {
@@ -94,7 +105,14 @@ impl GaitProblem {
             });
         }
         if let Some(end) = step.periodic() {
-            self.double_support_margins(&end.phase, sampling, &mut margins, &mut path)?;
+            if report {
+                self.double_support_margins(&end.phase, sampling, &mut margins, &mut path)?;
+            } else {
+                path.extend(self.double_support_values(&end.phase, sampling)?);
+            }
+        }
+        if !report {
+            return Ok((Vec::new(), (f64::NAN, f64::NAN), DVector::from_vec(path)));
         }
         let height = |t: f64| traj.at(t).map_or(f64::NAN, |(q, _, _)| foot_height(w, &q));
         let lowest = lowest_interior_minimum(&height, &times, t_end);

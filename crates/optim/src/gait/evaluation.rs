@@ -48,6 +48,16 @@ pub struct Margin {
     pub sample: Option<SamplePoint>,
 }
 
+/// What an evaluation measures besides the cost and the sampled constraints that the SQP reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Measure {
+    /// Only what a search reads: no margins (each a minimum refined between samples), no lowest
+    /// foot height, and the swing's positive anti-gravity work only if the cost charges it.
+    Search,
+    /// Everything a report reads.
+    Report,
+}
+
 /// A design point evaluated: the gait, its step, the cost and the constraint margins.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Evaluation {
@@ -59,10 +69,11 @@ pub struct Evaluation {
     pub terms: Vec<(CostTerm, f64)>,
     /// Their sum divided by the step length, J/m.
     pub cost_per_m: f64,
-    /// Every constraint's tightest margin: the path constraints, `double_support`, the end rates.
+    /// Every constraint's tightest margin: the path constraints, `double_support`, the end rates
+    /// (none for a [`Measure::Search`] evaluation).
     pub margins: Vec<Margin>,
     /// The lowest foot height in mid-swing, m, and when (s): the lowest interior minimum of the
-    /// samples, refined between its neighbours.
+    /// samples, refined between its neighbours (NaN for a [`Measure::Search`] evaluation).
     pub min_foot_height: (f64, f64),
     /// The constraints the SQP sees: each path constraint at every sample, `double_support`,
     /// `toe_reach`, then the end rates ([`END_CONSTRAINTS`]).

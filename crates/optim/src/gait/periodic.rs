@@ -7,6 +7,7 @@ use super::state::GaitState;
 use super::warm_start::{PeriodicWarmStart, MAX_DESIGN};
 use crate::error::OptimError;
 use gait_model::double_support::{PathMemo, PushOffSolve};
+use gait_model::energy::PositiveWork;
 use gait_model::shooting::{shoot_near, Boundary, ShootingSettings, Shot};
 use gait_model::step::{complete_periodic_step, Step};
 use gait_model::walker::SWING_LINKS;
@@ -56,7 +57,7 @@ impl GaitProblem {
                 ..PushOffSolve::adaptive(friction.get(), &shooting.integrator)
             };
             let design = (gait.step_length, gait.push_off_impulse);
-            let step = complete_periodic_step(&self.walker, shot, creep, design, &how)?;
+            let step = complete_periodic_step(&self.walker, shot, creep, design, &how, PositiveWork::Skipped)?;
             let t_ds = step.periodic().map_or(f64::NAN, |p| {
                 friction.set(p.phase.friction);
                 p.phase.duration

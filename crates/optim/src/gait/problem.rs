@@ -2,16 +2,17 @@
 
 use super::actuation::SwingActuation;
 use super::closure::{Closure, DesignVariable, DoubleSupport, Kinematics, SwingTime, Timing};
-use super::evaluation::{Evaluation, Gait};
+use super::evaluation::{Evaluation, Gait, Measure};
 use super::gradients::Gradients;
 use super::names::{
     DOUBLE_SUPPORT_CONSTRAINTS, DOUBLE_SUPPORT_SCALARS, END_CONSTRAINTS, PATH_CONSTRAINTS, PRE_EMPTIVE_ANKLE,
     RELEASED_FOOT, TOE_REACH,
 };
 use super::state::{Accuracy, GaitState};
-use crate::cost::CostModel;
+use crate::cost::{CostModel, CostTerm};
 use crate::error::OptimError;
 use crate::sqp::{ConstrainedProblem, Derivatives, Point};
+use gait_model::energy::{anti_gravity_positive_work, PositiveWork};
 use gait_model::impact::HeelStrike;
 use gait_model::scalar::Scalar;
 use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
@@ -267,33 +268,51 @@ impl GaitProblem {
         x: &DVector<f64>,
         accuracy: Accuracy,
     ) -> Result<Evaluation, OptimError> {
-        self.at_design(x.as_slice())?
-            .evaluate_with_own_walker(state, x, accuracy)
+        self.evaluate_measuring(state, x, accuracy, Measure::Report)
     }
 
-    /// [`GaitProblem::evaluate_gait_at`] with `self.walker` as the design's walker.
+    /// [`GaitProblem::evaluate_gait_at`], measuring what `measure` says.
+    pub(super) fn evaluate_measuring(
+        &self,
+        state: &mut GaitState,
+        x: &DVector<f64>,
+        accuracy: Accuracy,
+        measure: Measure,
+    ) -> Result<Evaluation, OptimError> {
+        self.at_design(x.as_slice())?
+            .evaluate_with_own_walker(state, x, accuracy, measure)
+    }
+
+    /// [`GaitProblem::evaluate_measuring`] with `self.walker` as the design's walker.
     fn evaluate_with_own_walker(
         &self,
         state: &mut GaitState,
         x: &DVector<f64>,
         accuracy: Accuracy,
+        measure: Measure,
     ) -> Result<Evaluation, OptimError> {
         state.check_deadline()?;
         let shooting = accuracy.shooting(&self.shooting);
         let mut gait = self.gait(state, x)?;
-        let step = match self.double_support() {
+        let mut step = match self.double_support() {
             DoubleSupport::Dynamic => self.periodic_step(state, &mut gait, x, &shooting)?,
             DoubleSupport::Imposed => {
                 let (shot, creep) = self.swing(state, &gait.boundary, &shooting)?;
-                complete_step(&self.walker, shot, creep, self.heel_strike)?
+                complete_step(&self.walker, shot, creep, self.heel_strike, PositiveWork::Skipped)?
             }
         };
+        // The positive work's quadrature, once for the step found (the periodic closure's
+        // secant completes several), and only where it is read.
+        if measure == Measure::Report || self.cost.terms.contains(&CostTerm::AntiGravityWork) {
+            step.ledger.anti_gravity_positive_work =
+                anti_gravity_positive_work(&self.walker.swing, &step.shot.trajectory);
+        }
         let periodic = step.periodic().map(|p| &p.ledger);
         let terms = self
             .cost
             .per_step(&self.walker, self.speed, gait.step_length, &step.ledger, periodic);
         let cost_per_m = terms.iter().map(|t| t.1).sum::<f64>() / gait.step_length;
-        let (margins, min_foot_height, path) = self.margins(state.sampling(), &gait, &step)?;
+        let (margins, min_foot_height, path) = self.margins(state.sampling(), &gait, &step, measure)?;
         Ok(Evaluation {
             gait,
             step,
@@ -367,7 +386,7 @@ impl ConstrainedProblem for GaitProblem {
     /// The evaluation at the screening tolerance: ranking starts needs no more, and the SQP
     /// evaluates every start again at the problem's own.
     fn screen(&self, state: &mut GaitState, x: &DVector<f64>) -> Result<Point, OptimError> {
-        let e = self.evaluate_gait_at(state, x, Accuracy::Screening)?;
+        let e = self.evaluate_measuring(state, x, Accuracy::Screening, Measure::Search)?;
         Ok(Point {
             objective: e.cost_per_m,
             constraints: e.path,
@@ -375,7 +394,7 @@ impl ConstrainedProblem for GaitProblem {
     }
 
     fn evaluate(&self, state: &mut GaitState, x: &DVector<f64>) -> Result<Point, OptimError> {
-        let e = self.evaluate_gait(state, x)?;
+        let e = self.evaluate_measuring(state, x, Accuracy::Problem, Measure::Search)?;
         let point = Point {
             objective: e.cost_per_m,
             constraints: e.path.clone(),
@@ -394,7 +413,7 @@ impl ConstrainedProblem for GaitProblem {
         }
         let e = match state.last.take() {
             Some((y, sampling, e)) if &y == x && &sampling == state.sampling() => e,
-            _ => match self.evaluate_gait(state, x) {
+            _ => match self.evaluate_measuring(state, x, Accuracy::Problem, Measure::Search) {
                 Ok(e) => e,
                 Err(err) => return Some(Err(err)),
             },
@@ -408,3 +427,63 @@ const _: fn() = || {
     fn shared<T: Sync + Send>() {}
     shared::<GaitProblem>();
 };
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gait::{FixedFraction, Periodic};
+    use gait_model::body::Body;
+    use gait_model::walker::SwingParameters;
+
+    /// A search's evaluation leaves out only what no search reads: the same cost and sampled
+    /// constraints bit for bit as the reported evaluation from the same warm start, no margins,
+    /// and the positive anti-gravity work only where the cost charges it; the reported one has
+    /// that work as the quadrature gives it, at least the net muscle work.
+    #[test]
+    fn a_search_evaluation_is_the_report_without_its_margins_and_unread_work() {
+        let body = Body::example_adult().unwrap().with_stance_leg_from_thigh_and_shank();
+        let walker = Walker::new(body, SwingParameters::thesis_improved()).unwrap();
+        let timings = [
+            (Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }), 0.2),
+            (Timing::Periodic(Periodic::default()), 0.15),
+        ];
+        for (timing, theta) in timings {
+            for charged in [false, true] {
+                let mut terms = CostModel::thesis().terms;
+                if charged {
+                    terms.push(CostTerm::AntiGravityWork);
+                }
+                let p = GaitProblem::new(
+                    walker.clone(),
+                    1.2,
+                    timing,
+                    HeelStrike::Transfer,
+                    CostModel::new(terms, None).unwrap(),
+                    ShootingSettings::default(),
+                )
+                .unwrap();
+                let x = DVector::from_vec(vec![0.7, theta]);
+                let search = p
+                    .evaluate_measuring(&mut GaitState::default(), &x, Accuracy::Problem, Measure::Search)
+                    .unwrap();
+                let report = p.evaluate_gait(&mut GaitState::default(), &x).unwrap();
+                assert_eq!(search.cost_per_m.to_bits(), report.cost_per_m.to_bits());
+                assert_eq!(search.path, report.path);
+                assert!(search.margins.is_empty() && search.min_foot_height.0.is_nan());
+                assert!(!report.margins.is_empty() && report.min_foot_height.0.is_finite());
+                let work = report.step.ledger.anti_gravity_positive_work;
+                assert_eq!(
+                    work,
+                    anti_gravity_positive_work(&p.walker.swing, &report.step.shot.trajectory)
+                );
+                assert!(work > 0.0 && work >= report.step.ledger.muscle_work - 1e-12, "{work}");
+                let searched = search.step.ledger.anti_gravity_positive_work;
+                if charged {
+                    assert_eq!(searched, work);
+                } else {
+                    assert!(searched.is_nan());
+                }
+            }
+        }
+    }
+}
