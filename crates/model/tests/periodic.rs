@@ -29,6 +29,18 @@ fn path(w: &Walker) -> (RearLegPath, Vector3<f64>, f64) {
 
 /// The swing of a step of length `step` (m), toe-off stance angle `theta` (rad) and duration
 /// `duration` (s), solved by shooting.
+/// The periodic step of the converged swing `(shot, creep)` of design `(step, impulse)` (m, N s):
+/// the push-off solved adaptively with `integrator`, the whole ledger.
+fn complete(
+    w: &Walker,
+    (shot, creep): (Shot<3>, Vec<CreepStep<3>>),
+    design: (f64, f64),
+    integrator: &IntegratorSettings,
+) -> Result<Step, gait_model::error::ModelError> {
+    let how = PushOffSolve::adaptive(0.0, integrator);
+    complete_periodic_step(w, shot, creep, design, &how, PositiveWork::Integrated)
+}
+
 fn swing(w: &Walker, step: f64, theta: f64, duration: f64) -> (Shot<3>, Vec<CreepStep<3>>) {
     let boundary = Boundary {
         start: w.toe_off_angles(theta, step).unwrap(),
@@ -206,15 +218,7 @@ fn periodic_steps_balance_their_energy() {
         let w = walker(parameters);
         for (step, theta, duration) in [(0.65, 0.1, 0.4), (0.75, 0.15, 0.38), (0.55, 0.05, 0.42)] {
             let (shot, creep) = swing(&w, step, theta, duration);
-            let s = complete_periodic_step(
-                &w,
-                shot,
-                creep,
-                (step, 0.0),
-                &PushOffSolve::adaptive(0.0, &integrator),
-                PositiveWork::Integrated,
-            )
-            .unwrap();
+            let s = complete(&w, (shot, creep), (step, 0.0), &integrator).unwrap();
             let end = s.periodic().unwrap();
             let l = &end.ledger;
             let scale = l.supplied.abs() + l.dissipated.abs() + s.ledger.initial_energy.abs();
@@ -243,15 +247,7 @@ fn reference_step(integrator: &IntegratorSettings) -> (Walker, Step) {
     let w = walker(SwingParameters::thesis_improved());
     let (step, theta, duration) = (0.7, 0.12, 0.4);
     let (shot, creep) = swing(&w, step, theta, duration);
-    let s = complete_periodic_step(
-        &w,
-        shot,
-        creep,
-        (step, 0.0),
-        &PushOffSolve::adaptive(0.0, integrator),
-        PositiveWork::Integrated,
-    )
-    .unwrap();
+    let s = complete(&w, (shot, creep), (step, 0.0), integrator).unwrap();
     (w, s)
 }
 
@@ -349,15 +345,7 @@ fn a_body_whose_stance_leg_is_not_its_thigh_and_shank_is_refused() {
     assert!(w.body.stance_leg_mismatch().is_some());
     let step = 0.7;
     let (shot, creep) = swing(&w, step, 0.1, 0.4);
-    let e = complete_periodic_step(
-        &w,
-        shot,
-        creep,
-        (step, 0.0),
-        &PushOffSolve::adaptive(0.0, &IntegratorSettings::default()),
-        PositiveWork::Integrated,
-    )
-    .unwrap_err();
+    let e = complete(&w, (shot, creep), (step, 0.0), &IntegratorSettings::default()).unwrap_err();
     assert!(e.to_string().contains("body.stance_leg"), "{e}");
 }
 
@@ -483,15 +471,7 @@ fn steps_with_an_impulse_balance_their_energy_and_without_one_are_unchanged() {
             let impulse = 30.0 * next();
             let solved = || swing(&w, step, theta, duration);
             let (shot, creep) = solved();
-            let s = complete_periodic_step(
-                &w,
-                shot,
-                creep,
-                (step, impulse),
-                &PushOffSolve::adaptive(0.0, &integrator),
-                PositiveWork::Integrated,
-            )
-            .unwrap();
+            let s = complete(&w, (shot, creep), (step, impulse), &integrator).unwrap();
             let end = s.periodic().unwrap();
             let l = &end.ledger;
             let scale = l.supplied.abs() + l.dissipated.abs() + s.ledger.initial_energy.abs();
@@ -501,25 +481,9 @@ fn steps_with_an_impulse_balance_their_energy_and_without_one_are_unchanged() {
             assert!((end.phase.end_rate - s.shot.initial_rates[STANCE]).abs() < 1e-9);
             // No impulse: the after-heel-strike step, bit for bit.
             let (shot, creep) = solved();
-            let zero = complete_periodic_step(
-                &w,
-                shot,
-                creep,
-                (step, 0.0),
-                &PushOffSolve::adaptive(0.0, &integrator),
-                PositiveWork::Integrated,
-            )
-            .unwrap();
+            let zero = complete(&w, (shot, creep), (step, 0.0), &integrator).unwrap();
             let (shot, creep) = solved();
-            let same = complete_periodic_step(
-                &w,
-                shot,
-                creep,
-                (step, 0.0),
-                &PushOffSolve::adaptive(0.0, &integrator),
-                PositiveWork::Integrated,
-            )
-            .unwrap();
+            let same = complete(&w, (shot, creep), (step, 0.0), &integrator).unwrap();
             assert_eq!(zero, same);
             let z = zero.periodic().unwrap();
             assert_eq!(z.ledger.pre_emptive_push_off, 0.0);
