@@ -13,7 +13,7 @@
 
 use crate::error::GaitError;
 use crate::observed::{compare, CurvePoint, DataSet};
-use crate::output::{sorted, write_json};
+use crate::output::{fnv1a, sorted, write_json};
 use crate::plot::{self, Curve, Scatter};
 use crate::provenance::{ModelRecord, Provenance};
 use crate::results::{curve_of, Point};
@@ -22,12 +22,14 @@ use crate::sweep::{self, SweepOptions};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::goldensectionsearch::GoldenSectionSearch;
 use gait_optim::cost::CostTerm;
+use gait_optim::gait::ScreeningMemo;
 use plotters::style::RGBColor;
 use serde::Serialize;
 use serde_json::json;
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
 
 /// The cost term whose coefficient a calibration chooses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -183,6 +185,9 @@ struct Sweeps<'a> {
     calibrated: Calibrated,
     work: &'a Path,
     curves: RefCell<Vec<(f64, Vec<CurvePoint>, usize)>>,
+    /// The screenings the sweeps share (their runs differ only in the coefficient), and what
+    /// the runs share ([`fingerprint`]).
+    screening: (Arc<ScreeningMemo>, String),
 }
 
 impl Sweeps<'_> {
@@ -201,6 +206,7 @@ impl Sweeps<'_> {
         let run = runfile::parse(&format!("{} ({field} {c:.6e})", self.loaded.path), &text)?;
         let options = SweepOptions {
             skip_figures: true,
+            screening: Some((Arc::clone(&self.screening.0), self.screening.1.clone())),
             ..Default::default()
         };
         let summary = sweep::run(&run, &self.work.join(format!("c={c:.6e}")), &options)?;
@@ -222,6 +228,20 @@ impl Sweeps<'_> {
             optimal_points,
         })
     }
+}
+
+/// What every trial's run of `loaded` shares: the run as written without its `calibrate` block
+/// and the coefficient `calibrated`, hashed with its path and the tool's build.
+fn fingerprint(loaded: &Loaded, calibrated: Calibrated) -> Result<String, GaitError> {
+    let mut source = loaded.source.clone();
+    if let Some(obj) = source.as_object_mut() {
+        obj.remove("calibrate");
+        obj.remove(calibrated.field());
+    }
+    let text = serde_json::to_string(&source).map_err(|e| GaitError::field("calibrate", e.to_string()))?;
+    Ok(fnv1a(
+        format!("{}|{}|{text}", loaded.path, crate::output::build()).as_bytes(),
+    ))
 }
 
 /// The objective as argmin sees it: the cadence relative RMSE against `data`, infinite without
@@ -369,6 +389,7 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         calibrated,
         work: &work,
         curves: RefCell::new(Vec::new()),
+        screening: (Arc::new(ScreeningMemo::default()), fingerprint(loaded, calibrated)?),
     };
     let without = sweeps.trial(0.0, &data)?;
     let (searched, _) = search(&sweeps, &data, &spec)?;

@@ -26,7 +26,7 @@
 
 use crate::cost::CostTerm;
 use crate::gait::{Evaluation, GaitProblem, GaitState, Margin, TOE_REACH};
-use crate::sqp::{multistart, ConstrainedProblem, SqpSettings, Status};
+use crate::sqp::{multistart_from, ConstrainedProblem, SqpSettings, Status};
 use crate::status::OptimumStatus;
 use nalgebra::{DVector, Vector3};
 use std::collections::BTreeMap;
@@ -288,7 +288,8 @@ fn optimize_within(
     starts.extend(candidates(problem, settings));
     let keep = settings.keep + extra_starts.len();
     let penalty = 1e3;
-    let mut sol = match multistart(problem, state, &starts, keep, penalty, &settings.sqp) {
+    let screened = problem.screen_candidates(state, &starts);
+    let mut sol = match multistart_from(problem, state, &starts, screened, keep, penalty, &settings.sqp) {
         Ok(sol) => sol,
         Err(e) => {
             // No start could even be evaluated: the grid is the evidence, or the way in.

@@ -56,6 +56,7 @@ pub fn run(args: Args) -> Result<String, GaitError> {
         shard: args.shard.as_deref().map(shard).transpose()?,
         skip_figures: false,
         cancel: None,
+        screening: None,
     };
     let summary = sweep::run(&loaded, Path::new(&args.out), &options)?;
     let warnings: String = summary.warnings.iter().map(|w| format!("\nwarning: {w}")).collect();

@@ -24,7 +24,7 @@ use crate::record::OptimumRecord;
 use crate::results::{Point, Summary};
 use crate::runfile::{speeds, Loaded, RunFile, MAX_POINTS};
 use finalise::{finalise, sweep_command, Ending};
-use gait_optim::gait::GaitState;
+use gait_optim::gait::{GaitState, ScreeningMemo};
 use gait_optim::optimum::{optimize, OptimizeSettings};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::DVector;
@@ -51,6 +51,11 @@ pub struct SweepOptions {
     /// Set from another thread to stop the sweep before its next point
     /// ([`GaitError::Interrupted`]); the points finished so far stay on disk.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// A screening memo shared with other sweeps whose runs differ from this one only in their
+    /// cost coefficients (a calibration's trials), and a fingerprint of what they share: each
+    /// first-pass point re-costs the screening kept under its variant and speed instead of
+    /// solving it again (see [`ScreeningMemo`]). `None` (the default): no memo.
+    pub screening: Option<(Arc<ScreeningMemo>, String)>,
 }
 
 /// One point of the sweep to compute.
@@ -115,7 +120,8 @@ fn store(path: &Path, key: &str, point: &Option<Point>) -> Result<(), GaitError>
 /// Optimises one point; `neighbours` are points of nearby speeds with a gait (optimal or
 /// max-iterations) to start from (the continuation pass) or empty (the first pass, with the
 /// screening grid).
-fn solve(t: &Task, neighbours: &[&Point], time_limit_s: Option<f64>) -> Point {
+fn solve(t: &Task, neighbours: &[&Point], options: &SweepOptions) -> Point {
+    let time_limit_s = options.point_time_limit_s;
     let optimum = match problem(&t.run, t.speed) {
         Err(e) => OptimumRecord::failed(t.speed, &e.to_string()),
         Ok(p) => {
@@ -123,6 +129,11 @@ fn solve(t: &Task, neighbours: &[&Point], time_limit_s: Option<f64>) -> Point {
             let mut state = GaitState::default();
             if let Some(r) = neighbours.iter().find_map(|n| n.initial_rates()) {
                 state.warm_start(r);
+            }
+            // Only the first pass screens the grid, from a state of its own.
+            if let (Some((memo, fingerprint)), true) = (&options.screening, neighbours.is_empty()) {
+                let key = fnv1a(format!("{fingerprint}|{}|{:.12}", t.variant, t.speed).as_bytes());
+                state.share_screening(Arc::clone(memo), key);
             }
             OptimumRecord::from(&optimize(
                 &p,
@@ -260,8 +271,7 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Summar
                     return Err(stopped());
                 }
                 let nb = neighbours(t);
-                let p = (n == 1 || !nb.is_empty())
-                    .then(|| solve(t, &nb.iter().collect::<Vec<_>>(), options.point_time_limit_s));
+                let p = (n == 1 || !nb.is_empty()).then(|| solve(t, &nb.iter().collect::<Vec<_>>(), options));
                 store(&path, &key, &p)?;
                 bar.inc(1);
                 Ok(p)

@@ -14,6 +14,7 @@ pub mod names;
 pub mod periodic;
 pub mod problem;
 pub mod sampling;
+pub mod screening;
 pub mod sensitivity;
 pub mod state;
 pub mod warm_start;
@@ -28,4 +29,5 @@ pub use names::{
 };
 pub use problem::{check_speed, GaitProblem};
 pub use sampling::{SamplePoint, Sampling};
+pub use screening::ScreeningMemo;
 pub use state::{Accuracy, GaitState, DEFAULT_SAMPLES, SCREENING_TOLERANCE};

@@ -5,11 +5,13 @@
 
 use super::evaluation::Evaluation;
 use super::sampling::{SamplePoint, Sampling};
+use super::screening::ScreeningMemo;
 use super::warm_start::{PeriodicWarmStart, MAX_DESIGN};
 use crate::error::OptimError;
 use gait_model::integrate::Method;
 use gait_model::shooting::ShootingSettings;
 use nalgebra::{DVector, Vector3};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The default samples of the swing per path constraint.
@@ -57,6 +59,9 @@ pub struct GaitState {
     deadline: Option<(Instant, f64)>,
     /// The last evaluation the SQP asked for, at its design and samples.
     pub(super) last: Option<(DVector<f64>, Sampling, Evaluation)>,
+    /// The screening memo this point shares with problems that differ only in their cost, and
+    /// the point's key in it.
+    screening: Option<(Arc<ScreeningMemo>, String)>,
 }
 
 impl Default for GaitState {
@@ -68,6 +73,7 @@ impl Default for GaitState {
             sampling: Sampling::even(DEFAULT_SAMPLES),
             deadline: None,
             last: None,
+            screening: None,
         }
     }
 }
@@ -76,6 +82,22 @@ impl GaitState {
     /// Seeds the next swing's Newton guess (rad/s), e.g. from a neighbouring speed's optimum.
     pub fn warm_start(&mut self, rates: Vector3<f64>) {
         self.warm = Some(rates);
+    }
+
+    /// Shares `memo` for this point's screening under `key`, which must name everything but the
+    /// cost's coefficients that decides the point's dynamics (see [`ScreeningMemo`]).
+    pub fn share_screening(&mut self, memo: Arc<ScreeningMemo>, key: String) {
+        self.screening = Some((memo, key));
+    }
+
+    /// The screening memo shared and this point's key in it.
+    pub(super) fn screening(&self) -> Option<(Arc<ScreeningMemo>, String)> {
+        self.screening.clone()
+    }
+
+    /// Whether evaluations have a deadline.
+    pub(super) fn has_time_limit(&self) -> bool {
+        self.deadline.is_some()
     }
 
     /// Evenly spaced samples of the swing per path constraint.

@@ -1,7 +1,7 @@
 //! Drivers of the SQP: one run through argmin's executor, and the multistart that keeps the
 //! best of several.
 
-use super::problem::ConstrainedProblem;
+use super::problem::{ConstrainedProblem, Point};
 use super::settings::SqpSettings;
 use super::solver::{Solution, Sqp};
 use crate::error::OptimError;
@@ -37,10 +37,18 @@ pub fn run<O: ConstrainedProblem>(
     Ok(sol)
 }
 
-/// Multistart, evaluating `problem` in `state`: screens every candidate ([`ConstrainedProblem::screen`]), keeps the `keep` best
-/// by l1 merit (penalty `penalty`) and runs the SQP from each in order; returns the best feasible
-/// solution (lowest objective), else the least infeasible one. Candidates that fail to evaluate are skipped. The evaluation
-/// count covers the screening too.
+/// The screening of `candidates` ([`ConstrainedProblem::screen`]), evaluated in `state` in
+/// their order: each candidate's point, or why it could not be evaluated.
+pub fn screen<O: ConstrainedProblem>(
+    problem: &O,
+    state: &mut O::State,
+    candidates: &[DVector<f64>],
+) -> Vec<Result<Point, OptimError>> {
+    candidates.iter().map(|c| problem.screen(state, c)).collect()
+}
+
+/// Multistart, evaluating `problem` in `state`: screens every candidate ([`screen`]) and runs
+/// [`multistart_from`] on the result.
 pub fn multistart<O: ConstrainedProblem>(
     problem: &O,
     state: &mut O::State,
@@ -49,19 +57,37 @@ pub fn multistart<O: ConstrainedProblem>(
     penalty: f64,
     settings: &SqpSettings,
 ) -> Result<Solution, OptimError> {
-    let mut screened: Vec<(f64, usize)> = Vec::new();
+    let screened = screen(problem, state, candidates);
+    multistart_from(problem, state, candidates, screened, keep, penalty, settings)
+}
+
+/// Multistart from `candidates` whose screening gave `screened` (in their order): keeps the
+/// `keep` best by l1 merit (penalty `penalty`) and runs the SQP from each in order, evaluating
+/// `problem` in `state`; returns the best feasible solution (lowest objective), else the least
+/// infeasible one. Candidates that failed to evaluate are skipped. The evaluation count covers
+/// the screening too.
+pub fn multistart_from<O: ConstrainedProblem>(
+    problem: &O,
+    state: &mut O::State,
+    candidates: &[DVector<f64>],
+    screened: Vec<Result<Point, OptimError>>,
+    keep: usize,
+    penalty: f64,
+    settings: &SqpSettings,
+) -> Result<Solution, OptimError> {
+    let mut ranked: Vec<(f64, usize)> = Vec::new();
     let mut last_error = None;
-    for (i, c) in candidates.iter().enumerate() {
-        match problem.screen(state, c) {
-            Ok(p) if p.objective.is_finite() => screened.push((p.objective + penalty * p.violation(), i)),
+    for (i, p) in screened.into_iter().enumerate() {
+        match p {
+            Ok(p) if p.objective.is_finite() => ranked.push((p.objective + penalty * p.violation(), i)),
             Ok(_) => {}
             Err(e) => last_error = Some(e),
         }
     }
-    screened.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut best: Option<Solution> = None;
     let mut evaluations = candidates.len();
-    for &(_, i) in screened.iter().take(keep.max(1)) {
+    for &(_, i) in ranked.iter().take(keep.max(1)) {
         match run(problem, state, candidates[i].clone(), settings) {
             Ok(sol) => {
                 evaluations += sol.evaluations;

@@ -15,7 +15,7 @@ mod problem;
 mod settings;
 mod solver;
 
-pub use drivers::{multistart, run};
+pub use drivers::{multistart, multistart_from, run, screen};
 pub use problem::{ConstrainedProblem, Derivatives, Point};
 pub use settings::SqpSettings;
 pub use solver::{Solution, Sqp, Status};
