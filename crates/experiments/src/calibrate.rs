@@ -7,13 +7,14 @@
 //! curve (the full two-pass sweep over its `speeds_m_s`) against the data set, exactly the
 //! figure a sweep's summary reports. A log-spaced scan brackets the best coefficient, argmin's
 //! golden-section search refines it, and the best of every coefficient tried in the range (the
-//! cross-validation's searches included) is chosen. The result is a file (`kuo.json`, or `hip_spring.json`) that
+//! cross-validation's searches included) is chosen. The trials' sweeps share their screening
+//! grids, which the coefficient does not change (see [`crate::sweep`]). The result is a file (`kuo.json`, or `hip_spring.json`) that
 //! run files read with `kuo_calibration` (`hip_spring_calibration`), so no calibrated number is
 //! ever written into code or a run file by hand.
 
 use crate::error::GaitError;
 use crate::observed::{compare, CurvePoint, DataSet};
-use crate::output::{fnv1a, sorted, write_json};
+use crate::output::{sorted, write_json};
 use crate::plot::{self, Curve, Scatter};
 use crate::provenance::{ModelRecord, Provenance};
 use crate::results::{curve_of, Point};
@@ -185,9 +186,8 @@ struct Sweeps<'a> {
     calibrated: Calibrated,
     work: &'a Path,
     curves: RefCell<Vec<(f64, Vec<CurvePoint>, usize)>>,
-    /// The screenings the sweeps share (their runs differ only in the coefficient), and what
-    /// the runs share ([`fingerprint`]).
-    screening: (Arc<ScreeningMemo>, String),
+    /// The screenings the sweeps share: their runs differ only in the coefficient.
+    screening: Arc<ScreeningMemo>,
 }
 
 impl Sweeps<'_> {
@@ -206,7 +206,7 @@ impl Sweeps<'_> {
         let run = runfile::parse(&format!("{} ({field} {c:.6e})", self.loaded.path), &text)?;
         let options = SweepOptions {
             skip_figures: true,
-            screening: Some((Arc::clone(&self.screening.0), self.screening.1.clone())),
+            screening: Some(Arc::clone(&self.screening)),
             ..Default::default()
         };
         let summary = sweep::run(&run, &self.work.join(format!("c={c:.6e}")), &options)?;
@@ -228,20 +228,6 @@ impl Sweeps<'_> {
             optimal_points,
         })
     }
-}
-
-/// What every trial's run of `loaded` shares: the run as written without its `calibrate` block
-/// and the coefficient `calibrated`, hashed with its path and the tool's build.
-fn fingerprint(loaded: &Loaded, calibrated: Calibrated) -> Result<String, GaitError> {
-    let mut source = loaded.source.clone();
-    if let Some(obj) = source.as_object_mut() {
-        obj.remove("calibrate");
-        obj.remove(calibrated.field());
-    }
-    let text = serde_json::to_string(&source).map_err(|e| GaitError::field("calibrate", e.to_string()))?;
-    Ok(fnv1a(
-        format!("{}|{}|{text}", loaded.path, crate::output::build()).as_bytes(),
-    ))
 }
 
 /// The objective as argmin sees it: the cadence relative RMSE against `data`, infinite without
@@ -389,7 +375,7 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         calibrated,
         work: &work,
         curves: RefCell::new(Vec::new()),
-        screening: (Arc::new(ScreeningMemo::default()), fingerprint(loaded, calibrated)?),
+        screening: Arc::default(),
     };
     let without = sweeps.trial(0.0, &data)?;
     let (searched, _) = search(&sweeps, &data, &spec)?;

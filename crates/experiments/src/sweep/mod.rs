@@ -2,6 +2,11 @@
 //! continuation pass that re-solves each speed from its neighbours' gaits (optimal, or feasible
 //! where the search ran out of iterations) and keeps the better.
 //!
+//! Points whose variants differ only in their cost (and the same speed) run one after the other
+//! on one thread, and all but the first re-cost the first's screening grid instead of solving it
+//! again ([`gait_optim::gait::ScreeningMemo`]): the dynamics of a screening design do not depend
+//! on the cost, so the results are the same bit for bit.
+//!
 //! Each finished point is written at once (atomically) under `DIR/points/`, keyed by the tool
 //! version, the variant's resolved run and the speed, so an interrupted sweep resumes where it
 //! stopped. Both passes read only results of the pass before, so the output is byte-identical
@@ -51,11 +56,12 @@ pub struct SweepOptions {
     /// Set from another thread to stop the sweep before its next point
     /// ([`GaitError::Interrupted`]); the points finished so far stay on disk.
     pub cancel: Option<Arc<AtomicBool>>,
-    /// A screening memo shared with other sweeps whose runs differ from this one only in their
-    /// cost coefficients (a calibration's trials), and a fingerprint of what they share: each
-    /// first-pass point re-costs the screening kept under its variant and speed instead of
-    /// solving it again (see [`ScreeningMemo`]). `None` (the default): no memo.
-    pub screening: Option<(Arc<ScreeningMemo>, String)>,
+    /// The screenings to share with other sweeps (a calibration's trials, whose runs differ
+    /// only in a cost coefficient); `None` (the default): the sweep's own. Within it, the
+    /// first pass of every point whose dynamics (its variant's run but for the cost, and its
+    /// speed) match a point screened before re-costs that screening instead of solving it
+    /// again (see [`ScreeningMemo`]).
+    pub screening: Option<Arc<ScreeningMemo>>,
 }
 
 /// One point of the sweep to compute.
@@ -68,6 +74,8 @@ struct Task {
     run: Arc<RunFile>,
     speed: f64,
     key: String,
+    /// What decides the point's dynamics: its variant's run but for the cost, hashed.
+    dynamics: String,
 }
 
 /// A point file: the key it was computed under and the point (`None`: the continuation pass
@@ -120,8 +128,7 @@ fn store(path: &Path, key: &str, point: &Option<Point>) -> Result<(), GaitError>
 /// Optimises one point; `neighbours` are points of nearby speeds with a gait (optimal or
 /// max-iterations) to start from (the continuation pass) or empty (the first pass, with the
 /// screening grid).
-fn solve(t: &Task, neighbours: &[&Point], options: &SweepOptions) -> Point {
-    let time_limit_s = options.point_time_limit_s;
+fn solve(t: &Task, neighbours: &[&Point], time_limit_s: Option<f64>, screening: &Arc<ScreeningMemo>) -> Point {
     let optimum = match problem(&t.run, t.speed) {
         Err(e) => OptimumRecord::failed(t.speed, &e.to_string()),
         Ok(p) => {
@@ -131,9 +138,9 @@ fn solve(t: &Task, neighbours: &[&Point], options: &SweepOptions) -> Point {
                 state.warm_start(r);
             }
             // Only the first pass screens the grid, from a state of its own.
-            if let (Some((memo, fingerprint)), true) = (&options.screening, neighbours.is_empty()) {
-                let key = fnv1a(format!("{fingerprint}|{}|{:.12}", t.variant, t.speed).as_bytes());
-                state.share_screening(Arc::clone(memo), key);
+            if neighbours.is_empty() {
+                let key = fnv1a(format!("{}|{:.12}", t.dynamics, t.speed).as_bytes());
+                state.share_screening(Arc::clone(screening), key);
             }
             OptimumRecord::from(&optimize(
                 &p,
@@ -205,6 +212,7 @@ fn tasks(loaded: &Loaded, grid: &[f64], out: &Path, options: &SweepOptions) -> R
             .map_or(String::new(), |s| format!("|limit={s}"));
         std::fs::create_dir_all(variant_dir(out, *vi, &name)).map_err(|e| GaitError::io(out, e))?;
         let shared = Arc::new(run.clone());
+        let dynamics = dynamics_key(run)?;
         for &speed in grid {
             let key = fnv1a(format!("{variant_key}|{speed:.12}{limit}").as_bytes());
             tasks.push(Task {
@@ -213,10 +221,60 @@ fn tasks(loaded: &Loaded, grid: &[f64], out: &Path, options: &SweepOptions) -> R
                 run: Arc::clone(&shared),
                 speed,
                 key,
+                dynamics: dynamics.clone(),
             });
         }
     }
     Ok((variants, tasks))
+}
+
+/// The indices of `tasks` grouped by dynamics and speed, each group in task order, the groups in
+/// the order of their first task.
+fn shared_screenings(tasks: &[Task]) -> Vec<Vec<usize>> {
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut index: std::collections::HashMap<(&str, u64), usize> = std::collections::HashMap::new();
+    for (i, t) in tasks.iter().enumerate() {
+        let g = *index
+            .entry((t.dynamics.as_str(), t.speed.to_bits()))
+            .or_insert_with(|| {
+                groups.push(Vec::new());
+                groups.len() - 1
+            });
+        groups[g].push(i);
+    }
+    groups
+}
+
+/// What decides the dynamics of run `run`'s points (the walker, closure, heel strike, swing
+/// actuation, integrator, ...): the run without its names and its cost, but with whether the
+/// cost charges the anti-gravity work (a search measures that work only then), with the tool and
+/// its build, hashed. Runs that differ only in their cost share it, so that their screenings
+/// can be shared.
+fn dynamics_key(run: &RunFile) -> Result<String, GaitError> {
+    let mut value = serde_json::to_value(run).map_err(|e| GaitError::field("run", e.to_string()))?;
+    if let Some(obj) = value.as_object_mut() {
+        for field in [
+            "name",
+            "label",
+            "description",
+            "cost",
+            "kuo_coefficient",
+            "kuo_calibration",
+            "hip_spring_coefficient",
+            "hip_spring_calibration",
+            "calibrate",
+            "data_sets",
+        ] {
+            obj.remove(field);
+        }
+        let charged = run.cost.contains(&gait_optim::cost::CostTerm::AntiGravityWork);
+        obj.insert(
+            "cost_charges_anti_gravity_work".into(),
+            serde_json::Value::Bool(charged),
+        );
+    }
+    let text = serde_json::to_string(&value).map_err(|e| GaitError::field("run", e.to_string()))?;
+    Ok(fnv1a(format!("{TOOL}|{}|{text}", build()).as_bytes()))
 }
 
 fn progress_bar(len: usize) -> ProgressBar {
@@ -250,33 +308,54 @@ pub fn run(loaded: &Loaded, out: &Path, options: &SweepOptions) -> Result<Summar
         .ok_or_else(|| GaitError::field("speeds_m_s", "required by `gait sweep`"))?;
     let grid = speeds(spec).map_err(|r| GaitError::field("speeds_m_s", r))?;
     let (variants, tasks) = tasks(loaded, &grid, out, options)?;
+    let screening = options.screening.clone().unwrap_or_default();
     let bar = progress_bar(2 * tasks.len());
     let computed = std::sync::atomic::AtomicUsize::new(0);
     let budget = options.stop_after.unwrap_or(usize::MAX);
     // One pass over every task; a task without starts in the continuation pass is not solved.
+    // The points that share dynamics and speed go to one thread, one after the other, so that
+    // the first screens and the others re-cost its screening.
+    let groups = shared_screenings(&tasks);
     let pass = |n: u8, neighbours: &(dyn Fn(&Task) -> Vec<Point> + Sync)| -> Result<Vec<Option<Point>>, GaitError> {
-        tasks
-            .par_iter()
-            .map(|t| {
-                let path = point_file(out, t, n);
-                let key = format!("{}-{n}", t.key);
-                if let Some(p) = cached(&path, &key) {
+        let solved = groups.par_iter().map(|group| {
+            group
+                .iter()
+                .map(|&i| {
+                    let t = &tasks[i];
+                    let path = point_file(out, t, n);
+                    let key = format!("{}-{n}", t.key);
+                    if let Some(p) = cached(&path, &key) {
+                        bar.inc(1);
+                        return Ok((i, p));
+                    }
+                    if options.cancel.as_ref().is_some_and(|c| c.load(Ordering::SeqCst)) {
+                        return Err(GaitError::Interrupted);
+                    }
+                    if computed.fetch_add(1, Ordering::SeqCst) >= budget {
+                        return Err(stopped());
+                    }
+                    let nb = neighbours(t);
+                    let p = (n == 1 || !nb.is_empty()).then(|| {
+                        solve(
+                            t,
+                            &nb.iter().collect::<Vec<_>>(),
+                            options.point_time_limit_s,
+                            &screening,
+                        )
+                    });
+                    store(&path, &key, &p)?;
                     bar.inc(1);
-                    return Ok(p);
-                }
-                if options.cancel.as_ref().is_some_and(|c| c.load(Ordering::SeqCst)) {
-                    return Err(GaitError::Interrupted);
-                }
-                if computed.fetch_add(1, Ordering::SeqCst) >= budget {
-                    return Err(stopped());
-                }
-                let nb = neighbours(t);
-                let p = (n == 1 || !nb.is_empty()).then(|| solve(t, &nb.iter().collect::<Vec<_>>(), options));
-                store(&path, &key, &p)?;
-                bar.inc(1);
-                Ok(p)
-            })
-            .collect()
+                    Ok((i, p))
+                })
+                .collect::<Result<Vec<_>, GaitError>>()
+        });
+        let mut points: Vec<Option<Point>> = vec![None; tasks.len()];
+        for group in solved.collect::<Result<Vec<_>, GaitError>>()? {
+            for (i, p) in group {
+                points[i] = p;
+            }
+        }
+        Ok(points)
     };
     let first: Vec<Point> = pass(1, &|_| Vec::new())?.into_iter().flatten().collect();
     if first.len() != tasks.len() {
@@ -347,6 +426,56 @@ mod tests {
         assert!(pass_settings(true, None).step_fractions.is_empty());
     }
 
+    /// Runs that differ only in their names and cost share a dynamics key; a change of the
+    /// model, of the closure or of whether the cost charges the anti-gravity work (which a
+    /// search measures only then) gives another.
+    #[test]
+    fn only_runs_that_differ_in_their_cost_share_their_dynamics() {
+        let key = |extra: &str| {
+            let text = format!(r#"{{"body": {{"height_m": 1.75, "mass_kg": 70.0}}{extra}}}"#);
+            dynamics_key(&crate::runfile::parse("t.json", &text).unwrap().run).unwrap()
+        };
+        let base = key(r#", "name": "a""#);
+        assert_eq!(
+            base,
+            key(r#", "name": "b", "description": "other", "cost": ["heel_strike"]"#)
+        );
+        assert_eq!(
+            base,
+            key(r#", "cost": ["heel_strike", "kuo_swing"], "kuo_coefficient": 0.3"#)
+        );
+        assert_ne!(base, key(r#", "knee_friction": 0.02"#));
+        assert_ne!(base, key(r#", "timing": {"closure": "hip-travel"}"#));
+        assert_ne!(base, key(r#", "cost": ["heel_strike", "anti_gravity_work"]"#));
+    }
+
+    /// The points of one dynamics and speed form one group, in task order; the groups keep the
+    /// order of their first points.
+    #[test]
+    fn points_that_can_share_a_screening_are_grouped() {
+        let run = Arc::new(
+            crate::runfile::parse("t.json", r#"{"body": {"height_m": 1.75, "mass_kg": 70.0}}"#)
+                .unwrap()
+                .run,
+        );
+        let task = |variant: usize, dynamics: &str, speed: f64| Task {
+            variant,
+            name: format!("v{variant}"),
+            run: Arc::clone(&run),
+            speed,
+            key: String::new(),
+            dynamics: dynamics.into(),
+        };
+        let tasks = [
+            task(0, "a", 1.0),
+            task(0, "a", 1.1),
+            task(1, "b", 1.0),
+            task(2, "a", 1.0),
+            task(2, "a", 1.1),
+        ];
+        assert_eq!(shared_screenings(&tasks), vec![vec![0, 3], vec![1, 4], vec![2]]);
+    }
+
     #[test]
     fn nearby_speeds_never_share_a_file() {
         let task = |speed: f64| Task {
@@ -359,6 +488,7 @@ mod tests {
             ),
             speed,
             key: String::new(),
+            dynamics: String::new(),
         };
         let out = Path::new("/tmp/x");
         assert_ne!(point_file(out, &task(1.00001), 1), point_file(out, &task(1.00002), 1));

@@ -12,11 +12,11 @@ use super::state::{Accuracy, GaitState};
 use crate::cost::{CostModel, CostTerm};
 use crate::error::OptimError;
 use crate::sqp::{ConstrainedProblem, Derivatives, Point};
-use gait_model::energy::{anti_gravity_positive_work, PositiveWork};
+use gait_model::energy::{anti_gravity_positive_work, Ledger, PeriodicLedger, PositiveWork};
 use gait_model::impact::HeelStrike;
 use gait_model::scalar::Scalar;
 use gait_model::shooting::{shoot, solve, Boundary, CreepSettings, CreepStep, ShootingSettings, Shot};
-use gait_model::step::{complete_step, Step};
+use gait_model::step::complete_step;
 use gait_model::walker::{Walker, SWING_LINKS};
 use nalgebra::DVector;
 use std::borrow::Cow;
@@ -307,7 +307,7 @@ impl GaitProblem {
             step.ledger.anti_gravity_positive_work =
                 anti_gravity_positive_work(&self.walker.swing, &step.shot.trajectory);
         }
-        let (terms, cost_per_m) = self.cost_of(&gait, &step);
+        let (terms, cost_per_m) = self.cost_of(&gait, &step.ledger, step.periodic().map(|p| &p.ledger));
         let (margins, min_foot_height, path) = self.margins(state.sampling(), &gait, &step, measure)?;
         Ok(Evaluation {
             gait,
@@ -320,13 +320,18 @@ impl GaitProblem {
         })
     }
 
-    /// The cost's terms (J per step) and the cost (J/m) of `step` of gait `gait`, with this
+    /// The cost's terms (J per step) and the cost (J/m) of a step of gait `gait` with the
+    /// swing's ledger `ledger` and, for a periodic step, the whole step's `periodic`, with this
     /// problem's walker (the design's, for a problem from [`GaitProblem::at_design`]).
-    pub(super) fn cost_of(&self, gait: &Gait, step: &Step) -> (Vec<(CostTerm, f64)>, f64) {
-        let periodic = step.periodic().map(|p| &p.ledger);
+    pub(super) fn cost_of(
+        &self,
+        gait: &Gait,
+        ledger: &Ledger,
+        periodic: Option<&PeriodicLedger>,
+    ) -> (Vec<(CostTerm, f64)>, f64) {
         let terms = self
             .cost
-            .per_step(&self.walker, self.speed, gait.step_length, &step.ledger, periodic);
+            .per_step(&self.walker, self.speed, gait.step_length, ledger, periodic);
         let cost_per_m = terms.iter().map(|t| t.1).sum::<f64>() / gait.step_length;
         (terms, cost_per_m)
     }

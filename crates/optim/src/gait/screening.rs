@@ -4,11 +4,12 @@
 //! state in the same order at every trial, so the second trial on re-costs the first's
 //! evaluations instead of solving them again, with the same numbers bit for bit.
 
-use super::evaluation::{Evaluation, Measure};
+use super::evaluation::{Evaluation, Gait, Measure};
 use super::problem::GaitProblem;
 use super::state::{Accuracy, GaitState};
 use crate::error::OptimError;
 use crate::sqp::{screen, Point};
+use gait_model::energy::{Ledger, PeriodicLedger};
 use nalgebra::DVector;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -28,13 +29,33 @@ impl std::fmt::Debug for ScreeningMemo {
     }
 }
 
-/// One point's screening: the candidates, their evaluations in order, and the state after them
-/// (the warm starts the searches that follow begin from).
+/// One point's screening: the candidates, what their evaluations give a cost (in order), and
+/// the state after them (the warm starts the searches that follow begin from).
 #[derive(Debug)]
 struct Screening {
     candidates: Vec<DVector<f64>>,
-    evaluations: Vec<Result<Evaluation, OptimError>>,
+    evaluations: Vec<Result<Costable, OptimError>>,
     after: GaitState,
+}
+
+/// What a cost and the SQP read of an evaluation: a few hundred numbers, not its trajectories.
+#[derive(Debug)]
+struct Costable {
+    gait: Gait,
+    ledger: Ledger,
+    periodic: Option<PeriodicLedger>,
+    path: DVector<f64>,
+}
+
+impl Costable {
+    fn of(e: &Evaluation) -> Self {
+        Costable {
+            gait: e.gait,
+            ledger: e.step.ledger,
+            periodic: e.step.periodic().map(|p| p.ledger),
+            path: e.path.clone(),
+        }
+    }
 }
 
 impl GaitProblem {
@@ -71,7 +92,10 @@ impl GaitProblem {
             .collect();
         let screening = Screening {
             candidates: candidates.to_vec(),
-            evaluations,
+            evaluations: evaluations
+                .iter()
+                .map(|e| e.as_ref().map(Costable::of).map_err(Clone::clone))
+                .collect(),
             after: state.clone(),
         };
         if let Ok(mut m) = memo.entries.lock() {
@@ -80,9 +104,11 @@ impl GaitProblem {
         points
     }
 
-    /// The point of evaluation `e` of design `x` under this problem's cost.
-    fn recost(&self, x: &DVector<f64>, e: &Evaluation) -> Result<Point, OptimError> {
-        let (_, objective) = self.at_design(x.as_slice())?.cost_of(&e.gait, &e.step);
+    /// The point of the kept evaluation `e` of design `x` under this problem's cost.
+    fn recost(&self, x: &DVector<f64>, e: &Costable) -> Result<Point, OptimError> {
+        let (_, objective) = self
+            .at_design(x.as_slice())?
+            .cost_of(&e.gait, &e.ledger, e.periodic.as_ref());
         Ok(Point {
             objective,
             constraints: e.path.clone(),
