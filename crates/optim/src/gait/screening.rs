@@ -1,8 +1,9 @@
 //! Screening evaluations shared by optimisations whose problems differ only in their cost: a
-//! calibration's trials. A screening design's swing, double support and sampled constraints do
-//! not depend on the cost's coefficients, and the screening grid is evaluated from the same
-//! state in the same order at every trial, so the second trial on re-costs the first's
-//! evaluations instead of solving them again, with the same numbers bit for bit.
+//! calibration's trials, and a sweep's variants with the same model, closure and speed. A
+//! screening design's swing, double support and sampled constraints do not depend on the cost,
+//! and the screening grid is evaluated from the same state in the same order each time, so all
+//! but the first re-cost the first's evaluations instead of solving them again, with the same
+//! numbers bit for bit.
 
 use super::evaluation::{Evaluation, Gait, Measure};
 use super::problem::GaitProblem;
@@ -75,6 +76,7 @@ impl GaitProblem {
         let kept = memo.entries.lock().ok().and_then(|m| m.get(&key).cloned());
         if let Some(kept) = kept.filter(|k| k.candidates == candidates) {
             *state = kept.after.clone();
+            state.share_screening(memo, key);
             return kept
                 .candidates
                 .iter()
@@ -96,7 +98,8 @@ impl GaitProblem {
                 .iter()
                 .map(|e| e.as_ref().map(Costable::of).map_err(Clone::clone))
                 .collect(),
-            after: state.clone(),
+            // Without the memo's own link: an entry holding its memo would never be freed.
+            after: state.without_screening(),
         };
         if let Ok(mut m) = memo.entries.lock() {
             m.insert(key, Arc::new(screening));

@@ -95,6 +95,14 @@ impl GaitState {
         self.screening.clone()
     }
 
+    /// A copy of this state that shares no screening memo.
+    pub(super) fn without_screening(&self) -> GaitState {
+        GaitState {
+            screening: None,
+            ..self.clone()
+        }
+    }
+
     /// Whether evaluations have a deadline.
     pub(super) fn has_time_limit(&self) -> bool {
         self.deadline.is_some()
