@@ -29,5 +29,4 @@ pub use names::{
 };
 pub use problem::{check_speed, GaitProblem};
 pub use sampling::{SamplePoint, Sampling};
-pub use screening::ScreeningMemo;
-pub use state::{Accuracy, GaitState, DEFAULT_SAMPLES, SCREENING_TOLERANCE};
+pub use state::{Accuracy, GaitState, ScreeningMemo, DEFAULT_SAMPLES, SCREENING_TOLERANCE};

@@ -5,63 +5,17 @@
 //! but the first re-cost the first's evaluations instead of solving them again, with the same
 //! numbers bit for bit.
 
-use super::evaluation::{Evaluation, Gait, Measure};
+use super::evaluation::{Evaluation, Measure};
 use super::problem::GaitProblem;
-use super::state::{Accuracy, GaitState};
+use super::state::{Accuracy, Costable, GaitState, Screening};
 use crate::error::OptimError;
 use crate::sqp::{screen, Point};
-use gait_model::energy::{Ledger, PeriodicLedger};
 use nalgebra::DVector;
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex};
-
-/// The screenings kept, by the key the caller gives each point (it must name everything that
-/// decides the dynamics: the run without its cost coefficients, the variant and the speed).
-#[derive(Default)]
-pub struct ScreeningMemo {
-    entries: Mutex<HashMap<String, Arc<Screening>>>,
-}
-
-impl std::fmt::Debug for ScreeningMemo {
-    /// The number of points kept, not their evaluations.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let n = self.entries.lock().map_or(0, |m| m.len());
-        write!(f, "ScreeningMemo({n} points)")
-    }
-}
-
-/// One point's screening: the candidates, what their evaluations give a cost (in order), and
-/// the state after them (the warm starts the searches that follow begin from).
-#[derive(Debug)]
-struct Screening {
-    candidates: Vec<DVector<f64>>,
-    evaluations: Vec<Result<Costable, OptimError>>,
-    after: GaitState,
-}
-
-/// What a cost and the SQP read of an evaluation: a few hundred numbers, not its trajectories.
-#[derive(Debug)]
-struct Costable {
-    gait: Gait,
-    ledger: Ledger,
-    periodic: Option<PeriodicLedger>,
-    path: DVector<f64>,
-}
-
-impl Costable {
-    fn of(e: &Evaluation) -> Self {
-        Costable {
-            gait: e.gait,
-            ledger: e.step.ledger,
-            periodic: e.step.periodic().map(|p| p.ledger),
-            path: e.path.clone(),
-        }
-    }
-}
+use std::sync::Arc;
 
 impl GaitProblem {
     /// The screening of `candidates` in `state` ([`crate::sqp::screen`]). Where `state` shares
-    /// a [`ScreeningMemo`] (and has no time limit, which would make evaluations depend on the
+    /// a [`super::ScreeningMemo`] (and has no time limit, which would make evaluations depend on the
     /// clock), a screening of the same candidates kept under its key is re-costed with this
     /// problem's cost and `state` set to the state after it; otherwise the candidates are
     /// evaluated and, with a memo, kept.
@@ -131,6 +85,7 @@ fn point_of(e: &Evaluation) -> Point {
 mod tests {
     use super::*;
     use crate::cost::{CostModel, CostTerm};
+    use crate::gait::ScreeningMemo;
     use crate::gait::{FixedFraction, Periodic, Timing};
     use crate::optimum::{candidates, OptimizeSettings};
     use gait_model::body::Body;

@@ -3,15 +3,16 @@
 //! drivers at once); each driver owns a [`GaitState`] and passes it to every evaluation, as
 //! pinocchio keeps a `Model` apart from its `Data`.
 
-use super::evaluation::Evaluation;
+use super::evaluation::{Evaluation, Gait};
 use super::sampling::{SamplePoint, Sampling};
-use super::screening::ScreeningMemo;
 use super::warm_start::{PeriodicWarmStart, MAX_DESIGN};
 use crate::error::OptimError;
+use gait_model::energy::{Ledger, PeriodicLedger};
 use gait_model::integrate::Method;
 use gait_model::shooting::ShootingSettings;
 use nalgebra::{DVector, Vector3};
-use std::sync::Arc;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// The default samples of the swing per path constraint.
@@ -160,6 +161,51 @@ impl GaitState {
         match self.deadline {
             Some((deadline, seconds)) if Instant::now() >= deadline => Err(OptimError::TimeLimit { seconds }),
             _ => Ok(()),
+        }
+    }
+}
+
+/// Screenings shared by optimisations whose problems differ only in their cost (see
+/// [`super::screening`]), kept by the key the caller gives each point (it must name everything that
+/// decides the dynamics: the run without its cost coefficients, the variant and the speed).
+#[derive(Default)]
+pub struct ScreeningMemo {
+    pub(super) entries: Mutex<HashMap<String, Arc<Screening>>>,
+}
+
+impl std::fmt::Debug for ScreeningMemo {
+    /// The number of points kept, not their evaluations.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let n = self.entries.lock().map_or(0, |m| m.len());
+        write!(f, "ScreeningMemo({n} points)")
+    }
+}
+
+/// One point's screening: the candidates, what their evaluations give a cost (in order), and
+/// the state after them (the warm starts the searches that follow begin from).
+#[derive(Debug)]
+pub(super) struct Screening {
+    pub(super) candidates: Vec<DVector<f64>>,
+    pub(super) evaluations: Vec<Result<Costable, OptimError>>,
+    pub(super) after: GaitState,
+}
+
+/// What a cost and the SQP read of an evaluation: a few hundred numbers, not its trajectories.
+#[derive(Debug)]
+pub(super) struct Costable {
+    pub(super) gait: Gait,
+    pub(super) ledger: Ledger,
+    pub(super) periodic: Option<PeriodicLedger>,
+    pub(super) path: DVector<f64>,
+}
+
+impl Costable {
+    pub(super) fn of(e: &Evaluation) -> Self {
+        Costable {
+            gait: e.gait,
+            ledger: e.step.ledger,
+            periodic: e.step.periodic().map(|p| p.ledger),
+            path: e.path.clone(),
         }
     }
 }
