@@ -73,7 +73,9 @@ fn grid_search(problem: &GaitProblem, state: &mut GaitState) -> (InfeasibilityEv
     let mut least: Option<(f64, usize, String)> = None;
     let mut best: Option<(f64, usize, nalgebra::Vector3<f64>)> = None;
     for (i, x) in designs.iter().enumerate() {
-        let Ok(e) = problem.evaluate_gait(state, x) else {
+        // The grid reads the cost and the sampled constraints only, which a search's evaluation
+        // has bit for bit.
+        let Ok(e) = problem.evaluate_for_search(state, x) else {
             continue;
         };
         evaluated += 1;

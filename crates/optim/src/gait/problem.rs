@@ -271,6 +271,17 @@ impl GaitProblem {
         self.evaluate_measuring(state, x, accuracy, Measure::Report)
     }
 
+    /// [`GaitProblem::evaluate_gait`] measuring only what a search reads ([`Measure::Search`]):
+    /// the same cost and sampled constraints bit for bit, without the margins and the lowest
+    /// foot height, for callers that rank designs by those alone (the evidence grid).
+    pub(crate) fn evaluate_for_search(
+        &self,
+        state: &mut GaitState,
+        x: &DVector<f64>,
+    ) -> Result<Evaluation, OptimError> {
+        self.evaluate_measuring(state, x, Accuracy::Problem, Measure::Search)
+    }
+
     /// [`GaitProblem::evaluate_gait_at`], measuring what `measure` says.
     pub(super) fn evaluate_measuring(
         &self,
