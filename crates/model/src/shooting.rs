@@ -9,7 +9,7 @@ use crate::integrate::{hermite5_weights, integrate, Hermite5, IntegratorSettings
 use nalgebra::{SMatrix, SVector};
 
 /// Shooting settings. Defaults: residual tolerance 1e-10 rad, 30 Newton iterations, step
-/// damping halved down to 1/1024, the default integrator.
+/// damping halved down to 1/1024, stagnation after 5 iterations, the default integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShootingSettings {
     /// Convergence when `max_i |q_i(T) - target_i|` falls below this, rad.
@@ -18,6 +18,12 @@ pub struct ShootingSettings {
     pub max_iterations: usize,
     /// Smallest step fraction the line search may take before Newton is declared stalled.
     pub min_damping: f64,
+    /// Newton is declared stagnated when, after this many accepted iterations, the residual is
+    /// still above [`STAGNATION_RESIDUAL`] and has not halved over the last this many (0: never).
+    /// Far from every solution a damped Newton creeps along with steps that barely reduce the
+    /// residual; each of its shots is a long integration of a wild swing, so the budget would
+    /// cost more than creeping in the swing time, which a failure hands the problem to.
+    pub stagnation_iterations: usize,
     /// The integrator used for every shot.
     pub integrator: IntegratorSettings,
 }
@@ -28,10 +34,15 @@ impl Default for ShootingSettings {
             tolerance: 1e-10,
             max_iterations: 30,
             min_damping: 1.0 / 1024.0,
+            stagnation_iterations: 5,
             integrator: IntegratorSettings::default(),
         }
     }
 }
+
+/// The residual (rad) below which Newton is never declared stagnated: there it converges fast,
+/// and a slow iteration is one limited by the integration's accuracy, not lost.
+pub const STAGNATION_RESIDUAL: f64 = 1e-3;
 
 /// Creeping settings. Defaults: start at 0.25 s (the thesis's Table 2), steps of 0.05 s, halved
 /// on failure down to 0.5 ms.
@@ -236,6 +247,12 @@ fn shoot_from<const N: usize>(
         };
         if log.len() > settings.max_iterations {
             return Err(failed("iteration budget exhausted".into()));
+        }
+        let k = settings.stagnation_iterations;
+        if k > 0 && log.len() > k && r > STAGNATION_RESIDUAL && r > 0.5 * log[log.len() - 1 - k].residual {
+            return Err(failed(format!(
+                "stagnated: the residual did not halve over the last {k} iterations"
+            )));
         }
         let Some(step) = end.dq.try_inverse().map(|inv| inv * (boundary.target - end.q)) else {
             return Err(failed("the shooting Jacobian dq(T)/dv(0) is singular".into()));

@@ -420,6 +420,37 @@ fn creeping_reaches_the_thesis_swing_time_where_newton_fails() {
 }
 
 #[test]
+fn newton_far_from_every_solution_stagnates_early_and_a_converging_one_is_untouched() {
+    let off = ShootingSettings {
+        stagnation_iterations: 0,
+        ..Default::default()
+    };
+    let on = ShootingSettings::default();
+    // A Newton that converges halves its residual at every iteration: the test never bites.
+    let improved = walker(SwingParameters::thesis_improved());
+    let b = thesis_boundary(0.40);
+    let converged = shoot(&improved.swing, &b, &b.straight_guess(), &off).unwrap();
+    assert_eq!(shoot(&improved.swing, &b, &b.straight_guess(), &on).unwrap(), converged);
+    // Far from every solution (the free model's swing stretched to 0.80 s, from the constant
+    // rates), damped Newton creeps: without the test it spends its whole budget; with it, it
+    // stops once 5 iterations fail to halve the residual.
+    let free = walker(SwingParameters::free());
+    let b = thesis_boundary(0.80);
+    let guess = b.straight_guess();
+    let iterations = |e: ModelError| match e {
+        ModelError::ShootingFailed { iterations, reason, .. } => (iterations, reason),
+        other => panic!("expected a shooting failure, got {other}"),
+    };
+    let (long, why_long) = iterations(shoot(&free.swing, &b, &guess, &off).unwrap_err());
+    let (short, why_short) = iterations(shoot(&free.swing, &b, &guess, &on).unwrap_err());
+    assert!(
+        why_short.starts_with("stagnated") && short < long,
+        "{short} {why_short} / {long} {why_long}"
+    );
+    assert!(why_long.starts_with("iteration budget") && long == off.max_iterations);
+}
+
+#[test]
 fn a_blow_up_is_an_error_value() {
     let w = walker(SwingParameters::free());
     let q0 = thesis_boundary(0.4).start;
