@@ -100,10 +100,10 @@ fuzz:
 
 ## Benchmarks (`crates/bench`): criterion's shooting solve of the thesis example and one optimisation at 1.3 m/s
 ## (exact and central differences), then old against new in one run (experiments/bench/sweeps.sh:
-## one periodic point, timed and its instructions counted, the canonical sweep and `make
-## calibrate`, with this checkout's binary and one built from the commit before the speed work,
-## the last two twice each, old-new-new-old: about 23 minutes on 2 cores; OLD=<commit> chooses
-## another).
+## one periodic point, timed and its instructions counted, the canonical sweep, its periodic
+## variants alone and `make calibrate`, with this checkout's binary and one built from the commit
+## before the speed work, each sweep twice, old-new-new-old: about 25 minutes on 2 cores;
+## OLD=<commit> chooses another).
 bench: build
 	$(CARGO) bench --locked -p gait-bench
 	experiments/bench/sweeps.sh $(GAIT)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Old against new in one run on this machine: wall-clock times of one periodic point (and its
-# instruction count, where valgrind is installed), the canonical sweep and `make calibrate` (its
-# six calibrations), for the same run files, with the gait binary given (new) and with one built
+# instruction count, where valgrind is installed), the canonical sweep, its periodic variants
+# alone and `make calibrate` (its six calibrations), for the same run files, with the gait binary given (new) and with one built
 # from the commit OLD (default: the commit before the speed work of issue 30) in a git worktree
 # under target/bench. The two alternate, so that a drift of the machine's speed falls on both.
 # Every run writes into a fresh folder under target/bench; nothing committed is touched. The
@@ -96,6 +96,35 @@ abba() { # abba LABEL FUNCTION NAME
     row "$1 (mean of 2, old-new-new-old; CPU s: old ${a1#* }, ${a2#* }, new ${b1#* }, ${b2#* })" "$(mean "$a1" "$a2")" "$(mean "$b1" "$b2")"
 }
 abba "canonical sweep (experiments/optimal-gait.json)" sweep_one sweep
+# The canonical sweep's periodic points alone (what issue 30 measures per periodic point): the
+# run file with only its periodic variants (all of them, then those without the split push-off,
+# the point's closure), written into the runs folder with its linked files' paths made relative
+# to there.
+periodic_run() { # periodic_run FILE SUFFIX: the variants whose closure is periodic and whose name ends in SUFFIX
+    python3 - experiments/optimal-gait.json "$1" "$2" <<'EOF'
+import json, os, sys
+src, dst, suffix = sys.argv[1], sys.argv[2], sys.argv[3]
+run = json.load(open(src))
+here, there = os.path.dirname(os.path.abspath(src)), os.path.dirname(os.path.abspath(dst))
+run["variants"] = [
+    v for v in run["variants"]
+    if v.get("timing", {}).get("closure") == "periodic" and v["name"].endswith(suffix)
+]
+for v in run["variants"]:
+    for link in ("kuo_calibration", "hip_spring_calibration", "parameters_from_fit"):
+        if link in v:
+            v[link] = os.path.relpath(os.path.join(here, v[link]), there)
+json.dump(run, open(dst, "w"), indent=2)
+print(len(run["variants"]))
+EOF
+}
+n_all=$(periodic_run "$out/runs/periodic-all.json" "")
+n_plain=$(periodic_run "$out/runs/periodic-plain.json" ".periodic")
+sweep_periodic_all() { "$1" sweep target/bench/runs/periodic-all.json --out "$2"; }
+sweep_periodic_plain() { "$1" sweep target/bench/runs/periodic-plain.json --out "$2"; }
+export -f sweep_periodic_all sweep_periodic_plain
+abba "the canonical sweep's $n_all periodic variants alone" sweep_periodic_all periodic-all
+abba "the canonical sweep's $n_plain periodic variants without the split push-off alone" sweep_periodic_plain periodic-plain
 abba "make calibrate (the six calibrations)" calibrate_all calibrate
 echo
 # What changed between old and new: the canonical points whose status or optimum differ (beyond
