@@ -1,5 +1,5 @@
 //! How an optimisation at one speed ended: a typed status, as Clarabel's `SolverStatus` and
-//! argmin's `TerminationReason` are, written to files as the label its [`Display`] gives.
+//! argmin's `TerminationReason` are, written to files as the label its [`Display`](fmt::Display) gives.
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
@@ -7,7 +7,7 @@ use std::str::FromStr;
 
 /// How the optimisation at one speed ended. Only [`OptimumStatus::Optimal`] is an optimum; the
 /// two `max-iterations` kinds report a feasible gait that is not a KKT point; the rest report no
-/// gait. In files it is the label [`Display`] prints (`optimal`, `infeasible: ...`), which
+/// gait. In files it is the label [`Display`](fmt::Display) prints (`optimal`, `infeasible: ...`), which
 /// [`FromStr`] reads back exactly.
 #[derive(Clone, Debug, PartialEq)]
 pub enum OptimumStatus {

@@ -76,6 +76,6 @@ pub struct Evaluation {
     /// samples, refined between its neighbours (NaN for a [`Measure::Search`] evaluation).
     pub min_foot_height: (f64, f64),
     /// The constraints the SQP sees: each path constraint at every sample, `double_support`,
-    /// `toe_reach`, then the end rates ([`END_CONSTRAINTS`]).
+    /// `toe_reach`, then the end rates ([`super::names::END_CONSTRAINTS`]).
     pub path: DVector<f64>,
 }
