@@ -96,6 +96,8 @@ class Calibration(TypedDict, total=False):
     term: str
     coefficient: float
     at_bound: bool
+    indistinguishable: List[float]
+    term_needed: bool
     cadence_rel_rmse: float
     compared: int
     observations: int

@@ -7,7 +7,10 @@
 //! curve (the full two-pass sweep over its `speeds_m_s`) against the data set, exactly the
 //! figure a sweep's summary reports. A log-spaced scan brackets the best coefficient, argmin's
 //! golden-section search refines it, and the best of every coefficient tried in the range (the
-//! cross-validation's searches included) is chosen. The trials' sweeps share their screening
+//! cross-validation's searches included) is chosen. Where the objective is flat the file says so:
+//! the coefficients tried whose errors are within [`ERROR_RESOLUTION`] of the chosen one's
+//! (`indistinguishable`), and whether the term beats the model without it by more than that
+//! (`term_needed`). The trials' sweeps share their screening
 //! grids, which the coefficient does not change (see [`crate::sweep`]). The result is a file (`kuo.json`, or `hip_spring.json`) that
 //! run files read with `kuo_calibration` (`hip_spring_calibration`), so no calibrated number is
 //! ever written into code or a run file by hand.
@@ -129,6 +132,13 @@ pub struct Calibration {
     pub linked: BTreeMap<&'static str, f64>,
     /// Whether it is at an end of the searched range.
     pub at_bound: bool,
+    /// The smallest and the largest coefficient tried whose error is within
+    /// [`ERROR_RESOLUTION`] of the chosen one's: the data cannot tell them apart, so where they
+    /// differ the coefficient is bounded by the data, not fixed (it then moves with rounding).
+    pub indistinguishable: [f64; 2],
+    /// Whether the chosen coefficient beats the model without the term by more than
+    /// [`ERROR_RESOLUTION`]: `false` says the data do not need the term at all.
+    pub term_needed: bool,
     /// Its cadence relative RMSE against the data set.
     pub cadence_rel_rmse: Option<f64>,
     /// Observations compared.
@@ -165,6 +175,15 @@ impl Calibration {
             rel(self.without_term.cadence_rel_rmse),
             if self.at_bound { "; at the end of the range" } else { "" }
         );
+        let [a, b] = self.indistinguishable;
+        if a != b {
+            text += &format!(
+                "  every coefficient tried from {a} to {b} fits as well (errors within {ERROR_RESOLUTION:e}): the data bound it, they do not fix it\n"
+            );
+        }
+        if !self.term_needed {
+            text += &format!("  the data do not need the term: without it the error is within {ERROR_RESOLUTION:e}\n");
+        }
         for fold in self.cross_validation.iter().flatten() {
             text += &format!(
                 "  calibrated on the {}: c = {}, held-out error {} on the {} (without the term {})\n",
@@ -253,6 +272,39 @@ impl CostFunction for Objective<'_, '_> {
 
     fn cost(&self, c: &f64) -> Result<f64, argmin::core::Error> {
         Ok(self.value(*c)?)
+    }
+}
+
+/// Two cadence errors (relative RMSE) closer than this are the same error: the optima they are
+/// measured on are accurate to the SQP's KKT tolerance, and noise at that level moves the errors
+/// by up to about 1e-8 (docs/BENCHMARKS.md), while a coefficient the data fix moves them by 1e-5
+/// and more between neighbouring trials.
+pub const ERROR_RESOLUTION: f64 = 1e-6;
+
+/// The smallest and the largest coefficient of `trials` whose cadence error is within
+/// [`ERROR_RESOLUTION`] of `error` (`[chosen, chosen]` if none other is).
+pub fn indistinguishable(trials: &[Trial], chosen: f64, error: Option<f64>) -> [f64; 2] {
+    let Some(error) = error else {
+        return [chosen, chosen];
+    };
+    trials
+        .iter()
+        .filter(|t| t.coefficient > 0.0)
+        .filter(|t| {
+            t.cadence_rel_rmse
+                .is_some_and(|e| (e - error).abs() <= ERROR_RESOLUTION)
+        })
+        .fold([chosen, chosen], |[a, b], t| {
+            [a.min(t.coefficient), b.max(t.coefficient)]
+        })
+}
+
+/// Whether an error `with` the term beats the error `without` it by more than
+/// [`ERROR_RESOLUTION`] (`None`: no observation within the curve, which any error beats).
+pub fn term_needed(with: Option<f64>, without: Option<f64>) -> bool {
+    match (with, without) {
+        (Some(with), Some(without)) => with < without - ERROR_RESOLUTION,
+        (with, without) => with.is_some() && without.is_none(),
     }
 }
 
@@ -459,6 +511,8 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
         coefficient,
         linked: BTreeMap::from([(calibrated.field(), coefficient)]),
         at_bound,
+        indistinguishable: indistinguishable(&trials, coefficient, chosen.cadence_rel_rmse),
+        term_needed: term_needed(chosen.cadence_rel_rmse, without.cadence_rel_rmse),
         cadence_rel_rmse: chosen.cadence_rel_rmse,
         compared: chosen.compared,
         observations: data.observations.len(),
@@ -472,4 +526,50 @@ pub fn run(loaded: &Loaded, out: &Path) -> Result<Calibration, GaitError> {
     };
     write_json(&out.join(calibrated.file()), &sorted(&report)?)?;
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{indistinguishable, term_needed, Trial, ERROR_RESOLUTION};
+
+    fn trials(points: &[(f64, Option<f64>)]) -> Vec<Trial> {
+        points
+            .iter()
+            .map(|&(coefficient, cadence_rel_rmse)| Trial {
+                coefficient,
+                cadence_rel_rmse,
+                compared: 10,
+                optimal_points: 5,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_flat_objective_is_reported_as_a_range_and_a_sharp_one_as_its_point() {
+        let r = ERROR_RESOLUTION;
+        // Sharp: the neighbours are worse by ten resolutions.
+        let sharp = trials(&[(0.1, Some(0.2)), (0.3, Some(0.05)), (0.31, Some(0.05 + 10.0 * r))]);
+        assert_eq!(indistinguishable(&sharp, 0.3, Some(0.05)), [0.3, 0.3]);
+        // Flat to rounding from 0.01 to 1 (the term switched off, coefficient 0, is not counted).
+        let flat = trials(&[
+            (0.0, Some(0.205_482_92)),
+            (0.01, Some(0.205_482_92)),
+            (0.8, Some(0.205_482_91)),
+            (1.0, Some(0.205_482_915)),
+            (5.0, Some(0.288)),
+            (7.0, None),
+        ]);
+        assert_eq!(indistinguishable(&flat, 0.8, Some(0.205_482_91)), [0.01, 1.0]);
+        assert_eq!(indistinguishable(&flat, 0.8, None), [0.8, 0.8]);
+    }
+
+    #[test]
+    fn the_term_is_needed_only_if_it_beats_the_model_without_it_by_more_than_the_resolution() {
+        let r = ERROR_RESOLUTION;
+        assert!(term_needed(Some(0.05), Some(0.23)));
+        assert!(!term_needed(Some(0.2 - 0.1 * r), Some(0.2)));
+        assert!(!term_needed(Some(0.3), Some(0.2)));
+        assert!(term_needed(Some(0.3), None));
+        assert!(!term_needed(None, Some(0.2)) && !term_needed(None, None));
+    }
 }

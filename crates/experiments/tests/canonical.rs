@@ -369,6 +369,36 @@ fn check_committed_calibration(
             );
         }
     }
+    // What the data fix: the coefficients tried that fit as well as the chosen one, and whether
+    // the term beats the model without it, both to the errors' resolution.
+    let resolution = gait_experiments::calibrate::ERROR_RESOLUTION;
+    let fitting: Vec<f64> = calibration["trials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|t| t["coefficient"] != 0.0)
+        .filter(|t| {
+            t["cadence_rel_rmse"]
+                .as_f64()
+                .is_some_and(|e| (e - best).abs() <= resolution)
+        })
+        .map(|t| t["coefficient"].as_f64().unwrap())
+        .collect();
+    let range = [
+        fitting.iter().copied().fold(f64::INFINITY, f64::min),
+        fitting.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    ];
+    assert_eq!(
+        calibration["indistinguishable"],
+        serde_json::json!(range),
+        "{committed_path}: the coefficients that fit as well"
+    );
+    let without = calibration["without_term"]["cadence_rel_rmse"].as_f64();
+    assert_eq!(
+        calibration["term_needed"],
+        serde_json::json!(without.is_none_or(|w| best < w - resolution)),
+        "{committed_path}: whether the term beats the model without it"
+    );
     let variant = summary["variants"]
         .as_array()
         .unwrap()
