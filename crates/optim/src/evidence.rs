@@ -79,10 +79,7 @@ fn grid_search(problem: &GaitProblem, state: &mut GaitState) -> (InfeasibilityEv
             continue;
         };
         evaluated += 1;
-        let p = crate::sqp::Point {
-            objective: e.cost_per_m,
-            constraints: e.path.clone(),
-        };
+        let p = e.point();
         let v = p.violation();
         if least.as_ref().is_none_or(|l| v < l.0) {
             let worst = tightest(&p.constraints)

@@ -3,6 +3,7 @@
 
 use super::sampling::SamplePoint;
 use crate::cost::CostTerm;
+use crate::sqp::Point;
 use gait_model::shooting::Boundary;
 use gait_model::step::Step;
 use gait_model::walker::SWING_LINKS;
@@ -78,4 +79,14 @@ pub struct Evaluation {
     /// The constraints the SQP sees: each path constraint at every sample, `double_support`,
     /// `toe_reach`, then the end rates ([`super::names::END_CONSTRAINTS`]).
     pub path: DVector<f64>,
+}
+
+impl Evaluation {
+    /// What the SQP sees of it: the cost per metre and the sampled constraints.
+    pub fn point(&self) -> Point {
+        Point {
+            objective: self.cost_per_m,
+            constraints: self.path.clone(),
+        }
+    }
 }

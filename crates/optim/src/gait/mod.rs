@@ -30,3 +30,25 @@ pub use names::{
 pub use problem::{check_speed, GaitProblem};
 pub use sampling::{SamplePoint, Sampling};
 pub use state::{Accuracy, GaitState, ScreeningMemo, DEFAULT_SAMPLES, SCREENING_TOLERANCE};
+
+/// The problem the module's tests share: the thesis's improved swing on the example adult with
+/// the straight stance leg the periodic closure needs, at 1.2 m/s, the transfer heel strike,
+/// default shooting, with `timing` and `cost`.
+#[cfg(test)]
+pub(crate) fn test_problem(timing: Timing, cost: crate::cost::CostModel) -> GaitProblem {
+    use gait_model::walker::{SwingParameters, Walker};
+    let body = gait_model::body::Body::example_adult()
+        .unwrap()
+        .with_stance_leg_from_thigh_and_shank();
+    let walker = Walker::new(body, SwingParameters::thesis_improved()).unwrap();
+    let shooting = gait_model::shooting::ShootingSettings::default();
+    GaitProblem::new(
+        walker,
+        1.2,
+        timing,
+        gait_model::impact::HeelStrike::Transfer,
+        cost,
+        shooting,
+    )
+    .unwrap()
+}

@@ -409,19 +409,14 @@ impl ConstrainedProblem for GaitProblem {
     /// The evaluation at the screening tolerance: ranking starts needs no more, and the SQP
     /// evaluates every start again at the problem's own.
     fn screen(&self, state: &mut GaitState, x: &DVector<f64>) -> Result<Point, OptimError> {
-        let e = self.evaluate_measuring(state, x, Accuracy::Screening, Measure::Search)?;
-        Ok(Point {
-            objective: e.cost_per_m,
-            constraints: e.path,
-        })
+        Ok(self
+            .evaluate_measuring(state, x, Accuracy::Screening, Measure::Search)?
+            .point())
     }
 
     fn evaluate(&self, state: &mut GaitState, x: &DVector<f64>) -> Result<Point, OptimError> {
-        let e = self.evaluate_measuring(state, x, Accuracy::Problem, Measure::Search)?;
-        let point = Point {
-            objective: e.cost_per_m,
-            constraints: e.path.clone(),
-        };
+        let e = self.evaluate_for_search(state, x)?;
+        let point = e.point();
         if self.has_exact_derivatives() {
             state.last = Some((x.clone(), state.sampling().clone(), e));
         }
@@ -436,7 +431,7 @@ impl ConstrainedProblem for GaitProblem {
         }
         let e = match state.last.take() {
             Some((y, sampling, e)) if &y == x && &sampling == state.sampling() => e,
-            _ => match self.evaluate_measuring(state, x, Accuracy::Problem, Measure::Search) {
+            _ => match self.evaluate_for_search(state, x) {
                 Ok(e) => e,
                 Err(err) => return Some(Err(err)),
             },
@@ -454,9 +449,7 @@ const _: fn() = || {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gait::{FixedFraction, Periodic};
-    use gait_model::body::Body;
-    use gait_model::walker::SwingParameters;
+    use crate::gait::{test_problem, FixedFraction, Periodic};
 
     /// A search's evaluation leaves out only what no search reads: the same cost and sampled
     /// constraints bit for bit as the reported evaluation from the same warm start, no margins,
@@ -464,8 +457,6 @@ mod tests {
     /// that work as the quadrature gives it, at least the net muscle work.
     #[test]
     fn a_search_evaluation_is_the_report_without_its_margins_and_unread_work() {
-        let body = Body::example_adult().unwrap().with_stance_leg_from_thigh_and_shank();
-        let walker = Walker::new(body, SwingParameters::thesis_improved()).unwrap();
         let timings = [
             (Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }), 0.2),
             (Timing::Periodic(Periodic::default()), 0.15),
@@ -476,19 +467,9 @@ mod tests {
                 if charged {
                     terms.push(CostTerm::AntiGravityWork);
                 }
-                let p = GaitProblem::new(
-                    walker.clone(),
-                    1.2,
-                    timing,
-                    HeelStrike::Transfer,
-                    CostModel::new(terms, None).unwrap(),
-                    ShootingSettings::default(),
-                )
-                .unwrap();
+                let p = test_problem(timing, CostModel::new(terms, None).unwrap());
                 let x = DVector::from_vec(vec![0.7, theta]);
-                let search = p
-                    .evaluate_measuring(&mut GaitState::default(), &x, Accuracy::Problem, Measure::Search)
-                    .unwrap();
+                let search = p.evaluate_for_search(&mut GaitState::default(), &x).unwrap();
                 let report = p.evaluate_gait(&mut GaitState::default(), &x).unwrap();
                 assert_eq!(search.cost_per_m.to_bits(), report.cost_per_m.to_bits());
                 assert_eq!(search.path, report.path);

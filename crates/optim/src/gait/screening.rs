@@ -44,7 +44,7 @@ impl GaitProblem {
             .collect();
         let points = evaluations
             .iter()
-            .map(|e| e.as_ref().map_err(Clone::clone).map(point_of))
+            .map(|e| e.as_ref().map_err(Clone::clone).map(Evaluation::point))
             .collect();
         let screening = Screening {
             candidates: candidates.to_vec(),
@@ -73,25 +73,12 @@ impl GaitProblem {
     }
 }
 
-/// What the SQP sees of an evaluation.
-fn point_of(e: &Evaluation) -> Point {
-    Point {
-        objective: e.cost_per_m,
-        constraints: e.path.clone(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::cost::{CostModel, CostTerm};
-    use crate::gait::ScreeningMemo;
-    use crate::gait::{FixedFraction, Periodic, Timing};
+    use crate::gait::{test_problem, FixedFraction, Periodic, ScreeningMemo, Timing};
     use crate::optimum::{candidates, OptimizeSettings};
-    use gait_model::body::Body;
-    use gait_model::impact::HeelStrike;
-    use gait_model::shooting::ShootingSettings;
-    use gait_model::walker::{SwingParameters, Walker};
 
     /// Problems that differ only in Kuo's coefficient screen the same grid: with a memo, the
     /// second re-costs the first's evaluations, and its points and the state after them are
@@ -99,8 +86,6 @@ mod tests {
     /// included); a different grid is evaluated afresh.
     #[test]
     fn a_memo_rescreens_another_coefficient_exactly_as_a_fresh_screening() {
-        let body = Body::example_adult().unwrap().with_stance_leg_from_thigh_and_shank();
-        let walker = Walker::new(body, SwingParameters::thesis_improved()).unwrap();
         let timings = [
             Timing::FixedFraction(FixedFraction { swing_fraction: 0.8 }),
             Timing::Periodic(Periodic::default()),
@@ -109,15 +94,7 @@ mod tests {
             let problem = |c: f64| {
                 let mut terms = CostModel::thesis().terms;
                 terms.push(CostTerm::KuoSwing);
-                GaitProblem::new(
-                    walker.clone(),
-                    1.2,
-                    timing,
-                    HeelStrike::Transfer,
-                    CostModel::new(terms, Some(c)).unwrap(),
-                    ShootingSettings::default(),
-                )
-                .unwrap()
+                test_problem(timing, CostModel::new(terms, Some(c)).unwrap())
             };
             let (first, second) = (problem(0.0), problem(0.3));
             let grid = candidates(&first, &OptimizeSettings::default());

@@ -446,6 +446,12 @@ impl<S> Sqp<'_, S> {
         let complementarity = (0..point.constraints.len())
             .map(|i| (s.multipliers[i] * point.constraints[i]).abs())
             .fold(0.0, f64::max);
+        self.residual_of(&lg, point, complementarity)
+    }
+
+    /// The KKT residual of a Lagrangian gradient `lg` and a `complementarity` at `point`, each
+    /// relative to the gradient's scale, with `point`'s violation.
+    fn residual_of(&self, lg: &DVector<f64>, point: &Point, complementarity: f64) -> f64 {
         let scale = 1.0 + self.gradient.amax();
         (lg.amax() / scale).max(point.violation()).max(complementarity / scale)
     }

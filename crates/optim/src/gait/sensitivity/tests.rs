@@ -44,18 +44,11 @@ fn the_local_maps_reproduce_the_evaluation_exactly() {
 
 #[test]
 fn the_periodic_local_map_replays_double_support_and_closes_the_period() {
-    let body = Body::example_adult().unwrap().with_stance_leg_from_thigh_and_shank();
-    let walker = Walker::new(body, SwingParameters::thesis_improved()).unwrap();
     let terms = vec![CostTerm::PushOff, CostTerm::ToeOffLaunch, CostTerm::Friction];
-    let p = GaitProblem::new(
-        walker,
-        1.2,
+    let p = crate::gait::test_problem(
         Timing::Periodic(Periodic::default()),
-        HeelStrike::Transfer,
         CostModel::new(terms, None).unwrap(),
-        ShootingSettings::default(),
-    )
-    .unwrap();
+    );
     let x = DVector::from_vec(vec![0.7, 0.15]);
     let state = &mut GaitState::default();
     let e = p.evaluate_gait(state, &x).unwrap();

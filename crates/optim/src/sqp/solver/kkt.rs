@@ -100,10 +100,7 @@ impl<S> Sqp<'_, S> {
             .enumerate()
             .map(|(k, &i)| (lambda[k] * c[i]).abs())
             .fold(0.0, f64::max);
-        let scale = 1.0 + self.gradient.amax();
-        let residual = (lg.amax() / scale)
-            .max(self.point.violation())
-            .max(complementarity / scale);
+        let residual = self.residual_of(&lg, &self.point, complementarity);
         residual.is_finite().then_some((residual, multipliers))
     }
 }
