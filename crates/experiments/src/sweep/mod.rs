@@ -206,7 +206,7 @@ fn tasks(loaded: &Loaded, grid: &[f64], out: &Path, options: &SweepOptions) -> R
         // Everything that decides a point: the tool, the build, the variant's run, the speed and
         // the time limit (a point that failed a shorter limit is solved again under a longer
         // one, or none). The run is hashed once per variant.
-        let variant_key = fnv1a(format!("{TOOL}|{}|{canonical}", build()).as_bytes());
+        let variant_key = of_this_build(&canonical);
         let limit = options
             .point_time_limit_s
             .map_or(String::new(), |s| format!("|limit={s}"));
@@ -274,7 +274,12 @@ fn dynamics_key(run: &RunFile) -> Result<String, GaitError> {
         );
     }
     let text = serde_json::to_string(&value).map_err(|e| GaitError::field("run", e.to_string()))?;
-    Ok(fnv1a(format!("{TOOL}|{}|{text}", build()).as_bytes()))
+    Ok(of_this_build(&text))
+}
+
+/// `text` hashed with the tool's version and build, so that no key outlives the code that made it.
+fn of_this_build(text: &str) -> String {
+    fnv1a(format!("{TOOL}|{}|{text}", build()).as_bytes())
 }
 
 fn progress_bar(len: usize) -> ProgressBar {
