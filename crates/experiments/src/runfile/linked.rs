@@ -5,7 +5,9 @@
 use super::schema::RunFile;
 use crate::error::GaitError;
 use serde_json::{Map, Value};
+use std::cell::RefCell;
 use std::path::Path;
+use std::rc::Rc;
 
 /// Each run-file field that links a file, and the fields that file sets (the run may not set
 /// them itself, and a variant that links its own does not inherit them from the base).
@@ -18,12 +20,36 @@ pub(super) const LINKS: [(&str, &[&str]); 3] = [
     ("hip_spring_calibration", &["hip_spring_coefficient"]),
 ];
 
+/// How many parsed linked files [`read_linked`] keeps per thread.
+const PARSED_KEPT: usize = 16;
+
+thread_local! {
+    /// The linked files this thread parsed last, by their text: loading a run file reads the
+    /// same few calibration files once for every variant that links them, three times over
+    /// (validation, the variant list, the variant chosen), and parsing them was about a tenth
+    /// of a single `gait optimize`. Keyed by the text just read, so a changed file is parsed
+    /// again.
+    static PARSED: RefCell<Vec<(String, Rc<Value>)>> = const { RefCell::new(Vec::new()) };
+}
+
 /// A JSON file a run file links to, parsed; errors name `field`.
-fn read_linked(field: &str, file: &Path) -> Result<Value, GaitError> {
+fn read_linked(field: &str, file: &Path) -> Result<Rc<Value>, GaitError> {
     let name = file.to_string_lossy();
     let text = crate::input::read_text(file, crate::input::MAX_INPUT_BYTES)
         .map_err(|e| GaitError::field(field, format!("cannot read {e}")))?;
-    serde_json::from_str(&text).map_err(|e| GaitError::field(field, format!("{name} is not valid JSON: {e}")))
+    if let Some(v) = PARSED.with_borrow(|kept| kept.iter().find(|(t, _)| *t == text).map(|(_, v)| Rc::clone(v))) {
+        return Ok(v);
+    }
+    let v: Rc<Value> = Rc::new(
+        serde_json::from_str(&text).map_err(|e| GaitError::field(field, format!("{name} is not valid JSON: {e}")))?,
+    );
+    PARSED.with_borrow_mut(|kept| {
+        if kept.len() == PARSED_KEPT {
+            kept.remove(0);
+        }
+        kept.push((text, Rc::clone(&v)));
+    });
+    Ok(v)
 }
 
 /// The non-negative number `coefficient` of the calibration `file` that run-file field `link`

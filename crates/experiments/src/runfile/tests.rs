@@ -74,6 +74,15 @@ fn linked_calibration_and_fit_files_set_their_fields() {
     )
     .unwrap();
     assert_eq!(l.run.kuo_coefficient, Some(0.25));
+    // Parsed linked files are remembered by their text: a file rewritten between loads is read
+    // anew, in the same thread.
+    file("kuo.json", r#"{"kuo_coefficient": 0.5}"#);
+    let again = parse(
+        "t.json",
+        &format!(r#"{{{body}, {kuo_cost}, "kuo_calibration": "{kuo}"}}"#),
+    )
+    .unwrap();
+    assert_eq!(again.run.kuo_coefficient, Some(0.5));
     assert!(err(&format!(
         r#"{{{body}, {kuo_cost}, "kuo_calibration": "{kuo}", "kuo_coefficient": 1}}"#
     ))
