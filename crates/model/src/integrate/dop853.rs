@@ -171,7 +171,8 @@ pub(super) fn dop853_step<S: OdeSystem>(
     let mut x1 = *x;
     let mut err5 = S::State::zero();
     let mut err3 = S::State::zero();
-    for j in 0..12 {
+    // Stages 2-5 have no weight in B, E5 or E3 (as the stages' zero coefficients are skipped).
+    for j in (0..12).filter(|&j| B8[j] != 0.0 || E5[j] != 0.0 || E3[j] != 0.0) {
         x1.axpy(h * B8[j], &k[j]);
         err5.axpy(h * E5[j], &k[j]);
         err3.axpy(h * E3[j], &k[j]);
