@@ -133,16 +133,20 @@ pub struct CreepStep<const N: usize> {
     pub newton_iterations: usize,
 }
 
-/// Integrates one shot with its sensitivities. While the residual `residual` is above 1e-3 rad
-/// the adaptive tolerance is loosened to 1e-6 rad: an inexact Newton step is as good as an exact
-/// one far from the solution, and several times cheaper. Returns the end state, the evaluations,
-/// the tolerance used (0 for a fixed-step method) and the trajectory.
+/// Integrates one shot, with its sensitivities if `sensitivities` (else they are left at their
+/// start values and no trajectory is recorded: the angles, rates and friction are the same bit
+/// for bit, since neither the step-size control nor the checks read the sensitivities). While
+/// the residual `residual` is above 1e-3 rad the adaptive tolerance is loosened to 1e-6 rad: an
+/// inexact Newton step is as good as an exact one far from the solution, and several times
+/// cheaper. Returns the end state, the evaluations, the tolerance used (0 for a fixed-step
+/// method) and the trajectory.
 fn fire<const N: usize>(
     swing: &Swing<N>,
     b: &Boundary<N>,
     v0: &SVector<f64, N>,
     integrator: &IntegratorSettings,
     residual: f64,
+    sensitivities: bool,
 ) -> Result<(SwingState<N>, usize, f64, Trajectory<N>), ModelError> {
     let mut settings = *integrator;
     let mut used = 0.0;
@@ -156,10 +160,10 @@ fn fire<const N: usize>(
     }
     let flow = Flow {
         swing,
-        variational: true,
+        variational: sensitivities,
     };
     // Only a shot at the full tolerance can be the converged one: record the steps of those.
-    let full = integrator.method.tolerance().is_none_or(|t| used == t);
+    let full = sensitivities && integrator.method.tolerance().is_none_or(|t| used == t);
     let mut knots = Vec::new();
     let r = integrate(
         &flow,
@@ -219,7 +223,8 @@ fn shoot_from<const N: usize>(
         });
     }
     let full = settings.integrator.method.tolerance().unwrap_or(0.0);
-    let (mut end, mut evals, mut used, mut trajectory) = fire(swing, boundary, guess, &settings.integrator, expected)?;
+    let (mut end, mut evals, mut used, mut trajectory) =
+        fire(swing, boundary, guess, &settings.integrator, expected, true)?;
     let mut v0 = *guess;
     let residual = |e: &SwingState<N>| (e.q - boundary.target).amax();
     let mut log = vec![Iterate {
@@ -260,13 +265,24 @@ fn shoot_from<const N: usize>(
         let mut lambda = 1.0;
         loop {
             let trial = v0 + lambda * step;
-            match fire(swing, boundary, &trial, &settings.integrator, r) {
+            // The full step is usually taken, so it is shot with its sensitivities at once; a
+            // shortened one is usually rejected, so it is shot without them first and again
+            // with them only if it is taken (a stalled line search shoots ten of them).
+            let whole = lambda == 1.0;
+            match fire(swing, boundary, &trial, &settings.integrator, r, whole) {
                 Ok((e, n, tol, traj)) => {
                     evals += n;
                     let rt = residual(&e);
                     // A loose previous shot measured r only to about 100 times its tolerance.
                     let noise = if used > full { 100.0 * used } else { 0.0 };
                     if rt.is_finite() && (rt < (1.0 - 1e-4 * lambda) * r + noise || r < settings.tolerance) {
+                        let (e, traj) = if whole {
+                            (e, traj)
+                        } else {
+                            let (e, n, _, traj) = fire(swing, boundary, &trial, &settings.integrator, r, true)?;
+                            evals += n;
+                            (e, traj)
+                        };
                         v0 = trial;
                         end = e;
                         used = tol;

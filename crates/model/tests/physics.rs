@@ -10,7 +10,7 @@ use gait_model::integrate::{integrate, IntegratorSettings, Method};
 use gait_model::shooting::{creep, replay_with_tangents, shoot, Boundary, CreepSettings, ShootingSettings, Trajectory};
 use gait_model::step::solve_step;
 use gait_model::walker::{SwingParameters, Walker};
-use nalgebra::{SMatrix, SVector, Vector1, Vector3, Vector5};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector1, Vector3, Vector5};
 
 mod common;
 
@@ -190,6 +190,15 @@ fn state_sensitivities_match_finite_differences() {
         (exact.swing.q, exact.swing.v, exact.swing.friction)
     );
     assert!((rates.dq - exact.swing.dq).amax() < 1e-12 && (rates.dv - exact.swing.dv).amax() < 1e-12);
+    // And without any sensitivities (the shooting's shortened line-search trials), the same
+    // swing bit for bit again.
+    let plain = run(q0, v0, false);
+    assert_eq!((plain.q, plain.v, plain.friction), (rates.q, rates.v, rates.friction));
+    assert_eq!(
+        (plain.dq, plain.dv),
+        (Matrix3::zeros(), Matrix3::identity()),
+        "left at their start"
+    );
     assert!(exact.dfriction_q0.amax() > 0.0 && exact.dfriction_v0.amax() > 0.0);
     let h = 1e-5;
     let close = |what: &str, fd: f64, ex: f64| {
