@@ -266,9 +266,10 @@ fn shoot_from<const N: usize>(
         loop {
             let trial = v0 + lambda * step;
             // The full step is usually taken, so it is shot with its sensitivities at once; a
-            // shortened one is usually rejected, so it is shot without them first and again
-            // with them only if it is taken (a stalled line search shoots ten of them).
-            let whole = lambda == 1.0;
+            // shortened one, or any step after a shortened one, is often rejected, so it is shot
+            // without them first and again with them only if it is taken (a stalled line search
+            // shoots ten shortened steps).
+            let whole = lambda == 1.0 && log[log.len() - 1].damping == 1.0;
             match fire(swing, boundary, &trial, &settings.integrator, r, whole) {
                 Ok((e, n, tol, traj)) => {
                     evals += n;
