@@ -257,7 +257,7 @@ struct Differences<const N: usize> {
 
 impl<const N: usize> Differences<N> {
     fn of(q: &SVector<f64, N>) -> Self {
-        let sc: [(f64, f64); N] = std::array::from_fn(|i| q[i].sin_cos());
+        let sc: [(f64, f64); N] = std::array::from_fn(|i| crate::scalar::sin_cos(q[i]));
         Differences {
             sin: SMatrix::from_fn(|i, j| sc[i].0 * sc[j].1 - sc[i].1 * sc[j].0),
             cos: SMatrix::from_fn(|i, j| sc[i].1 * sc[j].1 + sc[i].0 * sc[j].0),

@@ -29,7 +29,7 @@ impl Reduced {
     /// At the path point `(q, G, H)`.
     pub(super) fn at(swing: &Swing<SWING_LINKS>, (q, g, h): (&Vector3<f64>, &Vector3<f64>, &Vector3<f64>)) -> Reduced {
         // One sin_cos per angle gives every sin and cos of the differences.
-        let sc: [(f64, f64); 3] = std::array::from_fn(|i| q[i].sin_cos());
+        let sc: [(f64, f64); 3] = std::array::from_fn(|i| crate::scalar::sin_cos(q[i]));
         let m = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (sc[i].1 * sc[j].1 + sc[i].0 * sc[j].0));
         let c = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (sc[i].0 * sc[j].1 - sc[i].1 * sc[j].0));
         let gravity: f64 = (0..3).map(|i| g[i] * (1.0 - swing.k[i]) * swing.w[i] * sc[i].0).sum();
