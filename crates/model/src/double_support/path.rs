@@ -12,6 +12,40 @@ use num_dual::{Dual2_64, DualNum};
 /// `dq/ds` and `d2q/ds2` exactly.
 type Jet = Dual2_64;
 
+/// `f(x)` on a jet from `f`'s value, slope and curvature at `x.re`: the chain rule to second
+/// order.
+fn chain(x: Jet, (f0, f1, f2): (f64, f64, f64)) -> Jet {
+    Jet::new(f0, f1 * x.v1, f1 * x.v2 + f2 * x.v1 * x.v1)
+}
+
+/// `(sin x, cos x)` on a jet, by [`crate::scalar::sin_cos`] (num-dual's call glibc's, which is
+/// slower; the loop closure takes two per right-hand side of double support).
+fn jet_sin_cos(x: Jet) -> (Jet, Jet) {
+    let (s, c) = crate::scalar::sin_cos(x.re);
+    (chain(x, (s, c, -s)), chain(x, (c, -s, -c)))
+}
+
+/// `acos x` on a jet (|x.re| < 1), by libm's `acos`.
+fn jet_acos(x: Jet) -> Jet {
+    let d = 1.0 - x.re * x.re;
+    let f1 = -1.0 / d.sqrt();
+    chain(x, (libm::acos(x.re), f1, f1 * x.re / d))
+}
+
+/// `atan2(y, x)` on jets, by libm's `atan2` for the value: the angle's slope is
+/// `(x y' - y x') / r^2` and its curvature `(x y'' - y x'') / r^2 - 2 (x y' - y x')(x x' + y y') / r^4`
+/// (num-dual's divides the jets and takes glibc's `atan` as well).
+fn jet_atan2(y: Jet, x: Jet) -> Jet {
+    let r2 = x.re * x.re + y.re * y.re;
+    let cross = x.re * y.v1 - y.re * x.v1;
+    let radial = x.re * x.v1 + y.re * y.v1;
+    Jet::new(
+        libm::atan2(y.re, x.re),
+        cross / r2,
+        (x.re * y.v2 - y.re * x.v2) / r2 - 2.0 * cross * radial / (r2 * r2),
+    )
+}
+
 /// The rear leg's toe-pinned path of one step (MODEL.md section 9): B's sole at the origin, A's
 /// toe pinned at `x = d - S` on the ground, A's knee flexion linear in the stance angle `s`, from
 /// 0 at the landing angle `s+ = asin(S / 2L)` to the toe-off flexion `phi_i - sigma_i` at
@@ -127,20 +161,20 @@ impl RearLegPath {
         let (lt, ls, d) = (self.thigh_length, self.shank_length, self.foot_length);
         let l = self.leg_length();
         let s = Jet::new(s, 1.0, 0.0);
-        let (sin_s, cos_s) = s.sin_cos();
+        let (sin_s, cos_s) = jet_sin_cos(s);
         let hip = (sin_s * -l, cos_s * l);
         let toe = Vector2::new(d - self.step_length, 0.0);
         // Hip to toe: distance r, direction psi (angle from the downward vertical).
         let dx = -hip.0 + toe.x;
         let dy = -hip.1 + toe.y;
         let r = (dx * dx + dy * dy).sqrt();
-        let psi = dx.atan2(-dy);
+        let psi = jet_atan2(dx, -dy);
         // Knee flexion, and the hip-to-ankle distance and its angle from the thigh it implies.
         let rate = -self.toe_off_flexion / (self.landing_angle - self.toe_off_angle);
         let kappa = Jet::new(rate * (s.re - self.landing_angle), rate, 0.0);
-        let (sin_k, cos_k) = kappa.sin_cos();
+        let (sin_k, cos_k) = jet_sin_cos(kappa);
         let reach = (cos_k * (2.0 * lt * ls) + (lt * lt + ls * ls)).sqrt();
-        let beta = (sin_k * -ls).atan2(cos_k * ls + lt);
+        let beta = jet_atan2(sin_k * -ls, cos_k * ls + lt);
         // The ankle lies at distance `reach` from the hip and `d` from the toe: the branch behind
         // the hip-toe line, where the flat foot of heel strike lies.
         let cos_angle = (reach * reach + r * r - d * d) / (reach * r * 2.0);
@@ -153,7 +187,7 @@ impl RearLegPath {
                 ),
             });
         }
-        let gamma = psi - cos_angle.acos();
+        let gamma = psi - jet_acos(cos_angle);
         let phi = gamma - beta;
         let sigma = phi - kappa;
         Ok(Closure {
@@ -183,4 +217,43 @@ struct Closure {
     reach: f64,
     gamma: f64,
     margin: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jet_trigonometry_agrees_with_num_dual() {
+        // Jets along a low-discrepancy walk, against num-dual's own sin_cos, acos and atan2
+        // (value, slope and curvature), to rounding.
+        let close = |a: Jet, b: Jet, what: &str| {
+            for (p, q) in [(a.re, b.re), (a.v1, b.v1), (a.v2, b.v2)] {
+                assert!((p - q).abs() <= 1e-13 * (1.0 + q.abs()), "{what}: {a:?} against {b:?}");
+            }
+        };
+        let unit = |i: usize, k: f64| ((i as f64 + 1.0) * k) % 1.0;
+        for i in 0..2_000 {
+            let x = Jet::new(
+                -3.0 + 6.0 * unit(i, 0.618_034),
+                -2.0 + 4.0 * unit(i, 0.414_214),
+                -5.0 + 10.0 * unit(i, 0.732_051),
+            );
+            let y = Jet::new(
+                -3.0 + 6.0 * unit(i, 0.236_068),
+                -2.0 + 4.0 * unit(i, 0.302_776),
+                -5.0 + 10.0 * unit(i, 0.645_751),
+            );
+            let (s, c) = jet_sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            close(s, s0, "sin");
+            close(c, c0, "cos");
+            let inside = x * (0.99 / 3.0);
+            close(jet_acos(inside), inside.acos(), "acos");
+            // num-dual's atan2 differentiates atan(y / x), which loses digits as x nears 0.
+            if x.re.abs() > 0.1 {
+                close(jet_atan2(y, x), y.atan2(x), "atan2");
+            }
+        }
+    }
 }
