@@ -125,6 +125,20 @@ sweep_periodic_plain() { "$1" sweep target/bench/runs/periodic-plain.json --out 
 export -f sweep_periodic_all sweep_periodic_plain
 abba "the canonical sweep's $n_all periodic variants alone" sweep_periodic_all periodic-all
 abba "the canonical sweep's $n_plain periodic variants without the split push-off alone" sweep_periodic_plain periodic-plain
+# The same periodic variants' instructions, which no drift of the machine touches: callgrind on
+# a sweep of three of their speeds, one thread, old and new side by side (about 10 minutes; the
+# count does not depend on the other core's load).
+if command -v valgrind >/dev/null; then
+    three=(sweep target/bench/runs/periodic-all.json --set 'speeds_m_s=[0.8,1.3,1.8]' --threads 1)
+    for bin in old new; do
+        b=$old && [ $bin = new ] && b=$new
+        valgrind --tool=callgrind --callgrind-out-file="$out/runs/periodic-three-$bin.callgrind" \
+            "$b" "${three[@]}" --out "$out/runs/periodic-three-$bin" >/dev/null 2>&1 &
+    done
+    wait
+    count() { awk '/^summary:/ { printf "%.0f", $2 / 1e6 }' "$out/runs/periodic-three-$1.callgrind"; }
+    echo "| the $n_all periodic variants at 0.8, 1.3 and 1.8 m/s (one thread), millions of instructions (callgrind) | $(count old) | $(count new) | $(awk -v a="$(count old)" -v b="$(count new)" 'BEGIN { printf "%.3f", b / a }') | | | |"
+fi
 abba "make calibrate (the six calibrations)" calibrate_all calibrate
 echo
 # What changed between old and new: the canonical points whose status or optimum differ (beyond
