@@ -247,16 +247,18 @@ impl<const N: usize> Tangent<N> {
 /// `(d q''/d q, d q''/d v)`, 1/s^2 and 1/s.
 type AccelerationJacobians<const N: usize> = (SMatrix<f64, N, N>, SMatrix<f64, N, N>);
 
-/// `sin(q_i - q_j)` and `cos(q_i - q_j)` for all pairs, from one `sin_cos` per angle.
-struct Differences<const N: usize> {
-    sin: SMatrix<f64, N, N>,
-    cos: SMatrix<f64, N, N>,
+/// `sin(q_i - q_j)` and `cos(q_i - q_j)` for all pairs, from one `sin_cos` per angle (the
+/// swing's right-hand side, and double support's mechanics reduced to the rear leg's path).
+pub(crate) struct Differences<const N: usize> {
+    pub(crate) sin: SMatrix<f64, N, N>,
+    pub(crate) cos: SMatrix<f64, N, N>,
     /// `(sin q_i, cos q_i)`.
-    angle: [(f64, f64); N],
+    pub(crate) angle: [(f64, f64); N],
 }
 
 impl<const N: usize> Differences<N> {
-    fn of(q: &SVector<f64, N>) -> Self {
+    /// At the angles `q` (rad).
+    pub(crate) fn of(q: &SVector<f64, N>) -> Self {
         let sc: [(f64, f64); N] = std::array::from_fn(|i| crate::scalar::sin_cos(q[i]));
         Differences {
             sin: SMatrix::from_fn(|i, j| sc[i].0 * sc[j].1 - sc[i].1 * sc[j].0),

@@ -56,7 +56,8 @@ impl Scalar for Dual64 {
 /// `sin` and `cos` in the `libm` crate, which inlines. It stands in the right-hand sides, which
 /// take three per call: `f64::sin_cos` calls glibc's `sincos`, which saves and restores the
 /// floating-point environment on every call (measured: a sprung split variant's sweep in 0.87 of
-/// the CPU time, and every canonical cost within 1.1e-10 of glibc's; docs/BENCHMARKS.md).
+/// the CPU time, and every canonical cost within 1.1e-9 of glibc's, 1.0e-10 but for the fitted
+/// variants whose fit moved; docs/BENCHMARKS.md).
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)

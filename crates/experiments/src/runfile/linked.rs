@@ -26,9 +26,9 @@ const PARSED_KEPT: usize = 16;
 thread_local! {
     /// The linked files this thread parsed last, by their text: loading a run file reads the
     /// same few calibration files once for every variant that links them, three times over
-    /// (validation, the variant list, the variant chosen), and parsing them was about a tenth
-    /// of a single `gait optimize`. Keyed by the text just read, so a changed file is parsed
-    /// again.
+    /// (validation, the variant list, the variant chosen): 7 million of the 20 million
+    /// instructions loading the canonical run file took, in a `gait optimize` of 349 million.
+    /// Keyed by the text just read, so a changed file is parsed again.
     static PARSED: RefCell<Vec<(String, Rc<Value>)>> = const { RefCell::new(Vec::new()) };
 }
 

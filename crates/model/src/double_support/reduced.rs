@@ -2,9 +2,9 @@
 //! the memo that keeps them between the double-support integrations of one design.
 
 use super::path::RearLegPath;
-use crate::dynamics::Swing;
+use crate::dynamics::{Differences, Swing};
 use crate::walker::SWING_LINKS;
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::Vector3;
 use std::cell::RefCell;
 
 /// The walker's mechanics reduced to the path at one point: `m s'' = grav + quad s'^2 + damp s' +
@@ -28,18 +28,18 @@ pub(super) struct Reduced {
 impl Reduced {
     /// At the path point `(q, G, H)`.
     pub(super) fn at(swing: &Swing<SWING_LINKS>, (q, g, h): (&Vector3<f64>, &Vector3<f64>, &Vector3<f64>)) -> Reduced {
-        // One sin_cos per angle gives every sin and cos of the differences.
-        let sc: [(f64, f64); 3] = std::array::from_fn(|i| crate::scalar::sin_cos(q[i]));
-        let m = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (sc[i].1 * sc[j].1 + sc[i].0 * sc[j].0));
-        let c = SMatrix::<f64, 3, 3>::from_fn(|i, j| swing.cb[(i, j)] * (sc[i].0 * sc[j].1 - sc[i].1 * sc[j].0));
-        let gravity: f64 = (0..3).map(|i| g[i] * (1.0 - swing.k[i]) * swing.w[i] * sc[i].0).sum();
+        let d = Differences::of(q);
+        let m = swing.cb.component_mul(&d.cos);
+        let c = swing.cb.component_mul(&d.sin);
+        let sin = |i: usize| d.angle[i].0;
+        let gravity: f64 = (0..3).map(|i| g[i] * (1.0 - swing.k[i]) * swing.w[i] * sin(i)).sum();
         Reduced {
             mass: g.dot(&(m * g)),
             gravity,
             quadratic: -g.dot(&(m * h + c * g.component_mul(g))),
             damping: g.dot(&swing.friction_forces(g)),
             dissipation: swing.dissipated_power(g),
-            anti_gravity: (0..3).map(|i| -swing.k[i] * swing.w[i] * sc[i].0 * g[i]).sum(),
+            anti_gravity: (0..3).map(|i| -swing.k[i] * swing.w[i] * sin(i) * g[i]).sum(),
         }
     }
 
