@@ -247,8 +247,7 @@ impl<const N: usize> Tangent<N> {
 /// `(d q''/d q, d q''/d v)`, 1/s^2 and 1/s.
 type AccelerationJacobians<const N: usize> = (SMatrix<f64, N, N>, SMatrix<f64, N, N>);
 
-/// `sin(q_i - q_j)` and `cos(q_i - q_j)` for all pairs, from one `sin_cos` per angle (the
-/// swing's right-hand side, and double support's mechanics reduced to the rear leg's path).
+/// `sin(q_i - q_j)`, `cos(q_i - q_j)` of all pairs from one `sin_cos` per angle (at `q`, rad).
 pub(crate) struct Differences<const N: usize> {
     pub(crate) sin: SMatrix<f64, N, N>,
     pub(crate) cos: SMatrix<f64, N, N>,
@@ -257,7 +256,6 @@ pub(crate) struct Differences<const N: usize> {
 }
 
 impl<const N: usize> Differences<N> {
-    /// At the angles `q` (rad).
     pub(crate) fn of(q: &SVector<f64, N>) -> Self {
         let sc: [(f64, f64); N] = std::array::from_fn(|i| crate::scalar::sin_cos(q[i]));
         Differences {
